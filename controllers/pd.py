@@ -1,0 +1,59 @@
+"""Quaternion PD law of the thesis (paper 000, Chakrabarti 2019), eq 18.
+
+    T = 2 K_P q_e + K_D ω_e                                            (eq 18)
+
+with q_e the vector part of q_er = q_s⁻¹ ⊗ q_r (eq 16), ω_e = ω_r − ω_s, and T the desired body
+torque.  K_P = diag(Kp_i); K_D = diag(Kp_i · Kd_i) — the thesis's per-axis PD G_c = Kp (1 + Kd s)
+(eq 17) written with the products, which is how the spec lists them:
+K_P = diag(16.6086, 20.9914, 43.3096), K_D = diag(99.0545, 149.493, 196.867).
+
+Departure from the printed text: q_er is taken with a non-negative scalar part (short-way error,
+see :func:`mjatt.rotations.attitude_error`).  The thesis does not say; from its initial state
+(q_er scalar part +0.5) the two readings agree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controllers.base import DeclaredParams, Param
+from mjatt.state import AttitudeState, ConstantAttitude
+
+__all__ = ["QuaternionPD", "THESIS_KP", "THESIS_KD"]
+
+#: Thesis PD gains (frequency-domain design, slide "PD Controller"), per axis x, y, z.
+THESIS_KP = (16.6086, 20.9914, 43.3096)
+#: K_D = Kp_i · Kd_i [N m s / rad].
+THESIS_KD = (99.0545, 149.493, 196.867)
+
+
+class QuaternionPD(DeclaredParams):
+    """Thesis eq 18: ``T = 2 K_P q_e + K_D ω_e`` (body torque, N m)."""
+
+    TELEMETRY: dict[str, int] = {}  # no extra signals
+    PARAMS = {
+        "kp": Param("vec3", THESIS_KP, "K_P diagonal [N m] (the thesis's Kp_i)", low=0.0),
+        "kd": Param("vec3", THESIS_KD, "K_D diagonal [N m s/rad] (= Kp_i Kd_i of eq 17)", low=0.0),
+    }
+
+    def __init__(self, reference=None, **params):
+        self._init_params(params)
+        self.reference = reference if reference is not None else ConstantAttitude()
+        self.telemetry: dict[str, np.ndarray] = {}
+
+    def reset(self) -> None:
+        """PD has no internal state."""
+
+    def compute(self, t: float, state: AttitudeState) -> np.ndarray:
+        q_r, w_r = self.reference(t)
+        # q_er = q_s^-1 ⊗ q_r written out (eq 16): one small product per sample, no temporaries.
+        sw, sx, sy, sz = state.quat
+        rw, rx, ry, rz = q_r
+        ew = sw * rw + sx * rx + sy * ry + sz * rz
+        ex = sw * rx - sx * rw - sy * rz + sz * ry
+        ey = sw * ry + sx * rz - sy * rw - sz * rx
+        ez = sw * rz - sx * ry + sy * rx - sz * rw
+        if ew < 0.0:  # short way round
+            ex, ey, ez = -ex, -ey, -ez
+        q_e = np.array((ex, ey, ez))
+        return 2.0 * self.kp * q_e + self.kd * (w_r - state.omega)

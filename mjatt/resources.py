@@ -1,0 +1,77 @@
+"""Where the shipped MJCF models and scenario files are, in a checkout and in an installed wheel.
+
+The MJCF files live in the repository's top-level ``models_xml/``; the build maps that folder to the
+package folder ``mjatt/models_xml`` (see pyproject.toml); a checkout's own folder wins.
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+__all__ = ["ResourceError", "model_names", "model_path", "scenario_names", "scenario_path"]
+
+
+class ResourceError(ValueError):
+    """A model or scenario that does not exist; the message names it and what is available."""
+
+
+_HERE = Path(__file__).resolve().parent
+
+
+def models_dir() -> Path:
+    """``models_xml/`` of the checkout this package runs from, else the copy inside the wheel."""
+    checkout = _HERE.parent / "models_xml"
+    if (checkout / "satellite.xml").is_file():
+        return checkout
+    return _HERE / "models_xml"
+
+
+def scenarios_dir() -> Path:
+    return _HERE / "scenarios"
+
+
+def model_names() -> list[str]:
+    return sorted(p.stem for p in models_dir().glob("*.xml"))
+
+
+def scenario_names() -> list[str]:
+    return sorted(p.stem for p in scenarios_dir().glob("*.toml"))
+
+
+def _suggest(name: str, names: list[str]) -> str:
+    close = difflib.get_close_matches(name, names, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def model_path(name_or_path: str | Path) -> Path:
+    """A shipped model's file by name (``"satellite"``), or an existing MJCF path."""
+    p = Path(name_or_path)
+    if p.suffix == ".xml" or p.parent != Path("."):
+        if p.is_file():
+            return p
+        shipped = models_dir() / p.name
+        if p.parent == Path(".") and shipped.is_file():
+            return shipped
+        raise ResourceError(f"model file {str(p)!r} does not exist; shipped models: {', '.join(model_names())}")
+    shipped = models_dir() / f"{name_or_path}.xml"
+    if shipped.is_file():
+        return shipped
+    names = model_names()
+    raise ResourceError(f"unknown model {str(name_or_path)!r}{_suggest(str(name_or_path), names)}; "
+                        f"shipped models: {', '.join(names)}, or give a path to an .xml file")
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    """A shipped scenario by name (``"satellite-pd"``), or an existing TOML path."""
+    p = Path(name_or_path)
+    if p.is_file():
+        return p
+    if p.suffix == ".toml" or p.parent != Path("."):
+        raise ResourceError(f"scenario file {str(p)!r} does not exist")
+    shipped = scenarios_dir() / f"{name_or_path}.toml"
+    if shipped.is_file():
+        return shipped
+    names = scenario_names()
+    raise ResourceError(f"unknown scenario {str(name_or_path)!r}{_suggest(str(name_or_path), names)}; "
+                        f"shipped scenarios: {', '.join(names)}, or give a path to a .toml file")

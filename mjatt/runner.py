@@ -1,0 +1,229 @@
+"""The simulate loop: physics at the model timestep, the controller at the scenario's control rate.
+
+One control period is::
+
+    sample k (t_k = k / control_rate):  read state → controller.compute(t_k, state) → T_k
+    limit T_k to the wheel range if the scenario enforces saturation
+    ctrl ← wheel command (adapter), disturbance ctrl ← T_d(t_k)          zero-order hold
+    mj_step(model, data, nstep = control_period / timestep)              in C, no Python per step
+    divergence check (non-finite or exploding rate, MuJoCo's reset on instability)
+
+Samples are buffered in preallocated arrays and handed to the recorder in chunks.  The run logs
+N + 1 samples (both ends); the command computed at the last sample is logged but never applied.
+
+Time stamps are ``round(t_k · 1e9)`` ns, and the float times the metrics use are those integers / 1e9,
+so the recording (which stores ns) reproduces them exactly.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjatt import metrics as metrics_mod
+from mjatt.disturbances import sample_all
+from mjatt.models import load_model
+from mjatt.progress import Progress
+from mjatt.rotations import attitude_error, error_angle
+from mjatt.scenario import Scenario, ScenarioError
+from mjatt.vehicles import ADAPTERS
+
+__all__ = ["RunResult", "SimulationDiverged", "simulate", "derived_signals"]
+
+
+class SimulationDiverged(RuntimeError):
+    """The simulation blew up; ``time`` is the simulation time [s] of the failed control period."""
+
+    def __init__(self, time: float, reason: str):
+        super().__init__(f"simulation diverged at t = {time:.3f} s: {reason}")
+        self.time = time
+        self.reason = reason
+
+
+@dataclass
+class RunResult:
+    """What a run produced.  ``signals`` hold the logged samples (rows match ``times``)."""
+
+    scenario: Scenario
+    times: np.ndarray
+    signals: dict[str, np.ndarray]
+    metrics: dict[str, float]
+    status: str = "completed"  # or "diverged", "interrupted"
+    message: str = ""
+    recording: Path | None = None
+    wall_time: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+
+def derived_signals(quat, omega, ref_quat, ref_omega) -> dict[str, np.ndarray]:
+    """Errors of thesis eq 16 from logged samples: q_e (vector part of the short-way q_er), the error
+    angle [rad] and ω_e = ω_r − ω_s."""
+    q_er = attitude_error(quat, ref_quat)
+    return {"q_e": q_er[:, 1:], "error_angle": error_angle(q_er), "omega_error": ref_omega - omega}
+
+
+def _sample_times(n: int, period: float) -> tuple[np.ndarray, np.ndarray]:
+    ns = np.round(np.arange(n + 1) * (period * 1e9)).astype(np.int64)
+    return ns, ns / 1e9
+
+
+def _warning_text(data) -> str:
+    hits = [f"{w.name.removeprefix('mjWARN_')} ({data.warning[int(w)].number}×)"
+            for w in mujoco.mjtWarning if int(w) < len(data.warning) and data.warning[int(w)].number > 0]
+    return "MuJoCo warnings: " + ", ".join(hits) if hits else ""
+
+
+def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
+             progress: bool | None = None, model: mujoco.MjModel | None = None) -> RunResult:
+    """Run ``scenario`` and return its samples and metrics; write a recording to ``out`` if given.
+
+    Args:
+        scenario: a validated scenario (:func:`mjatt.scenario.load_scenario`).
+        controller: overrides the scenario's law (any object with ``reset``/``compute``).
+        out: ``.rrd`` path, or None for no recording.
+        progress: progress bar on stderr (None: only when stderr is a terminal).
+        model: an already compiled model to use instead of ``scenario.model``.
+
+    A divergence stops the run: the samples up to it are returned and recorded, ``status`` is
+    ``"diverged"`` and ``message`` names the simulation time.  Ctrl-C closes the recording cleanly
+    (status ``"interrupted"``) and re-raises.
+    """
+    m = model if model is not None else load_model(scenario.model)
+    adapter = ADAPTERS[scenario.vehicle](m)
+    adapter.set_saturation(scenario.saturation)
+    steps = scenario.control_period / m.opt.timestep
+    if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+        raise ScenarioError(f"{scenario.source}: control_rate = {scenario.control_rate:g} is not allowed: the "
+                            f"control period must be a whole number of model timesteps ({m.opt.timestep:g} s)")
+    steps = int(round(steps))
+    ctrl = controller if controller is not None else scenario.make_controller()
+    ctrl.reset()
+    d = mujoco.MjData(m)
+    init = scenario.initial
+    adapter.set_state(d, init["quat"], init["omega"], init["h_w"])
+
+    n = scenario.n_samples
+    ns, times = _sample_times(n, scenario.control_period)
+    dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
+    dist[-1] = 0.0 if n > 0 else dist[-1]  # no disturbance is applied after the last sample
+    ref_q, ref_w = scenario.make_reference().sample(times)
+    lo, hi = adapter.torque_limit[:, 0], adapter.torque_limit[:, 1]
+    saturate = scenario.saturation
+
+    rows = n + 1
+    sig = {name: np.zeros((rows, 3)) for name in
+           ("omega", "h_w", "wheel_speed", "torque_demand", "torque_cmd", "torque_applied")}
+    sig["quat"] = np.zeros((rows, 4))
+    qpos = np.zeros((rows, m.nq))
+    telemetry: dict[str, np.ndarray] = {}
+
+    recorder = None
+    chunk = scenario.recording["chunk"]
+    if out is not None:
+        from mjatt.recording import Recorder
+
+        widths = {"quat": 4, "error_angle": 1, "q_e": 3, "omega": 3, "omega_error": 3, "ref_quat": 4,
+                  "ref_omega": 3, "wheel_speed": 3, "h_w": 3, "torque_demand": 3, "torque_cmd": 3,
+                  "torque_applied": 3, "disturbance": 3}
+        widths.update(getattr(ctrl, "TELEMETRY", {}))
+        recorder = Recorder(out, adapter.name, scenario.to_toml(), widths, m, adapter.root_body)
+
+    derived = {"q_e": np.zeros((rows, 3)), "error_angle": np.zeros(rows), "omega_error": np.zeros((rows, 3))}
+    flushed = 0
+
+    def finish_rows(upto: int) -> None:
+        """Compute the derived signals for rows [flushed, upto) and send them to the recording."""
+        nonlocal flushed
+        if upto <= flushed:
+            return
+        s = slice(flushed, upto)
+        for k, v in derived_signals(sig["quat"][s], sig["omega"][s], ref_q[s], ref_w[s]).items():
+            derived[k][s] = v
+        if recorder is not None:
+            recorder.write(times[s], _logged(sig, derived, telemetry, ref_q, ref_w, dist, s), qpos[s])
+        flushed = upto
+
+    bar = Progress(scenario.duration, label=scenario.name, enabled=progress)
+    status, message = "completed", ""
+    wall0 = time.perf_counter()
+    qp, qv = d.qpos, d.qvel
+    wq, ww = adapter.qpos_quat, adapter.qvel_omega
+    wheel_qv, spin, act_adr = adapter.wheel_qvel, adapter.spin_inertia, adapter.act_adr
+    max_rate = scenario.limits["max_rate"]
+    done = rows
+    try:
+        for k in range(rows):
+            t = times[k]
+            # ---- sample k: state (copies) into the buffers
+            quat = qp[wq].copy()
+            omega = qv[ww].copy()
+            h_w = spin * (omega + qv[wheel_qv])
+            sig["quat"][k] = quat
+            sig["omega"][k] = omega
+            sig["h_w"][k] = h_w
+            sig["wheel_speed"][k] = qv[wheel_qv]
+            sig["torque_applied"][k] = -d.act[act_adr]
+            qpos[k] = qp
+            state = adapter.state_from(t, quat, omega, h_w)
+            torque = ctrl.compute(t, state)
+            sig["torque_demand"][k] = torque
+            if saturate:
+                torque = np.minimum(np.maximum(torque, lo), hi)
+            sig["torque_cmd"][k] = torque
+            if ctrl.telemetry:
+                for name, value in ctrl.telemetry.items():
+                    buf = telemetry.get(name)
+                    if buf is None:
+                        buf = telemetry[name] = np.full((rows, np.size(value)), np.nan)
+                    buf[k] = value
+            if k == n:
+                break
+            # ---- zero-order hold over one control period, stepped in C
+            adapter.command(d, torque)
+            adapter.set_disturbance(d, dist[k])
+            mujoco.mj_step(m, d, steps)
+            # ---- divergence: NaN/Inf or exploding rate (NaN fails every comparison), or MuJoCo's
+            # own reset after a bad acceleration (time jumps back)
+            wx, wy, wz = qv[ww]
+            if not (abs(wx) <= max_rate and abs(wy) <= max_rate and abs(wz) <= max_rate) or d.time < t:
+                reason = _warning_text(d) or (
+                    "non-finite state" if not np.all(np.isfinite(qv)) else
+                    f"body rate {np.abs(qv[ww]).max():.3g} rad/s exceeds limits.max_rate = {max_rate:g}")
+                raise SimulationDiverged(times[k + 1], reason)
+            if (k + 1) % chunk == 0:
+                finish_rows(k + 1)
+                bar.update(times[k + 1])
+    except SimulationDiverged as e:
+        status, message, done = "diverged", str(e), k + 1
+    except KeyboardInterrupt:
+        status, message, done = "interrupted", f"interrupted at t = {times[k]:.3f} s", k
+        finish_rows(done)
+        if recorder is not None:
+            recorder.close({}, {"status": status, "message": message, "end_time": float(times[max(done - 1, 0)])})
+        bar.close()
+        raise
+    finish_rows(done)
+    bar.close()
+    wall = time.perf_counter() - wall0
+
+    t_out = times[:done]
+    signals = {k: v[:done] for k, v in _logged(sig, derived, telemetry, ref_q, ref_w, dist, slice(0, done)).items()}
+    result_metrics = metrics_mod.compute_all(t_out, signals, scenario.metrics) if done >= 2 else {}
+    run_info = {"status": status, "message": message, "end_time": float(t_out[-1]) if done else 0.0}
+    path = None
+    if recorder is not None:
+        recorder.close(result_metrics, run_info)
+        path = Path(out)
+    return RunResult(scenario, t_out, signals, result_metrics, status, message, path, wall)
+
+
+def _logged(sig, derived, telemetry, ref_q, ref_w, dist, s) -> dict[str, np.ndarray]:
+    out = {name: arr[s] for name, arr in sig.items()}
+    out.update({name: arr[s] for name, arr in derived.items()})
+    out["ref_quat"], out["ref_omega"], out["disturbance"] = ref_q[s], ref_w[s], dist[s]
+    out.update({name: arr[s] for name, arr in telemetry.items()})
+    return out

@@ -1,0 +1,401 @@
+"""Scenario files: TOML in, a validated :class:`Scenario` out, and back to TOML for the recording.
+
+A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented example)::
+
+    name = "satellite-pd"          # free text id, used for the recording's file name
+    description = "..."
+    vehicle = "satellite"          # adapter (mjatt.vehicles.ADAPTERS)
+    model = "satellite"            # shipped model name or a path to an MJCF file
+    duration = 200.0               # s
+    control_rate = 100.0           # Hz; must divide the model's physics rate
+    seed = 0                       # master seed for every random input
+    saturation = false             # enforce the model's ±1 N m wheel torque limit
+
+    [initial]   quat = [w, x, y, z], omega = [rad/s], h_w = [N m s]
+    [reference] quat = [w, x, y, z], omega = [rad/s]
+    [controller] name = "pd", then the law's own parameters (``mjatt list`` shows them)
+    [[disturbances]] type = "constant" | "noise", ... (mjatt.disturbances)
+    [metrics]   settling_band, settling_mode, settling_signal, reach_tol
+    [limits]    max_rate (rad/s): stop the run as diverged beyond it
+    [recording] chunk (samples per flushed chunk)
+
+Every mistake raises :class:`ScenarioError` with one line naming the file, the key, the value and
+what is allowed.  The CLI turns that into exit status 2.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import controllers
+from controllers.base import ParamError
+from mjatt import disturbances as dist_mod
+from mjatt.resources import ResourceError, scenario_path
+
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_from_dict", "to_toml", "parse_override"]
+
+
+class ScenarioError(ValueError):
+    """Bad scenario input; ``str()`` is the one line the user sees."""
+
+
+# ------------------------------------------------------------------ the schema
+# key → (kind, default, doc).  kinds: str, float, pos (float > 0), nonneg, int, bool, quat, vec3
+TOP = {
+    "name": ("str", None, "scenario id"),
+    "description": ("str", "", "free text"),
+    "vehicle": ("str", "satellite", "vehicle adapter"),
+    "model": ("str", "satellite", "shipped model name or MJCF path"),
+    "duration": ("pos", 200.0, "simulated time [s]"),
+    "control_rate": ("pos", 100.0, "controller sample rate [Hz]"),
+    "seed": ("int", 0, "master seed"),
+    "saturation": ("bool", False, "enforce the wheel torque limit"),
+}
+TABLES = {
+    "initial": {
+        "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "attitude, w-first"),
+        "omega": ("vec3", [0.0, 0.0, 0.0], "body rate [rad/s]"),
+        "h_w": ("vec3", [0.0, 0.0, 0.0], "absolute wheel momentum [N m s]"),
+    },
+    "reference": {
+        "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "reference attitude, w-first"),
+        "omega": ("vec3", [0.0, 0.0, 0.0], "reference body rate [rad/s]"),
+    },
+    "metrics": {
+        "settling_band": ("pos", 0.02, "settling band (fraction of the initial value, or rad)"),
+        "settling_mode": ("str", "relative", "'relative' (band × initial value) or 'absolute'"),
+        "settling_signal": ("str", "error_angle", "'error_angle' or 'omega_error'"),
+        "reach_tol": ("pos", 0.02, "reaching tolerance on max|S_i| relative to its initial value"),
+    },
+    "limits": {
+        "max_rate": ("pos", 5.0, "body rate [rad/s] beyond which the run counts as diverged"),
+    },
+    "recording": {
+        "chunk": ("int", 1000, "samples per flushed recording chunk"),
+    },
+}
+CHOICES = {
+    ("metrics", "settling_mode"): ("relative", "absolute"),
+    ("metrics", "settling_signal"): ("error_angle", "omega_error"),
+}
+DISTURBANCE_KEYS = {
+    "constant": {"type": "str", "torque": "vec3", "start": "nonneg", "stop": "pos"},
+    "noise": {"type": "str", "sigma": "vec3nonneg", "hold": "pos", "start": "nonneg", "stop": "pos"},
+}
+ALLOWED_WORDS = {
+    "str": "a string", "float": "a number", "pos": "a number > 0", "nonneg": "a number >= 0",
+    "int": "an integer >= 0", "bool": "true or false", "quat": "a list of 4 numbers (w, x, y, z), not all 0",
+    "vec3": "a list of 3 numbers", "vec3nonneg": "a list of 3 numbers >= 0",
+}
+
+
+@dataclass
+class Scenario:
+    """A validated scenario.  ``raw`` is the full resolved table (defaults filled in)."""
+
+    name: str
+    description: str
+    vehicle: str
+    model: str
+    duration: float
+    control_rate: float
+    seed: int
+    saturation: bool
+    initial: dict[str, Any]
+    reference: dict[str, Any]
+    controller: dict[str, Any]
+    disturbances: list[dict[str, Any]]
+    metrics: dict[str, Any]
+    limits: dict[str, Any]
+    recording: dict[str, Any]
+    source: str = "<dict>"
+    raw: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def control_period(self) -> float:
+        return 1.0 / self.control_rate
+
+    @property
+    def n_samples(self) -> int:
+        """Control periods in the run (the run logs ``n_samples + 1`` samples, both ends included)."""
+        return int(round(self.duration * self.control_rate))
+
+    def make_reference(self):
+        from mjatt.state import ConstantAttitude
+
+        return ConstantAttitude(tuple(self.reference["quat"]), tuple(self.reference["omega"]))
+
+    def make_controller(self):
+        params = {k: v for k, v in self.controller.items() if k != "name"}
+        return controllers.make(self.controller["name"], reference=self.make_reference(), **params)
+
+    def make_disturbances(self) -> list:
+        out = []
+        for d in self.disturbances:
+            kw = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items() if k != "type"}
+            out.append(dist_mod.ConstantTorque(**kw) if d["type"] == "constant" else dist_mod.NoiseTorque(**kw))
+        return out
+
+    def to_toml(self) -> str:
+        return to_toml(self.raw)
+
+
+# ------------------------------------------------------------------ loading
+def load_scenario(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = (),
+                  controller: str | None = None) -> Scenario:
+    """Load a shipped scenario by name or a TOML file by path, apply CLI-style overrides
+    (``"controller.kp=[1, 2, 3]"``; ``controller`` replaces the law and its parameters), validate."""
+    try:
+        path = scenario_path(name_or_path)
+    except ResourceError as e:
+        raise ScenarioError(str(e)) from None
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(f"{path}: cannot read the file ({e.__class__.__name__}: {e})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    if controller is not None:
+        data["controller"] = {"name": controller}
+    for item in overrides:
+        key, value = parse_override(item, str(path))
+        _set_path(data, key, value, str(path))
+    return scenario_from_dict(data, source=str(path))
+
+
+def parse_override(item: str, source: str = "--set") -> tuple[str, Any]:
+    """``"a.b=VALUE"`` → (``"a.b"``, value parsed as a TOML value, or the bare text as a string)."""
+    if "=" not in item:
+        raise ScenarioError(f"--set {item!r}: expected KEY=VALUE, e.g. controller.kp=[10, 20, 30]")
+    key, text = item.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise ScenarioError(f"--set {item!r}: the key before '=' is empty")
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text.strip()
+    return key, value
+
+
+def _set_path(data: dict, key: str, value: Any, source: str) -> None:
+    parts = key.split(".")
+    node = data
+    for p in parts[:-1]:
+        nxt = node.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise ScenarioError(f"{source}: --set {key}: {p!r} is not a table")
+        node = nxt
+    node[parts[-1]] = value
+
+
+def _suggest(key: str, allowed) -> str:
+    close = difflib.get_close_matches(key, list(allowed), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _check(kind: str, value: Any, where: str, source: str) -> Any:
+    def bad():
+        return ScenarioError(f"{source}: {where} = {value!r} is not allowed: expected {ALLOWED_WORDS[kind]}")
+
+    def number(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+    if kind == "str":
+        if not isinstance(value, str):
+            raise bad()
+        return value
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise bad()
+        return value
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise bad()
+        return value
+    if kind in ("float", "pos", "nonneg"):
+        if not number(value) or (kind == "pos" and value <= 0) or (kind == "nonneg" and value < 0):
+            raise bad()
+        return float(value)
+    if kind in ("vec3", "vec3nonneg", "quat"):
+        n = 4 if kind == "quat" else 3
+        if not isinstance(value, list) or len(value) != n or not all(number(v) for v in value):
+            raise bad()
+        out = [float(v) for v in value]
+        if kind == "vec3nonneg" and min(out) < 0:
+            raise bad()
+        if kind == "quat":
+            norm = math.sqrt(sum(v * v for v in out))
+            if norm == 0.0:
+                raise bad()
+            out = [v / norm for v in out]
+        return out
+    raise AssertionError(kind)  # pragma: no cover
+
+
+def _table(data: dict, name: str, schema: dict, source: str) -> dict:
+    given = data.get(name, {})
+    if not isinstance(given, dict):
+        raise ScenarioError(f"{source}: [{name}] must be a table, got {given!r}")
+    for k in given:
+        if k not in schema:
+            raise ScenarioError(f"{source}: unknown key {name}.{k}{_suggest(k, schema)}; "
+                                f"allowed in [{name}]: {', '.join(schema)}")
+    out = {}
+    for k, (kind, default, _doc) in schema.items():
+        v = _check(kind, given[k], f"{name}.{k}", source) if k in given else copy.deepcopy(default)
+        choices = CHOICES.get((name, k))
+        if choices and v not in choices:
+            raise ScenarioError(f"{source}: {name}.{k} = {v!r} is not allowed: expected one of "
+                                + ", ".join(repr(c) for c in choices))
+        out[k] = v
+    return out
+
+
+def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
+    """Validate a scenario table (as parsed from TOML) and fill in defaults."""
+    data = copy.deepcopy(data)
+    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances"}
+    for k in data:
+        if k not in allowed:
+            raise ScenarioError(f"{source}: unknown key {k!r}{_suggest(k, allowed)}; "
+                                f"allowed: {', '.join(sorted(allowed))}")
+    top = {}
+    for k, (kind, default, _doc) in TOP.items():
+        if k in data:
+            top[k] = _check(kind, data[k], k, source)
+        elif default is None:
+            top[k] = Path(source).stem if source != "<dict>" else "scenario"
+        else:
+            top[k] = default
+    from mjatt.vehicles import ADAPTERS
+
+    if top["vehicle"] not in ADAPTERS:
+        raise ScenarioError(f"{source}: vehicle = {top['vehicle']!r} is not allowed"
+                            f"{_suggest(top['vehicle'], ADAPTERS)}; expected one of: {', '.join(ADAPTERS)}")
+    tables = {name: _table(data, name, schema, source) for name, schema in TABLES.items()}
+    if tables["recording"]["chunk"] < 1:
+        raise ScenarioError(f"{source}: recording.chunk = 0 is not allowed: expected an integer >= 1")
+
+    period = 1.0 / top["control_rate"]
+    n = top["duration"] * top["control_rate"]
+    if abs(n - round(n)) > 1e-6 * max(1.0, n) or round(n) < 1:
+        raise ScenarioError(f"{source}: duration = {top['duration']:g} is not allowed: expected a whole, "
+                            f"non-zero number of control periods ({period:g} s at control_rate "
+                            f"{top['control_rate']:g} Hz)")
+
+    ctrl = _controller(data.get("controller", {"name": "pd"}), source)
+    dists = [_disturbance(i, d, period, source) for i, d in enumerate(_list(data, "disturbances", source))]
+
+    raw = dict(top)
+    raw.update(tables)
+    raw["controller"] = ctrl
+    raw["disturbances"] = dists
+    return Scenario(**top, **tables, controller=ctrl, disturbances=dists, source=source, raw=raw)
+
+
+def _list(data, key, source):
+    v = data.get(key, [])
+    if not isinstance(v, list) or not all(isinstance(x, dict) for x in v):
+        raise ScenarioError(f"{source}: {key} must be an array of tables ([[{key}]]), got {v!r}")
+    return v
+
+
+def _controller(table: Any, source: str) -> dict:
+    if not isinstance(table, dict):
+        raise ScenarioError(f"{source}: [controller] must be a table, got {table!r}")
+    name = table.get("name", "pd")
+    if not isinstance(name, str):
+        raise ScenarioError(f"{source}: controller.name = {name!r} is not allowed: expected a string")
+    if name not in controllers.REGISTRY:
+        raise ScenarioError(f"{source}: controller.name = {name!r} is not a known controller"
+                            f"{_suggest(name, controllers.REGISTRY)}; allowed: "
+                            f"{', '.join(sorted(controllers.REGISTRY))}")
+    cls = controllers.REGISTRY[name][0]
+    params = {k: v for k, v in table.items() if k != "name"}
+    for k in params:
+        if k not in cls.PARAMS:
+            raise ScenarioError(f"{source}: unknown key controller.{k}{_suggest(k, cls.PARAMS)} for "
+                                f"controller {name!r}; allowed: {', '.join(sorted(cls.PARAMS)) or 'none'}")
+    out = {"name": name}
+    for k, spec in cls.PARAMS.items():
+        try:
+            v = spec.coerce(f"controller.{k}", params.get(k, spec.default))
+        except ParamError as e:
+            raise ScenarioError(f"{source}: {e}") from None
+        out[k] = v.tolist() if isinstance(v, np.ndarray) else v
+    return out
+
+
+def _on_grid(value: float, period: float) -> bool:
+    if math.isinf(value):
+        return True
+    k = value / period
+    return abs(k - round(k)) < 1e-6
+
+
+def _disturbance(i: int, table: dict, period: float, source: str) -> dict:
+    where = f"disturbances[{i}]"
+    kind = table.get("type")
+    if kind not in DISTURBANCE_KEYS:
+        raise ScenarioError(f"{source}: {where}.type = {kind!r} is not allowed: expected one of "
+                            + ", ".join(repr(k) for k in DISTURBANCE_KEYS))
+    schema = DISTURBANCE_KEYS[kind]
+    for k in table:
+        if k not in schema:
+            raise ScenarioError(f"{source}: unknown key {where}.{k}{_suggest(k, schema)} for a {kind!r} "
+                                f"disturbance; allowed: {', '.join(schema)}")
+    required = {"constant": ("torque",), "noise": ("sigma", "hold")}[kind]
+    for k in required:
+        if k not in table:
+            raise ScenarioError(f"{source}: {where} ({kind}) needs {k!r}")
+    out = {k: _check(schema[k], v, f"{where}.{k}", source) for k, v in table.items()}
+    out.setdefault("start", 0.0)
+    if "stop" in out and out["stop"] <= out["start"]:
+        raise ScenarioError(f"{source}: {where}.stop = {out['stop']:g} is not allowed: expected a time after "
+                            f"start = {out['start']:g}")
+    for k in ("start", "stop", "hold"):
+        if k in out and not _on_grid(out[k], period):
+            raise ScenarioError(f"{source}: {where}.{k} = {out[k]:g} is not allowed: expected a multiple of the "
+                                f"control period {period:g} s (disturbances are held between control samples)")
+    return out
+
+
+# ------------------------------------------------------------------ TOML out
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def to_toml(data: dict) -> str:
+    """Write a scenario table (scalars, lists, tables, arrays of tables) as TOML that
+    :func:`tomllib.loads` reads back equal."""
+    lines = [f"{k} = {_fmt(v)}" for k, v in data.items() if not isinstance(v, (dict, list)) or
+             (isinstance(v, list) and not any(isinstance(x, dict) for x in v))]
+    for k, v in data.items():
+        if isinstance(v, dict):
+            lines += ["", f"[{k}]"] + [f"{kk} = {_fmt(vv)}" for kk, vv in v.items()]
+    for k, v in data.items():
+        if isinstance(v, list) and any(isinstance(x, dict) for x in v):
+            for item in v:
+                lines += ["", f"[[{k}]]"] + [f"{kk} = {_fmt(vv)}" for kk, vv in item.items()]
+    return "\n".join(lines) + "\n"

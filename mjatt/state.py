@@ -1,0 +1,47 @@
+"""Typed vehicle states and references handed to controllers.
+
+Pure numpy (controllers import this; it must never import mujoco).  All vectors are numpy arrays in
+SI units; quaternions are w-first and map body → world; rates are body-frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["AttitudeState", "ConstantAttitude"]
+
+
+@dataclass(slots=True)
+class AttitudeState:
+    """What an attitude controller may read at a sample instant.
+
+    Attributes:
+        t: simulation time [s].
+        quat: attitude q_s, (4,) w-first, body → world.
+        omega: body rate ω_s, (3,) [rad/s], body frame.
+        h_w: absolute wheel spin momentum h_w, (3,) [N m s], body frame (thesis eq 9).
+    """
+
+    t: float
+    quat: np.ndarray
+    omega: np.ndarray
+    h_w: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class ConstantAttitude:
+    """A constant attitude reference: q_r (w-first, unit) and ω_r [rad/s, body frame]."""
+
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    omega: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q_r, ω_r) at time ``t``."""
+        return np.asarray(self.quat, dtype=float), np.asarray(self.omega, dtype=float)
+
+    def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q_r, ω_r) at every time in ``times``: arrays (N, 4) and (N, 3)."""
+        n = len(times)
+        return np.tile(np.asarray(self.quat, float), (n, 1)), np.tile(np.asarray(self.omega, float), (n, 1))

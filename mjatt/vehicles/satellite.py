@@ -1,0 +1,170 @@
+"""Satellite adapter: MjData ↔ typed state and body-torque commands for ``models_xml/satellite.xml``.
+
+The one place for the satellite's conventions:
+
+* **Torque sign.**  A controller designs the body torque T.  The wheel motor torque command is
+  ``T_w = −T`` (:func:`wheel_command`): the motor pushes the rotor with T_w, the rotor pushes the bus
+  with −T_w, and after the lag the bus feels T_c = −ḣ_w (thesis eq 6, 9, 10).
+* **Wheel momentum.**  ``h_w,i = I_s (ω·a_i + Ω_i)``, the absolute spin momentum of wheel i about its
+  axis a_i (bus x, y, z), with Ω_i the hinge rate relative to the bus.  This is the h_w of thesis
+  eq 11 when J excludes the wheels' spin inertia (see the model file header).
+* **Applied torque.**  The lag state is ``act = ḣ_w`` (N m); the bus feels ``T_c = −act``.
+* **Disturbances** are body-frame torques on the actuators ``disturbance_x/y/z`` (site ``imu``,
+  whose frame is the bus frame), so MuJoCo re-evaluates them in the body frame at every RK4 stage.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from mjatt.state import AttitudeState
+
+__all__ = ["SatelliteAdapter", "wheel_command", "WHEELS", "DISTURBANCES"]
+
+WHEELS = ("wheel_x", "wheel_y", "wheel_z")
+DISTURBANCES = ("disturbance_x", "disturbance_y", "disturbance_z")
+
+
+def wheel_command(body_torque: np.ndarray) -> np.ndarray:
+    """Wheel motor torque command for a desired body torque: ``T_w = −T`` (thesis eq 10)."""
+    return -np.asarray(body_torque, dtype=float)
+
+
+class ModelError(ValueError):
+    """The MJCF does not have what the satellite adapter needs (names it)."""
+
+
+def _mat(quat) -> np.ndarray:
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, np.asarray(quat, float))
+    return R.reshape(3, 3)
+
+
+def _id(model, kind, name):
+    i = mujoco.mj_name2id(model, kind, name)
+    if i < 0:
+        raise ModelError(f"model has no {kind.name.removeprefix('mjOBJ_').lower()} named {name!r}")
+    return i
+
+
+class SatelliteAdapter:
+    """Reads and writes the satellite model's MjData.
+
+    Args:
+        model: a compiled ``MjModel`` with a free-jointed body ``bus``, hinge joints and actuators
+            ``wheel_x/y/z`` along the bus axes, and actuators ``disturbance_x/y/z``.
+    """
+
+    name = "satellite"
+    root_body = "bus"
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        bus = _id(model, mujoco.mjtObj.mjOBJ_BODY, "bus")
+        free = model.body_jntadr[bus]
+        if free < 0 or model.jnt_type[free] != mujoco.mjtJoint.mjJNT_FREE:
+            raise ModelError("body 'bus' needs a free joint")
+        self.bus = bus
+        self.qpos_quat = slice(model.jnt_qposadr[free] + 3, model.jnt_qposadr[free] + 7)
+        self.qvel_omega = slice(model.jnt_dofadr[free] + 3, model.jnt_dofadr[free] + 6)
+        joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in WHEELS]
+        self.wheel_qpos = np.array([model.jnt_qposadr[j] for j in joints])
+        self.wheel_qvel = np.array([model.jnt_dofadr[j] for j in joints])
+        axes = np.array([model.jnt_axis[j] for j in joints])
+        if not np.allclose(axes, np.eye(3)):
+            raise ModelError(f"wheel axes must be the bus x, y, z axes, got {axes.tolist()}")
+        wheel_bodies = [model.jnt_bodyid[j] for j in joints]
+        for b in wheel_bodies:
+            if model.body_parentid[b] != bus or not np.allclose(model.body_iquat[b], [1, 0, 0, 0]):
+                raise ModelError("wheel bodies must be children of 'bus' with axis-aligned inertia")
+        #: wheel spin inertia I_s per axis [kg m^2]
+        self.spin_inertia = np.array([model.body_inertia[b][i] for i, b in enumerate(wheel_bodies)])
+        self.wheel_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, w) for w in WHEELS])
+        if np.any(model.actuator_dyntype[self.wheel_act] != mujoco.mjtDyn.mjDYN_FILTEREXACT):
+            raise ModelError("wheel actuators must use dyntype='filterexact' (first-order lag)")
+        self.act_adr = np.array([model.actuator_actadr[a] for a in self.wheel_act])
+        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in DISTURBANCES])
+        self.wheel_tau = model.actuator_dynprm[self.wheel_act, 0].copy()
+        self.torque_limit = model.actuator_ctrlrange[self.wheel_act].copy()
+
+    # ---- model-level settings -------------------------------------------------------------
+    def bus_inertia(self) -> np.ndarray:
+        """J of thesis eq 11 about the bus origin, bus frame, 3×3 [kg m²].
+
+        Bus plus wheels, without the wheels' spin-axis inertia I_s (that part is carried by h_w).
+        Computed from the compiled model, so it follows any change a scenario makes to masses and
+        inertias.  Eq 11 treats the bus origin as the system centre of mass; the shipped model puts
+        every centre of mass there.
+        """
+        m = self.model
+        J = np.zeros((3, 3))
+        wheel_bodies = [int(m.jnt_bodyid[j]) for j in self._wheel_joints()]
+        for k, b in enumerate([self.bus] + wheel_bodies):
+            frame = np.array([1.0, 0, 0, 0]) if b == self.bus else m.body_quat[b]
+            origin = np.zeros(3) if b == self.bus else m.body_pos[b]
+            R = _mat(frame) @ _mat(m.body_iquat[b])  # inertia frame → bus frame
+            inertia = R @ np.diag(m.body_inertia[b]) @ R.T
+            if b != self.bus:  # the wheel's spin inertia belongs to h_w, not to J
+                a = np.eye(3)[k - 1]
+                inertia -= self.spin_inertia[k - 1] * np.outer(a, a)
+            c = origin + _mat(frame) @ m.body_ipos[b]  # centre of mass in the bus frame
+            J += inertia + m.body_mass[b] * (c @ c * np.eye(3) - np.outer(c, c))
+        return J
+
+    def _wheel_joints(self):
+        return [_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in WHEELS]
+
+    def set_saturation(self, enabled: bool) -> None:
+        """Enforce (or not) the model's wheel ctrlrange, the ±1 N m limit of thesis Table 1."""
+        self.model.actuator_ctrllimited[self.wheel_act] = 1 if enabled else 0
+
+    # ---- state ------------------------------------------------------------------------------
+    def set_state(self, data, quat, omega, h_w=(0.0, 0.0, 0.0), hdot_w=(0.0, 0.0, 0.0)) -> None:
+        """Place the bus at the origin with attitude ``quat`` (w-first), body rate ``omega``, absolute
+        wheel momentum ``h_w`` [N m s] and lag state ``ḣ_w`` [N m]; wheel angles zero."""
+        quat = np.asarray(quat, float)
+        data.qpos[:] = 0.0
+        data.qvel[:] = 0.0
+        data.qpos[self.qpos_quat] = quat / np.linalg.norm(quat)
+        omega = np.asarray(omega, float)
+        data.qvel[self.qvel_omega] = omega
+        data.qvel[self.wheel_qvel] = np.asarray(h_w, float) / self.spin_inertia - omega
+        data.act[self.act_adr] = np.asarray(hdot_w, float)
+        data.ctrl[:] = 0.0
+        mujoco.mj_forward(self.model, data)
+
+    def quat(self, data) -> np.ndarray:
+        return data.qpos[self.qpos_quat].copy()
+
+    def omega(self, data) -> np.ndarray:
+        return data.qvel[self.qvel_omega].copy()
+
+    def wheel_speed(self, data) -> np.ndarray:
+        """Hinge rates Ω_i relative to the bus [rad/s] (what a wheel tachometer reads)."""
+        return data.qvel[self.wheel_qvel]
+
+    def wheel_momentum(self, data) -> np.ndarray:
+        """Absolute wheel spin momentum h_w [N m s], bus frame."""
+        return self.spin_inertia * (data.qvel[self.qvel_omega] + data.qvel[self.wheel_qvel])
+
+    def applied_torque(self, data) -> np.ndarray:
+        """Torque the wheels put on the bus now, T_c = −ḣ_w = −act [N m]."""
+        return -data.act[self.act_adr]
+
+    def state(self, data, t: float) -> AttitudeState:
+        return AttitudeState(t, self.quat(data), self.omega(data), self.wheel_momentum(data))
+
+    @staticmethod
+    def state_from(t: float, quat: np.ndarray, omega: np.ndarray, h_w: np.ndarray) -> AttitudeState:
+        """The typed state from already-read arrays (the runner's hot loop reads them once)."""
+        return AttitudeState(t, quat, omega, h_w)
+
+    # ---- commands ---------------------------------------------------------------------------
+    def command(self, data, body_torque) -> None:
+        """Send a desired body torque T [N m]: wheel ctrl = T_w = −T (:func:`wheel_command`)."""
+        data.ctrl[self.wheel_act] = wheel_command(body_torque)
+
+    def set_disturbance(self, data, torque_body) -> None:
+        """External torque on the bus [N m], body frame."""
+        data.ctrl[self.dist_act] = torque_body
