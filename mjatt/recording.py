@@ -177,11 +177,12 @@ class Recorder:
         return out
 
     # ---- columns --------------------------------------------------------------------------------
-    def write(self, times: np.ndarray, signals: dict[str, np.ndarray], qpos: np.ndarray) -> None:
-        """Send rows ``times`` (s) of every signal and the body poses as one chunk, then flush."""
-        if len(times) == 0:
+    def write(self, times_ns: np.ndarray, signals: dict[str, np.ndarray], qpos: np.ndarray) -> None:
+        """Send rows at ``times_ns`` (integer ns) of every signal and the body poses as one chunk, then
+        flush.  Integer ns go in as they are, so the file holds exactly the run's time stamps."""
+        if len(times_ns) == 0:
             return
-        index = [rr.TimeColumn("sim_time", duration=times)]
+        index = [rr.TimeColumn("sim_time", duration=np.asarray(times_ns, dtype=np.int64).astype("timedelta64[ns]"))]
         for sig, arr in signals.items():
             if sig not in self.widths:  # telemetry the controller did not declare up front
                 self.widths[sig] = arr.shape[1] if arr.ndim == 2 else 1

@@ -144,7 +144,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         for k, v in derived_signals(sig["quat"][s], sig["omega"][s], ref_q[s], ref_w[s]).items():
             derived[k][s] = v
         if recorder is not None:
-            recorder.write(times[s], _logged(sig, derived, telemetry, ref_q, ref_w, dist, s), qpos[s])
+            recorder.write(ns[s], _logged(sig, derived, telemetry, ref_q, ref_w, dist, s), qpos[s])
         flushed = upto
 
     bar = Progress(scenario.duration, label=scenario.name, enabled=progress)

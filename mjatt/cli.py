@@ -1,0 +1,223 @@
+"""The ``mjatt`` command.
+
+    mjatt list [--json]
+    mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd] [--json]
+    mjatt inspect FILE.rrd [--json]
+    mjatt crosscheck satellite [--json]
+
+Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable);
+2 bad input (one line on stderr names what is wrong and what is allowed); 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+__all__ = ["main"]
+
+EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
+
+
+class BadInput(Exception):
+    """Raised for anything the user can fix; printed as one line, exit 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise BadInput(f"{message} (see '{self.prog} --help')")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="mjatt", description="MuJoCo attitude-control simulator (mjatt).")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
+
+    ls = sub.add_parser("list", help="shipped scenarios, controllers and models")
+    ls.add_argument("--json", action="store_true", help="machine-readable output")
+
+    run = sub.add_parser("run", help="run a scenario and record it")
+    run.add_argument("scenario", help="shipped scenario name (mjatt list) or a path to a .toml file")
+    run.add_argument("--controller", metavar="NAME", help="replace the scenario's law (its defaults)")
+    run.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
+                     help="override a scenario value, e.g. --set controller.kp=[10,20,30] (repeatable)")
+    run.add_argument("--out", metavar="FILE.rrd", help="recording path (default mjatt-runs/<name>.rrd)")
+    run.add_argument("--json", action="store_true", help="print metrics and paths as JSON")
+
+    ins = sub.add_parser("inspect", help="read a recording back and recompute its metrics")
+    ins.add_argument("file", help="an .rrd written by mjatt run")
+    ins.add_argument("--json", action="store_true")
+
+    cc = sub.add_parser("crosscheck", help="compare the MuJoCo model with the analytic model")
+    cc.add_argument("vehicle", help="vehicle to check (satellite)")
+    cc.add_argument("--json", action="store_true")
+    return p
+
+
+# ---------------------------------------------------------------------------- formatting
+def _num(v) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "not reached"
+    return f"{v:.6g}"
+
+
+def _metrics_table(metrics: dict) -> str:
+    from mjatt.metrics import METRIC_DOCS
+
+    rows = [(k, _num(v), METRIC_DOCS.get(k, ("", ""))[1], METRIC_DOCS.get(k, ("", ""))[0]) for k, v in metrics.items()]
+    w = [max(len(r[i]) for r in rows + [("metric", "value", "unit", "definition")]) for i in range(4)]
+    lines = [f"{'metric':<{w[0]}}  {'value':>{w[1]}}  {'unit':<{w[2]}}  definition",
+             f"{'-' * w[0]}  {'-' * w[1]}  {'-' * w[2]}  {'-' * 10}"]
+    lines += [f"{r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:<{w[2]}}  {r[3]}" for r in rows]
+    return "\n".join(lines)
+
+
+def _jsonable(d):
+    if isinstance(d, dict):
+        return {k: _jsonable(v) for k, v in d.items()}
+    if isinstance(d, (list, tuple)):
+        return [_jsonable(v) for v in d]
+    if isinstance(d, float) and not math.isfinite(d):
+        return None
+    return d
+
+
+# ---------------------------------------------------------------------------- commands
+def _cmd_list(args) -> int:
+    import controllers
+    from mjatt.resources import model_names, scenario_names
+    from mjatt.scenario import load_scenario
+
+    scen = {n: load_scenario(n).description for n in scenario_names()}
+    ctrls = {n: {"description": d, "params": {k: {"default": (list(p.default) if isinstance(p.default, tuple) else p.default),
+                                                  "doc": p.doc} for k, p in cls.PARAMS.items()}}
+             for n, (cls, d) in sorted(controllers.REGISTRY.items())}
+    models = model_names()
+    if args.json:
+        print(json.dumps({"scenarios": scen, "controllers": ctrls, "models": models}, indent=2))
+        return 0
+    print("scenarios (mjatt run NAME):")
+    for n, d in scen.items():
+        print(f"  {n:<24} {d}")
+    print("controllers (--controller NAME, parameters for --set controller.KEY=VALUE):")
+    for n, c in ctrls.items():
+        print(f"  {n:<24} {c['description']}")
+        for k, p in c["params"].items():
+            print(f"      {k:<12} default {p['default']!s:<34} {p['doc']}")
+    print("models (scenario key 'model'):")
+    for n in models:
+        print(f"  {n}")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from mjatt.models import ModelLoadError, load_model
+    from mjatt.runner import simulate
+    from mjatt.scenario import ScenarioError, load_scenario
+
+    try:
+        scenario = load_scenario(args.scenario, overrides=args.overrides, controller=args.controller)
+    except ScenarioError as e:
+        raise BadInput(str(e)) from None
+    try:
+        model = load_model(scenario.model)
+    except ModelLoadError as e:
+        raise BadInput(f"{scenario.source}: model = {scenario.model!r}: {e}") from None
+    out = Path(args.out) if args.out else Path("mjatt-runs") / f"{scenario.name}.rrd"
+    if out.suffix != ".rrd":
+        raise BadInput(f"--out {str(out)!r}: the recording file must end in .rrd")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"--out {str(out)!r}: cannot create its folder ({e.strerror})") from None
+    if out.is_dir() or not os.access(out.parent, os.W_OK):
+        raise BadInput(f"--out {str(out)!r}: not a writable file path")
+    try:
+        result = simulate(scenario, out=out, model=model)
+    except ScenarioError as e:
+        raise BadInput(str(e)) from None
+    except KeyboardInterrupt:
+        print(f"mjatt: interrupted; partial recording kept: {out}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if args.json:
+        print(json.dumps(_jsonable({"scenario": scenario.name, "status": result.status, "message": result.message,
+                                    "recording": str(out), "metrics": result.metrics,
+                                    "sim_time": float(result.times[-1]), "wall_time": result.wall_time}), indent=2))
+    else:
+        print(f"scenario {scenario.name}: {scenario.description}")
+        print(f"{result.status}: {result.times[-1]:g} s simulated in {result.wall_time:.2f} s wall")
+        if result.metrics:
+            print(_metrics_table(result.metrics))
+        print(f"\nrecording: {out}")
+        print(f"open it with:  rerun {out}        (viewer; or: mjatt inspect {out})")
+    if result.status == "diverged":
+        print(f"mjatt: {result.message}; partial recording kept: {out}", file=sys.stderr)
+        return EXIT_DIVERGED
+    return 0
+
+
+def _cmd_inspect(args) -> int:
+    from mjatt.inspect import RecordingError, read_recording
+
+    try:
+        rec = read_recording(args.file)
+    except RecordingError as e:
+        raise BadInput(str(e)) from None
+    recomputed = rec.recompute_metrics()
+    same = all(_same(rec.stored_metrics.get(k), v) for k, v in recomputed.items()) and bool(rec.stored_metrics)
+    if args.json:
+        print(json.dumps(_jsonable({"file": str(rec.path), "scenario": rec.scenario, "vehicle": rec.vehicle,
+                                    "entities": rec.entities, "samples": len(rec.times), "duration": rec.duration,
+                                    "run": rec.run_info, "metrics_stored": rec.stored_metrics,
+                                    "metrics_recomputed": recomputed, "metrics_match": same}), indent=2))
+        return 0
+    print(f"recording {rec.path}")
+    print(f"run: {rec.run_info.get('status', 'unknown (file not closed: the writer stopped early)')}"
+          + (f" — {rec.run_info['message']}" if rec.run_info.get("message") else ""))
+    print(f"duration {rec.duration:g} s, {len(rec.times)} samples, vehicle {rec.vehicle}")
+    print("\nscenario:")
+    print("  " + rec.scenario_toml.strip().replace("\n", "\n  "))
+    print("\nentities:")
+    for e in rec.entities:
+        print(f"  {e}")
+    print("\nmetrics recomputed from the logged signals:")
+    print(_metrics_table(recomputed) if recomputed else "  (fewer than two samples)")
+    if rec.stored_metrics:
+        print("\nequal to the run's stored metrics: " + ("yes" if same else "NO"))
+    return 0
+
+
+def _same(a, b) -> bool:
+    if a is None or b is None:
+        return False
+    return (math.isnan(a) and math.isnan(b)) or a == b
+
+
+def _cmd_crosscheck(args) -> int:
+    if args.vehicle != "satellite":
+        raise BadInput(f"crosscheck: vehicle {args.vehicle!r} is not available; allowed: satellite")
+    from mjatt.crosscheck import crosscheck_satellite, format_crosscheck
+
+    result = crosscheck_satellite()
+    print(json.dumps(_jsonable(result), indent=2) if args.json else format_crosscheck(result))
+    return 0 if result.get("passed", True) else 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = _parser().parse_args(argv)
+        return {"list": _cmd_list, "run": _cmd_run, "inspect": _cmd_inspect,
+                "crosscheck": _cmd_crosscheck}[args.command](args)
+    except BadInput as e:
+        print(f"mjatt: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("mjatt: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
