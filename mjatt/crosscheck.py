@@ -10,12 +10,19 @@ disturbance table and limits, and with J and τ_w taken from the compiled MJCF t
 Per case: max over the samples of |ω_mj − ω_an| [rad/s], of the angle of q_mj⁻¹ ⊗ q_an [rad] and of
 |h_w,mj − h_w,an| [N m s], against the targets of issue "spine" §6.  The CLI lives elsewhere; the
 result is a plain JSON-serialisable dict.
+
+Each case also records MuJoCo's integrator, timestep and the wheel lag's ``dyntype``, because they
+decide the result: under RK4, MuJoCo 4.0.1 advances a ``filterexact`` activation with the RK4-averaged
+derivative times τ(1 − e^(−h/τ)), a first-order scheme (effective lag ≈ τ + h/2), while ``filter``
+gets the plain RK4 update (4th order).  Measured (h = 1 ms): PD closed loop max |Δω| = 1.9e-4 rad/s with
+``filterexact``, 2.8e-11 with ``filter``; open loop 2.6e-7 and 1e-15.
 """
 
 from __future__ import annotations
 
 import time
 
+import mujoco
 import numpy as np
 
 from mjatt.analytic.satellite import simulate_analytic
@@ -40,9 +47,12 @@ def open_loop_scenario(duration: float = 20.0):
     })
 
 
-def compare_satellite(scenario) -> dict:
-    """Run ``scenario`` in MuJoCo and in the analytic model; return the maximum deviations."""
-    model = load_model(scenario.model)
+def compare_satellite(scenario, model=None) -> dict:
+    """Run ``scenario`` in MuJoCo and in the analytic model; return the maximum deviations.
+
+    ``model``: an already compiled model instead of ``scenario.model`` (J and τ_w come from it).
+    """
+    model = model if model is not None else load_model(scenario.model)
     adapter = SatelliteAdapter(model)
     t0 = time.perf_counter()
     mj = simulate(scenario, model=model, progress=False)
@@ -64,6 +74,10 @@ def compare_satellite(scenario) -> dict:
         "max_h_w_diff": float(d_h.max()),
         "t_max_omega_diff": float(mj.times[int(np.argmax(d_omega))]),
         "quat_norm_error_analytic": float(an.quat_norm_error),
+        "integrator": mujoco.mjtIntegrator(model.opt.integrator).name.removeprefix("mjINT_"),
+        "timestep": float(model.opt.timestep),
+        "wheel_dyntype": mujoco.mjtDyn(int(model.actuator_dyntype[adapter.wheel_act[0]])).name
+        .removeprefix("mjDYN_").lower(),
         "wall_mujoco_s": t1 - t0, "wall_analytic_s": t2 - t1,
     }
 
@@ -90,5 +104,7 @@ def format_crosscheck(result: dict) -> str:
         lines.append(f"{name:<16}{c['duration']:>7g}{c['max_omega_diff']:>15.3e}{c['target_omega']:>9.0e}"
                      f"{c['max_angle_diff']:>15.3e}{c['target_angle']:>9.0e}{c['max_h_w_diff']:>15.3e}  "
                      + ("pass" if c["passed"] else "FAIL"))
+    c = next(iter(result["cases"].values()))
+    lines.append(f"MuJoCo {c['integrator']}, h = {c['timestep']:g} s, wheel lag dyntype {c['wheel_dyntype']}")
     lines.append("overall: " + ("pass" if result["passed"] else "FAIL"))
     return "\n".join(lines)

@@ -8,6 +8,7 @@ writer died before closing it (no footer) — every flushed chunk is there.
 from __future__ import annotations
 
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -60,7 +61,9 @@ def read_recording(path: str | Path) -> Recording:
     if not path.is_file():
         raise RecordingError(f"recording {str(path)!r} does not exist")
     try:
-        chunks = list(rr.chunk.RrdReader(str(path)).stream().to_chunks())
+        with warnings.catch_warnings():  # a file whose writer died has no footer: fine for stream()
+            warnings.simplefilter("ignore")
+            chunks = list(rr.chunk.RrdReader(str(path)).stream().to_chunks())
     except Exception as e:  # rerun raises several types for a corrupt or foreign file
         raise RecordingError(f"{path}: not a readable Rerun recording ({' '.join(str(e).split())[:200]})") from None
 

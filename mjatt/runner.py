@@ -72,8 +72,9 @@ def _sample_times(n: int, period: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _warning_text(data) -> str:
-    hits = [f"{w.name.removeprefix('mjWARN_')} ({data.warning[int(w)].number}×)"
-            for w in mujoco.mjtWarning if int(w) < len(data.warning) and data.warning[int(w)].number > 0]
+    hits = [f"{name.removeprefix('mjWARN_')} ({data.warning[int(w)].number}×)"
+            for name, w in mujoco.mjtWarning.__members__.items()
+            if int(w) < len(data.warning) and data.warning[int(w)].number > 0]
     return "MuJoCo warnings: " + ", ".join(hits) if hits else ""
 
 

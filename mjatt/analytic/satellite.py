@@ -87,7 +87,8 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
             the one a MuJoCo run used, if the law has memory.
         inertia: J (3×3) [kg m²] — the bus inertia the MJCF implies (``SatelliteAdapter.bus_inertia``).
         wheel_tau: τ_w per wheel (3,) [s] (``SatelliteAdapter.wheel_tau``).
-        torque_limit: (3, 2) [lo, hi] body-torque clip [N m]; required when ``scenario.saturation``.
+        torque_limit: (3, 2) [lo, hi] body-torque clip [N m]; required when ``scenario.saturation``
+            (``SatelliteAdapter.torque_limit``).  ``limits.max_rate`` is checked as in the runner.
         rtol, atol: DOP853 tolerances for each control segment.
     """
     f = eq11_rhs(inertia, np.broadcast_to(np.asarray(wheel_tau, float), (3,)))
@@ -103,6 +104,7 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
     times = ns / 1e9  # exactly the runner's sample instants
     dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
 
+    max_rate = scenario.limits["max_rate"]
     init = scenario.initial
     y = np.concatenate([init["omega"], init["quat"], init["h_w"], np.zeros(3)]).astype(float)
     out = np.zeros((n + 1, 13))
@@ -123,6 +125,9 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
             raise RuntimeError(f"analytic integration failed at t = {times[k]:.3f} s: {sol.message}")
         nfev += sol.nfev
         y = sol.y[:, -1]
+        if not np.all(np.abs(y[0:3]) <= max_rate):  # the runner's divergence limit (NaN fails too)
+            raise RuntimeError(f"analytic run diverged at t = {times[k + 1]:.3f} s: body rate beyond "
+                               f"limits.max_rate = {max_rate:g} rad/s")
     norm_err = float(np.max(np.abs(np.linalg.norm(out[:, 3:7], axis=1) - 1.0)))
     return AnalyticResult(times, out[:, 3:7], out[:, 0:3], out[:, 7:10], out[:, 10:13], torque_cmd,
                           norm_err, nfev)

@@ -1,0 +1,98 @@
+"""The mjatt command: runs, JSON, and one clear line with exit status 2 for every class of bad input."""
+
+import json
+import subprocess
+
+import pytest
+
+
+def run(cmd, *args, cwd=None):
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def test_run_prints_metrics_and_recording(mjatt_cmd, tmp_path):
+    out = tmp_path / "r.rrd"
+    p = run(mjatt_cmd, "run", "satellite-pd", "--set", "duration=20", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    assert "itae_omega" in p.stdout and str(out) in p.stdout and "rerun " in p.stdout
+    assert out.stat().st_size > 0
+    assert p.stderr == ""  # no progress bar when stderr is not a terminal
+
+
+def test_run_json_and_inspect_agree(mjatt_cmd, tmp_path):
+    """Round trip: metrics recomputed by inspect from the logged signals equal the run's own."""
+    out = tmp_path / "r.rrd"
+    p = run(mjatt_cmd, "run", "satellite-pd", "--set", "duration=30", "--out", str(out), "--json")
+    assert p.returncode == 0, p.stderr
+    ran = json.loads(p.stdout)
+    q = run(mjatt_cmd, "inspect", str(out), "--json")
+    assert q.returncode == 0, q.stderr
+    got = json.loads(q.stdout)
+    assert got["metrics_match"] is True
+    assert got["metrics_recomputed"] == ran["metrics"]
+    assert got["duration"] == 30.0 and got["scenario"]["name"] == "satellite-pd"
+    assert "/satellite/rate/omega" in got["entities"] and "/world/satellite" in got["entities"]
+    text = run(mjatt_cmd, "inspect", str(out))
+    assert "equal to the run's stored metrics: yes" in text.stdout
+
+
+def test_list(mjatt_cmd):
+    p = run(mjatt_cmd, "list", "--json")
+    data = json.loads(p.stdout)
+    assert "satellite-pd" in data["scenarios"] and "pd" in data["controllers"] and "satellite" in data["models"]
+
+
+BAD = [
+    (["run", "no-such-scenario"], "unknown scenario"),
+    (["run", "/nonexistent/x.toml"], "does not exist"),
+    (["run", "satellite-pd", "--set", "durration=3"], "did you mean 'duration'"),
+    (["run", "satellite-pd", "--set", "duration=abc"], "expected a number > 0"),
+    (["run", "satellite-pd", "--set", "duration=-5"], "expected a number > 0"),
+    (["run", "satellite-pd", "--set", "initial.omega=[1,2]"], "list of 3 numbers"),
+    (["run", "satellite-pd", "--controller", "pdx"], "did you mean 'pd'"),
+    (["run", "satellite-pd", "--set", "controller.kp=-1"], ">= 0"),
+    (["run", "satellite-pd", "--set", "model=nomodel"], "unknown model"),
+    (["run", "satellite-pd", "--set", "control_rate=333"], "whole number of model timesteps"),
+    (["run", "satellite-pd", "--out", "x.txt"], "must end in .rrd"),
+    (["run", "satellite-pd", "--set", "nokeyvalue"], "KEY=VALUE"),
+    (["inspect", "/nonexistent.rrd"], "does not exist"),
+    (["crosscheck", "rocket"], "allowed: satellite"),
+    (["frobnicate"], "invalid choice"),
+    (["run"], "required"),
+]
+
+
+@pytest.mark.parametrize("args,needle", BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_bad_input_one_line_exit_2(mjatt_cmd, tmp_path, args, needle):
+    p = run(mjatt_cmd, *args, cwd=tmp_path)
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mjatt: error:"), p.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in p.stderr and p.stdout == ""
+    assert not list(tmp_path.rglob("*.rrd"))  # bad input never leaves a recording behind
+
+
+def test_bad_files(mjatt_cmd, tmp_path):
+    """Malformed TOML, an MJCF that does not compile, a file that is not a recording."""
+    bad_toml = tmp_path / "bad.toml"
+    bad_toml.write_text("duration = \n")
+    bad_xml = tmp_path / "bad.xml"
+    bad_xml.write_text("<mujoco><worldbody><body><geom type='box'/></body></worldbody></mujoco>")
+    scen = tmp_path / "s.toml"
+    scen.write_text(f'model = "{bad_xml}"\nduration = 1.0\n')
+    junk = tmp_path / "junk.rrd"
+    junk.write_bytes(b"not a recording")
+    for args, needle in [(["run", str(bad_toml)], "not valid TOML"), (["run", str(scen)], "does not compile"),
+                         (["inspect", str(junk)], "not a readable Rerun recording")]:
+        p = run(mjatt_cmd, *args, cwd=tmp_path)
+        assert p.returncode == 2 and needle in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+def test_diverged_run_exits_1_and_keeps_recording(mjatt_cmd, tmp_path):
+    out = tmp_path / "d.rrd"
+    p = run(mjatt_cmd, "run", "satellite-pd", "--set", "controller.kd=[1e5,1e5,1e5]", "--out", str(out))
+    assert p.returncode == 1
+    assert "diverged at t = " in p.stderr and "Traceback" not in p.stderr
+    q = run(mjatt_cmd, "inspect", str(out), "--json")
+    assert q.returncode == 0 and json.loads(q.stdout)["run"]["status"] == "diverged"

@@ -1,0 +1,39 @@
+"""The built wheel ships the MJCF models and scenarios, and an installed copy finds them; README and CI
+agree on the test command."""
+
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.mark.slow
+def test_wheel_ships_models_and_finds_them_installed(tmp_path):
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path / "w"), str(ROOT)],
+                   check=True, capture_output=True, timeout=600)
+    wheel = next((tmp_path / "w").glob("mjatt-*.whl"))
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "mjatt/models_xml/satellite.xml" in names and "mjatt/scenarios/satellite-pd.toml" in names
+    target = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],
+                   check=True, capture_output=True, timeout=600)
+    code = ("import mjatt.resources as r, mujoco; p = r.model_path('satellite'); "
+            "assert str(p).startswith(%r), p; mujoco.MjModel.from_xml_path(str(p)); "
+            "assert r.scenario_path('satellite-pd').is_file(); print(p)") % str(target)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path,
+                       env={"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin"})
+    assert p.returncode == 0, p.stderr
+
+
+def test_readme_opens_with_two_commands_and_ci_runs_the_second():
+    readme = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```bash\n(.*?)\n```", readme, flags=re.S)
+    first, second = blocks[0].strip(), blocks[1].strip()
+    assert "mjatt run satellite-pd" in first and "pytest" in second
+    assert readme.index(first) < readme.index("##")  # they open the README
+    assert second in (ROOT / ".ci" / "run").read_text()

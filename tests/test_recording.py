@@ -1,0 +1,65 @@
+"""Recordings: layout, exact round trip, and a crash loses at most one chunk."""
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+
+from mjatt.inspect import read_recording
+from mjatt.runner import simulate
+from mjatt.scenario import load_scenario
+
+
+def test_round_trip_signals_and_times_exact(tmp_path):
+    r = simulate(load_scenario("satellite-pd", overrides=["duration=15"]), out=tmp_path / "a.rrd")
+    rec = read_recording(tmp_path / "a.rrd")
+    assert np.array_equal(rec.times, r.times)
+    for name, arr in r.signals.items():
+        assert np.array_equal(rec.signals[name], arr), name
+    assert rec.recompute_metrics().keys() == r.metrics.keys()
+    for k, v in r.metrics.items():
+        assert rec.stored_metrics[k] == v or (np.isnan(v) and np.isnan(rec.stored_metrics[k]))
+        got = rec.recompute_metrics()[k]
+        assert got == v or (np.isnan(v) and np.isnan(got))
+    for ent in ["/satellite/attitude/quat", "/satellite/attitude/error_angle", "/satellite/attitude/q_e",
+                "/satellite/rate/omega", "/satellite/wheels/speed", "/satellite/wheels/momentum",
+                "/satellite/control/torque_cmd", "/satellite/control/torque_applied", "/satellite/disturbance",
+                "/world/satellite", "/world/satellite/wheel_x", "/scenario"]:
+        assert ent in rec.entities, ent
+    assert rec.scenario["controller"]["name"] == "pd"
+
+
+def test_blueprint_stored(tmp_path):
+    import rerun as rr
+
+    simulate(load_scenario("satellite-pd", overrides=["duration=1"]), out=tmp_path / "b.rrd")
+    assert rr.chunk.RrdReader(str(tmp_path / "b.rrd")).blueprints()
+
+
+def test_crash_mid_run_keeps_flushed_chunks(tmp_path):
+    """A process killed at t = 50 s (os._exit, no cleanup) leaves a file with every flushed chunk."""
+    out = tmp_path / "crash.rrd"
+    script = textwrap.dedent(f"""
+        import os
+        from controllers.pd import QuaternionPD
+        from mjatt.runner import simulate
+        from mjatt.scenario import load_scenario
+
+        class Dies(QuaternionPD):
+            def compute(self, t, state):
+                if t >= 50.0:
+                    os._exit(3)
+                return super().compute(t, state)
+
+        sc = load_scenario("satellite-pd", overrides=["recording.chunk=500"])
+        simulate(sc, controller=Dies(reference=sc.make_reference()), out={str(out)!r})
+    """)
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 3, p.stderr
+    rec = read_recording(out)
+    assert rec.run_info == {}  # never closed
+    # chunks of 500 samples (5 s) were flushed up to t = 50 s: at most one chunk lost
+    assert 45.0 - 1e-9 <= rec.times[-1] < 50.0
+    assert len(rec.times) == round(rec.times[-1] * 100) + 1
+    assert np.all(np.isfinite(rec.signals["omega"]))
