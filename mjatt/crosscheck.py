@@ -30,7 +30,7 @@ from mjatt.models import load_model
 from mjatt.rotations import error_angle, qconj, qmul
 from mjatt.runner import simulate
 from mjatt.scenario import load_scenario, scenario_from_dict
-from mjatt.vehicles.satellite import SatelliteAdapter
+from mjatt.vehicles import ADAPTERS
 
 __all__ = ["TARGETS", "crosscheck_satellite", "format_crosscheck", "compare_satellite"]
 
@@ -53,7 +53,7 @@ def compare_satellite(scenario, model=None) -> dict:
     ``model``: an already compiled model instead of ``scenario.model`` (J and τ_w come from it).
     """
     model = model if model is not None else load_model(scenario.model)
-    adapter = SatelliteAdapter(model)
+    adapter = ADAPTERS[scenario.vehicle](model)
     t0 = time.perf_counter()
     mj = simulate(scenario, model=model, progress=False)
     t1 = time.perf_counter()

@@ -90,8 +90,8 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         model: an already compiled model to use instead of ``scenario.model``.
 
     A divergence stops the run: the samples up to it are returned and recorded, ``status`` is
-    ``"diverged"`` and ``message`` names the simulation time.  Ctrl-C closes the recording cleanly
-    (status ``"interrupted"``) and re-raises.
+    ``"diverged"`` and ``message`` names the simulation time.  Ctrl-C, or an exception raised by the
+    controller, closes the recording cleanly (status ``"interrupted"`` / ``"error"``) and re-raises.
     """
     m = model if model is not None else load_model(scenario.model)
     adapter = ADAPTERS[scenario.vehicle](m)
@@ -110,15 +110,14 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     n = scenario.n_samples
     ns, times = _sample_times(n, scenario.control_period)
     dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
-    dist[-1] = 0.0 if n > 0 else dist[-1]  # no disturbance is applied after the last sample
     ref_q, ref_w = scenario.make_reference().sample(times)
     lo, hi = adapter.torque_limit[:, 0], adapter.torque_limit[:, 1]
     saturate = scenario.saturation
 
     rows = n + 1
-    sig = {name: np.zeros((rows, 3)) for name in
-           ("omega", "h_w", "wheel_speed", "torque_demand", "torque_cmd", "torque_applied")}
-    sig["quat"] = np.zeros((rows, 4))
+    sig = {name: np.zeros((rows, w)) for name, w in adapter.SIGNALS.items()}
+    sig["torque_demand"] = np.zeros((rows, 3))
+    sig["torque_cmd"] = np.zeros((rows, 3))
     qpos = np.zeros((rows, m.nq))
     telemetry: dict[str, np.ndarray] = {}
 
@@ -127,9 +126,8 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     if out is not None:
         from mjatt.recording import Recorder
 
-        widths = {"quat": 4, "error_angle": 1, "q_e": 3, "omega": 3, "omega_error": 3, "ref_quat": 4,
-                  "ref_omega": 3, "wheel_speed": 3, "h_w": 3, "torque_demand": 3, "torque_cmd": 3,
-                  "torque_applied": 3, "disturbance": 3}
+        widths = dict(adapter.SIGNALS, error_angle=1, q_e=3, omega_error=3, ref_quat=4, ref_omega=3,
+                      torque_demand=3, torque_cmd=3, disturbance=3)
         widths.update(getattr(ctrl, "TELEMETRY", {}))
         recorder = Recorder(out, adapter.name, scenario.to_toml(), widths, m, adapter.root_body)
 
@@ -152,24 +150,16 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     status, message = "completed", ""
     wall0 = time.perf_counter()
     qp, qv = d.qpos, d.qvel
-    wq, ww = adapter.qpos_quat, adapter.qvel_omega
-    wheel_qv, spin, act_adr = adapter.wheel_qvel, adapter.spin_inertia, adapter.act_adr
+    ww = adapter.qvel_omega
+    read = adapter.read
     max_rate = scenario.limits["max_rate"]
     done = rows
     try:
         for k in range(rows):
             t = times[k]
-            # ---- sample k: state (copies) into the buffers
-            quat = qp[wq].copy()
-            omega = qv[ww].copy()
-            h_w = spin * (omega + qv[wheel_qv])
-            sig["quat"][k] = quat
-            sig["omega"][k] = omega
-            sig["h_w"][k] = h_w
-            sig["wheel_speed"][k] = qv[wheel_qv]
-            sig["torque_applied"][k] = -d.act[act_adr]
+            # ---- sample k: the adapter logs its signals and hands back the typed state
+            state = read(d, t, sig, k)
             qpos[k] = qp
-            state = adapter.state_from(t, quat, omega, h_w)
             torque = ctrl.compute(t, state)
             sig["torque_demand"][k] = torque
             if saturate:
@@ -200,11 +190,12 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
                 bar.update(times[k + 1])
     except SimulationDiverged as e:
         status, message, done = "diverged", str(e), k + 1
-    except KeyboardInterrupt:
-        status, message, done = "interrupted", f"interrupted at t = {times[k]:.3f} s", k
-        finish_rows(done)
+    except BaseException as e:  # Ctrl-C or an error in a controller: close the file readable, re-raise
+        status = "interrupted" if isinstance(e, KeyboardInterrupt) else "error"
+        message = f"{status} at t = {times[k]:.3f} s" + ("" if status == "interrupted" else f": {e!r}")
+        finish_rows(k)
         if recorder is not None:
-            recorder.close({}, {"status": status, "message": message, "end_time": float(times[max(done - 1, 0)])})
+            recorder.close({}, {"status": status, "message": message, "end_time": float(times[max(k - 1, 0)])})
         bar.close()
         raise
     finish_rows(done)

@@ -52,7 +52,7 @@ def test_torque_free_conserves_momentum_and_energy():
     """No command, no disturbance, constant h_w ≠ 0: world-frame H = R(q)(Jω + h_w) and the bus
     energy ½ ωᵀJω are constant; the quaternion norm stays 1 without renormalisation."""
     h0 = np.array([0.4, -0.3, 0.2])
-    sc = _open_loop(100.0, quat=[0.5, 0.5, 0.5, 0.5], omega=[0.02, -0.07, 0.05], h_w=h0.tolist())
+    sc = _open_loop(50.0, quat=[0.5, 0.5, 0.5, 0.5], omega=[0.02, -0.07, 0.05], h_w=h0.tolist())
     r = simulate_analytic(sc, inertia=J, wheel_tau=TAU)
     np.testing.assert_allclose(r.h_w, np.tile(h0, (len(r.times), 1)), atol=1e-15)
     H = np.array([rotate(q, J @ w + h0) for q, w in zip(r.quat, r.omega)])

@@ -63,7 +63,7 @@ def test_bus_has_free_joint(model):
     assert model.jnt_type[model.body_jntadr[bus]] == mujoco.mjtJoint.mjJNT_FREE
 
 
-@pytest.mark.parametrize("k, name", enumerate(WHEELS))
+@pytest.mark.parametrize("k, name", list(enumerate(WHEELS)))
 def test_wheel_joint_along_bus_axis(model, k, name):
     """Wheel joint i is an ideal hinge about bus axis e_i on a child body of the bus."""
     bus = _id(model, mujoco.mjtObj.mjOBJ_BODY, "bus")
@@ -78,7 +78,7 @@ def test_wheel_joint_along_bus_axis(model, k, name):
     assert model.dof_frictionloss[model.jnt_dofadr[j]] == 0.0
 
 
-@pytest.mark.parametrize("k, name", enumerate(WHEELS))
+@pytest.mark.parametrize("k, name", list(enumerate(WHEELS)))
 def test_wheel_inertia_and_com(model, k, name):
     """Wheel i has spin inertia I_s = 0.7259e-4 about its axis, I_s/2 transverse, CoM at the bus origin."""
     b = model.jnt_bodyid[_id(model, mujoco.mjtObj.mjOBJ_JOINT, name)]
@@ -125,7 +125,7 @@ def test_wheel_actuator_is_lagged_torque(model, name):
     assert model.actuator_actnum[a] == 1
 
 
-@pytest.mark.parametrize("k, name", enumerate(DISTURBANCES))
+@pytest.mark.parametrize("k, name", list(enumerate(DISTURBANCES)))
 def test_disturbance_actuator_is_body_torque(model, k, name):
     """Disturbance actuator k: unlimited, lag-free torque about bus axis k through site 'imu'."""
     a = _id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)

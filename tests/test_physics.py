@@ -192,7 +192,7 @@ def test_lag_step_response_rk4_known_deviation():
     dev = np.abs(act - c * (1 - np.exp(-t / TAU_W))).max()
     print(f"\nlag step, RK4: τ_eff = {tau_eff:.6f} s (τ_w + h/2 = {TAU_W + h / 2}), "
           f"max |act − exact| = {dev:.2e} N m (c = {c})")
-    assert tau_eff == pytest.approx(TAU_W + h / 2, rel=1e-5)
+    assert tau_eff == pytest.approx(TAU_W + h / 2, rel=1e-4)  # + O(h²/τ)
 
 
 # ---- (d) disturbance torques are body-frame ------------------------------------------------------

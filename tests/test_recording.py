@@ -63,3 +63,23 @@ def test_crash_mid_run_keeps_flushed_chunks(tmp_path):
     assert 45.0 - 1e-9 <= rec.times[-1] < 50.0
     assert len(rec.times) == round(rec.times[-1] * 100) + 1
     assert np.all(np.isfinite(rec.signals["omega"]))
+
+
+def test_controller_exception_closes_recording(tmp_path):
+    """An error inside a controller re-raises, and the file is closed with status 'error'."""
+    import pytest
+
+    from controllers.pd import QuaternionPD
+
+    class Breaks(QuaternionPD):
+        def compute(self, t, state):
+            if t >= 12.0:
+                raise ZeroDivisionError("boom")
+            return super().compute(t, state)
+
+    sc = load_scenario("satellite-pd", overrides=["duration=20"])
+    with pytest.raises(ZeroDivisionError):
+        simulate(sc, controller=Breaks(reference=sc.make_reference()), out=tmp_path / "e.rrd")
+    rec = read_recording(tmp_path / "e.rrd")
+    assert rec.run_info["status"] == "error" and "boom" in rec.run_info["message"]
+    assert len(rec.times) == 1200 and rec.times[-1] == 11.99

@@ -155,9 +155,22 @@ class SatelliteAdapter:
     def state(self, data, t: float) -> AttitudeState:
         return AttitudeState(t, self.quat(data), self.omega(data), self.wheel_momentum(data))
 
-    @staticmethod
-    def state_from(t: float, quat: np.ndarray, omega: np.ndarray, h_w: np.ndarray) -> AttitudeState:
-        """The typed state from already-read arrays (the runner's hot loop reads them once)."""
+    #: signals :meth:`read` logs at every control sample → number of components
+    SIGNALS = {"quat": 4, "omega": 3, "h_w": 3, "wheel_speed": 3, "torque_applied": 3}
+
+    def read(self, data, t: float, buffers: dict[str, np.ndarray], k: int) -> AttitudeState:
+        """The state at sample ``k`` (time ``t``); also writes row ``k`` of each :attr:`SIGNALS` buffer.
+
+        Called once per control period by the runner: the arrays are read once and shared.
+        """
+        quat = data.qpos[self.qpos_quat].copy()
+        omega = data.qvel[self.qvel_omega].copy()
+        h_w = self.wheel_momentum(data)
+        buffers["quat"][k] = quat
+        buffers["omega"][k] = omega
+        buffers["h_w"][k] = h_w
+        buffers["wheel_speed"][k] = data.qvel[self.wheel_qvel]
+        buffers["torque_applied"][k] = -data.act[self.act_adr]
         return AttitudeState(t, quat, omega, h_w)
 
     # ---- commands ---------------------------------------------------------------------------
