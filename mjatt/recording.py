@@ -198,7 +198,8 @@ class Recorder:
 
     def close(self, metrics: dict[str, float], run_info: dict) -> None:
         """Store the metrics and the run's status as properties, then close the file."""
-        self.rec.send_property("metrics", rr.AnyValues(**{k: float(v) for k, v in metrics.items()}))
+        if metrics:
+            self.rec.send_property("metrics", rr.AnyValues(**{k: float(v) for k, v in metrics.items()}))
         self.rec.send_property("run", rr.AnyValues(**run_info))
         self.rec.flush()
         self.rec.disconnect()
