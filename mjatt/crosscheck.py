@@ -15,7 +15,8 @@ Each case also records MuJoCo's integrator, timestep and the wheel lag's ``dynty
 decide the result: under RK4, MuJoCo 4.0.1 advances a ``filterexact`` activation with the RK4-averaged
 derivative times τ(1 − e^(−h/τ)), a first-order scheme (effective lag ≈ τ + h/2), while ``filter``
 gets the plain RK4 update (4th order).  Measured (h = 1 ms): PD closed loop max |Δω| = 1.9e-4 rad/s with
-``filterexact``, 2.8e-11 with ``filter``; open loop 2.6e-7 and 1e-15.
+``filterexact``, 2.8e-11 with ``filter``; open loop 2.6e-7 and 1e-15.  The shipped model therefore
+uses ``filter`` (see the header of ``models_xml/satellite.xml``).
 """
 
 from __future__ import annotations

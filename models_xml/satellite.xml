@@ -19,7 +19,12 @@
 
   Actuators
     wheel_x/y/z: ctrl = wheel motor torque command T_w [N m] (stator -> rotor), through the first-order
-      lag tau_w = 0.1 s (filterexact: exact exponential update).  The activation is hdot_w, and the bus
+      lag tau_w = 0.1 s.  dyntype="filter", not "filterexact": under the RK4 integrator MuJoCo 4.0.1
+      integrates a "filter" activation with RK4 itself (4th order: act error 3e-12 after a 0.5 s step),
+      while "filterexact" receives the RK4-averaged act_dot and applies the exponential decay a second
+      time, which makes the lag first-order accurate (effective tau = tau + h/2; act error 1.7e-4 N m,
+      and the PD cross-check off by 1.9e-4 rad/s).  "filterexact" is exact only under Euler/implicit.
+      (tests/test_physics.py pins both facts.)  The activation is hdot_w, and the bus
       feels T_c = -hdot_w (thesis eq 6, 9).  ctrlrange is the +-1 N m wheel limit of Table 1; scenarios
       decide whether it is enforced (mjatt switches actuator_ctrllimited at run time).
     disturbance_x/y/z: external torque on the bus [N m] about the bus x/y/z axes (site frame = body
@@ -38,7 +43,7 @@
       <!-- Hinge without damping, friction or armature: the wheels are ideal, as in thesis eq 9. -->
       <joint type="hinge" damping="0" armature="0" frictionloss="0"/>
       <geom type="cylinder" size="0.05 0.01" rgba="0.85 0.55 0.1 1"/>
-      <general dyntype="filterexact" dynprm="0.1" gaintype="fixed" gainprm="1" biastype="none"
+      <general dyntype="filter" dynprm="0.1" gaintype="fixed" gainprm="1" biastype="none"
                ctrlrange="-1 1" ctrllimited="true"/>
     </default>
     <default class="disturbance">

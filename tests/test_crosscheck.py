@@ -7,17 +7,13 @@ from __future__ import annotations
 
 import json
 
-import mujoco
 import numpy as np
 import pytest
 
-import mjatt.runner as runner
 from mjatt.analytic.satellite import simulate_analytic
-from mjatt.crosscheck import TARGETS, compare_satellite, crosscheck_satellite, format_crosscheck
-from mjatt.models import load_model
-from mjatt.rotations import qmul, rotate
+from mjatt.crosscheck import TARGETS, crosscheck_satellite, format_crosscheck
+from mjatt.rotations import rotate
 from mjatt.scenario import load_scenario, scenario_from_dict
-from mjatt.vehicles.satellite import SatelliteAdapter
 
 J = np.diag([50.0, 75.0, 100.0])
 TAU = 0.1
@@ -100,13 +96,6 @@ def result():
     return crosscheck_satellite()  # open loop 20 s + PD 200 s: ~15 s in all
 
 
-def _shipped_lag_is_first_order() -> bool:
-    m = load_model("satellite")
-    a = SatelliteAdapter(m)
-    return (m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-            and bool(np.all(m.actuator_dyntype[a.wheel_act] == mujoco.mjtDyn.mjDYN_FILTEREXACT)))
-
-
 def test_open_loop_meets_target(result):
     c = result["cases"]["open_loop"]
     assert c["max_omega_diff"] <= TARGETS["open_loop"][0], c
@@ -114,10 +103,6 @@ def test_open_loop_meets_target(result):
     assert c["passed"]
 
 
-@pytest.mark.xfail(_shipped_lag_is_first_order(), strict=True,
-                   reason="MuJoCo 4.0.1 RK4 advances a filterexact activation to first order only "
-                          "(act += RK4-mean act_dot · τ(1−e^(−h/τ)), effective lag ≈ τ + h/2): max |Δω| "
-                          "≈ 1.9e-4 rad/s in the PD transient; dyntype='filter' under RK4 gives 3e-11")
 def test_closed_loop_pd_meets_target(result):
     c = result["cases"]["closed_loop_pd"]
     assert c["max_omega_diff"] <= TARGETS["closed_loop_pd"][0], c
@@ -130,25 +115,3 @@ def test_result_is_json_and_formats(result):
     assert back == result
     text = format_crosscheck(result)
     assert "open_loop" in text and "closed_loop_pd" in text and "overall" in text
-
-
-def test_rk4_filter_lag_agrees_to_roundoff(monkeypatch):
-    """Diagnosis of the closed-loop gap: the same PD transient with the wheel lag switched to
-    ``dyntype='filter'`` (RK4-integrated under RK4) agrees with eq 11 to ~1e-11 — so the analytic
-    model, J, the sign convention, the sampling and h_w are right, and the gap is MuJoCo's
-    filterexact-under-RK4 update."""
-
-    class AcceptFilter(SatelliteAdapter):  # the shipped adapter insists on filterexact
-        def __init__(self, model):
-            saved = model.actuator_dyntype.copy()
-            model.actuator_dyntype[:] = np.where(saved == mujoco.mjtDyn.mjDYN_FILTER,
-                                                 mujoco.mjtDyn.mjDYN_FILTEREXACT, saved)
-            super().__init__(model)
-            model.actuator_dyntype[:] = saved
-
-    monkeypatch.setitem(runner.ADAPTERS, "satellite", AcceptFilter)
-    m = load_model("satellite")
-    m.actuator_dyntype[SatelliteAdapter(m).wheel_act] = mujoco.mjtDyn.mjDYN_FILTER
-    c = compare_satellite(load_scenario("satellite-pd", overrides=["duration=5.0"]), model=m)
-    assert c["wheel_dyntype"] == "filter"
-    assert c["max_omega_diff"] < 1e-9 and c["max_angle_diff"] < 1e-9, c

@@ -110,12 +110,13 @@ def test_system_com_at_bus_origin(model):
 
 @pytest.mark.parametrize("name", WHEELS)
 def test_wheel_actuator_is_lagged_torque(model, name):
-    """Wheel actuator: joint torque through an exact first-order lag, τ_w = 0.1 s, ctrlrange ±1 N m."""
+    """Wheel actuator: joint torque through a first-order lag τ_w = 0.1 s ('filter': RK4-integrated
+    under the RK4 integrator, see tests/test_physics.py), ctrlrange ±1 N m."""
     a = _id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
     assert model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
     assert model.actuator_trnid[a, 0] == _id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
     np.testing.assert_array_equal(model.actuator_gear[a], [1, 0, 0, 0, 0, 0])
-    assert model.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_FILTEREXACT
+    assert model.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_FILTER
     assert model.actuator_dynprm[a, 0] == TAU_W
     assert model.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
     assert model.actuator_gainprm[a, 0] == 1.0

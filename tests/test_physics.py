@@ -88,9 +88,8 @@ def test_adapter_body_torque_through_the_lag():
     expected = T / J_DIAG * (t - TAU_W * (1 - np.exp(-t / TAU_W)))
     err = np.abs(ad.omega(d) - expected)
     print(f"\nadapter through the lag, {t:.3f} s: |ω − closed form| = {err} rad/s")
-    # Tolerance: one step of rate, |J⁻¹T| h.  MuJoCo 4.0.1's RK4 makes the filterexact lag behave as
-    # τ_eff ≈ τ_w + h/2 (see test_lag_step_response_rk4_*), which shifts ω by about |J⁻¹T| h/2 here.
-    np.testing.assert_array_less(err, np.abs(T / J_DIAG) * m.opt.timestep)
+    # RK4 on the whole state, lag included ('filter'): the closed form holds to roundoff.
+    np.testing.assert_array_less(err, 1e-12)
     # after 20 τ_w the lag has settled: the bus accelerates at +J⁻¹T (sign pinned through the adapter)
     mujoco.mj_forward(m, d)
     np.testing.assert_allclose(d.qacc[ad.qvel_omega], T / J_DIAG, rtol=1e-7)
@@ -149,10 +148,12 @@ def test_torque_free_conservation_1000s():
 STEP_TIMES = (1, 2, 10, 100, 250, 1000)  # steps of 1 ms
 
 
-def _lag_step(integrator):
+def _lag_step(integrator, dyntype=None):
     """act of wheel_x after a ctrl step c = 0.7 from act = 0, at STEP_TIMES."""
     m, d, ad = _fresh()
     m.opt.integrator = integrator
+    if dyntype is not None:
+        m.actuator_dyntype[ad.wheel_act] = dyntype
     c = 0.7
     d.ctrl[ad.wheel_act[0]] = c
     t, act, n = [], [], 0
@@ -164,33 +165,34 @@ def _lag_step(integrator):
     return c, m.opt.timestep, np.array(t), np.array(act)
 
 
-def test_lag_step_response_exact_exponential():
-    """filterexact with τ_w = 0.1: a ctrl step c gives act(t) = c (1 − e^(−t/τ_w)) to 1e-12 (Euler)."""
-    c, _, t, act = _lag_step(mujoco.mjtIntegrator.mjINT_EULER)
-    err = np.abs(act - c * (1 - np.exp(-t / TAU_W)))
-    print(f"\nlag step, Euler integrator: max error {err.max():.2e}")
-    np.testing.assert_array_less(err, 1e-12)
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "MuJoCo 4.0.1 RK4 passes the RK4-averaged act_dot to the filterexact update "
-    "act += act_dot·τ(1 − e^(−h/τ)), applying the decay twice: τ_eff ≈ τ + h/2 (0.5 % here)"))
-def test_lag_step_response_rk4_exact():
-    """Under the shipped RK4 integrator, act(t) = c (1 − e^(−t/τ_w)) to 1e-12 (fails in MuJoCo 4.0.1)."""
+def test_lag_step_response_shipped_model():
+    """Shipped model (dyntype='filter', RK4): a ctrl step c gives act(t) = c (1 − e^(−t/τ_w)) to 1e-10."""
+    m, _, _ = _fresh()
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     c, _, t, act = _lag_step(mujoco.mjtIntegrator.mjINT_RK4)
+    err = np.abs(act - c * (1 - np.exp(-t / TAU_W)))
+    print(f"\nlag step, shipped model (filter, RK4): max error {err.max():.2e} N m")
+    np.testing.assert_array_less(err, 1e-10)
+
+
+def test_filterexact_is_exact_only_under_euler():
+    """Why the model uses 'filter': filterexact is exact under Euler (1e-12) ..."""
+    c, _, t, act = _lag_step(mujoco.mjtIntegrator.mjINT_EULER, mujoco.mjtDyn.mjDYN_FILTEREXACT)
     np.testing.assert_array_less(np.abs(act - c * (1 - np.exp(-t / TAU_W))), 1e-12)
 
 
-def test_lag_step_response_rk4_known_deviation():
-    """Under RK4 the lag is geometric with ρ = 1 − (1 − r/2 + r²/6 − r³/24)(1 − e^(−r)), r = h/τ_w."""
-    c, h, t, act = _lag_step(mujoco.mjtIntegrator.mjINT_RK4)
+def test_filterexact_under_rk4_is_first_order():
+    """... but under RK4 MuJoCo 4.0.1 feeds it the RK4-averaged act_dot and applies the decay twice:
+    the lag is geometric with ρ = 1 − (1 − r/2 + r²/6 − r³/24)(1 − e^(−r)), r = h/τ_w, i.e.
+    τ_eff ≈ τ_w + h/2.  If MuJoCo changes this, this test fails: revisit the model's dyntype."""
+    c, h, t, act = _lag_step(mujoco.mjtIntegrator.mjINT_RK4, mujoco.mjtDyn.mjDYN_FILTEREXACT)
     r = h / TAU_W
     rho = 1 - (1 - r / 2 + r * r / 6 - r**3 / 24) * (1 - np.exp(-r))
     n = np.array(STEP_TIMES)
     np.testing.assert_allclose(act, c * (1 - rho**n), rtol=0, atol=1e-13)
     tau_eff = -h / np.log(rho)
     dev = np.abs(act - c * (1 - np.exp(-t / TAU_W))).max()
-    print(f"\nlag step, RK4: τ_eff = {tau_eff:.6f} s (τ_w + h/2 = {TAU_W + h / 2}), "
+    print(f"\nfilterexact under RK4: τ_eff = {tau_eff:.6f} s (τ_w + h/2 = {TAU_W + h / 2}), "
           f"max |act − exact| = {dev:.2e} N m (c = {c})")
     assert tau_eff == pytest.approx(TAU_W + h / 2, rel=1e-4)  # + O(h²/τ)
 

@@ -81,8 +81,10 @@ class SatelliteAdapter:
         #: wheel spin inertia I_s per axis [kg m^2]
         self.spin_inertia = np.array([model.body_inertia[b][i] for i, b in enumerate(wheel_bodies)])
         self.wheel_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, w) for w in WHEELS])
-        if np.any(model.actuator_dyntype[self.wheel_act] != mujoco.mjtDyn.mjDYN_FILTEREXACT):
-            raise ModelError("wheel actuators must use dyntype='filterexact' (first-order lag)")
+        lag_types = (mujoco.mjtDyn.mjDYN_FILTER, mujoco.mjtDyn.mjDYN_FILTEREXACT)
+        if not np.all(np.isin(model.actuator_dyntype[self.wheel_act], lag_types)):
+            raise ModelError("wheel actuators need a first-order lag: dyntype='filter' (exact to RK4 order "
+                             "under integrator='RK4') or 'filterexact' (exact under Euler/implicit)")
         self.act_adr = np.array([model.actuator_actadr[a] for a in self.wheel_act])
         self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in DISTURBANCES])
         self.wheel_tau = model.actuator_dynprm[self.wheel_act, 0].copy()
