@@ -66,11 +66,6 @@ def derived_signals(quat, omega, ref_quat, ref_omega) -> dict[str, np.ndarray]:
     return {"q_e": q_er[:, 1:], "error_angle": error_angle(q_er), "omega_error": ref_omega - omega}
 
 
-def _sample_times(n: int, period: float) -> tuple[np.ndarray, np.ndarray]:
-    ns = np.round(np.arange(n + 1) * (period * 1e9)).astype(np.int64)
-    return ns, ns / 1e9
-
-
 def _warning_text(data) -> str:
     hits = [f"{name.removeprefix('mjWARN_')} ({data.warning[int(w)].number}×)"
             for name, w in mujoco.mjtWarning.__members__.items()
@@ -108,7 +103,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     adapter.set_state(d, init["quat"], init["omega"], init["h_w"])
 
     n = scenario.n_samples
-    ns, times = _sample_times(n, scenario.control_period)
+    ns, times = scenario.sample_times()
     dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
     ref_q, ref_w = scenario.make_reference().sample(times)
     lo, hi = adapter.torque_limit[:, 0], adapter.torque_limit[:, 1]

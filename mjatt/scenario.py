@@ -128,6 +128,15 @@ class Scenario:
         """Control periods in the run (the run logs ``n_samples + 1`` samples, both ends included)."""
         return int(round(self.duration * self.control_rate))
 
+    def sample_times(self) -> tuple[np.ndarray, np.ndarray]:
+        """The control instants as integer ns ``round(k · period · 1e9)`` and as seconds (those / 1e9).
+
+        Every engine (MuJoCo runner, analytic model) samples at exactly these times, and a recording
+        (which stores ns) gives them back bit for bit.
+        """
+        ns = np.round(np.arange(self.n_samples + 1) * (self.control_period * 1e9)).astype(np.int64)
+        return ns, ns / 1e9
+
     def make_reference(self):
         from mjatt.state import ConstantAttitude
 

@@ -18,7 +18,7 @@ cross-check (:mod:`mjatt.crosscheck`) takes them from the MJCF through
 file rather than the thesis's rounded diag(50, 75, 100).  This module itself imports no simulator.
 
 The run mirrors :func:`mjatt.runner.simulate`: the controller (a fresh instance, ``reset()``) is
-sampled at ``t_k = round(k · period · 1e9) / 1e9`` with :class:`mjatt.state.AttitudeState`, its
+sampled at the scenario's control instants (:meth:`mjatt.scenario.Scenario.sample_times`) with :class:`mjatt.state.AttitudeState`, its
 torque and the disturbance table (:func:`mjatt.disturbances.sample_all`, the scenario's seed) are
 held over each control period, and eq 11 is integrated segment by segment with DOP853.  The
 quaternion is *not* renormalised (its norm error is reported in ``AnalyticResult.quat_norm_error``).
@@ -100,8 +100,7 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
         lo, hi = np.asarray(torque_limit, float)[:, 0], np.asarray(torque_limit, float)[:, 1]
 
     n = scenario.n_samples
-    ns = np.round(np.arange(n + 1) * (scenario.control_period * 1e9)).astype(np.int64)
-    times = ns / 1e9  # exactly the runner's sample instants
+    _, times = scenario.sample_times()  # exactly the runner's sample instants
     dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
 
     max_rate = scenario.limits["max_rate"]
