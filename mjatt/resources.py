@@ -44,34 +44,29 @@ def _suggest(name: str, names: list[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+def _resolve(name_or_path: str | Path, kind: str, folder: Path, suffix: str) -> Path:
+    """An existing file path as given, else the shipped ``folder/<name><suffix>``.
+
+    A bare file name with the suffix (``satellite.xml``) also finds the shipped file.
+    """
+    p = Path(name_or_path)
+    if p.is_file():
+        return p
+    names = sorted(f.stem for f in folder.glob(f"*{suffix}"))
+    shipped = folder / (p.name if p.suffix == suffix else f"{p.name}{suffix}")
+    if p.parent == Path(".") and shipped.is_file():
+        return shipped
+    if p.suffix == suffix or p.parent != Path("."):
+        raise ResourceError(f"{kind} file {str(p)!r} does not exist; shipped {kind}s: {', '.join(names)}")
+    raise ResourceError(f"unknown {kind} {str(p)!r}{_suggest(str(p), names)}; shipped {kind}s: "
+                        f"{', '.join(names)}, or give a path to a {suffix} file")
+
+
 def model_path(name_or_path: str | Path) -> Path:
     """A shipped model's file by name (``"satellite"``), or an existing MJCF path."""
-    p = Path(name_or_path)
-    if p.suffix == ".xml" or p.parent != Path("."):
-        if p.is_file():
-            return p
-        shipped = models_dir() / p.name
-        if p.parent == Path(".") and shipped.is_file():
-            return shipped
-        raise ResourceError(f"model file {str(p)!r} does not exist; shipped models: {', '.join(model_names())}")
-    shipped = models_dir() / f"{name_or_path}.xml"
-    if shipped.is_file():
-        return shipped
-    names = model_names()
-    raise ResourceError(f"unknown model {str(name_or_path)!r}{_suggest(str(name_or_path), names)}; "
-                        f"shipped models: {', '.join(names)}, or give a path to an .xml file")
+    return _resolve(name_or_path, "model", models_dir(), ".xml")
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
     """A shipped scenario by name (``"satellite-pd"``), or an existing TOML path."""
-    p = Path(name_or_path)
-    if p.is_file():
-        return p
-    if p.suffix == ".toml" or p.parent != Path("."):
-        raise ResourceError(f"scenario file {str(p)!r} does not exist")
-    shipped = scenarios_dir() / f"{name_or_path}.toml"
-    if shipped.is_file():
-        return shipped
-    names = scenario_names()
-    raise ResourceError(f"unknown scenario {str(name_or_path)!r}{_suggest(str(name_or_path), names)}; "
-                        f"shipped scenarios: {', '.join(names)}, or give a path to a .toml file")
+    return _resolve(name_or_path, "scenario", scenarios_dir(), ".toml")
