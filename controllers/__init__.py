@@ -7,20 +7,34 @@
 from controllers.base import Controller, Param, ParamError
 from controllers.open_loop import OpenLoopTorque
 from controllers.pd import QuaternionPD
+from controllers.pdbeta import PDBeta
+from controllers.smc import PDSMC, PDBetaSMC, PDBetaSMCPowerRate, PDSMCPowerRate
 
 #: scenario name → (class, one-line description with the paper reference)
 REGISTRY = {
     "pd": (QuaternionPD, "quaternion PD, thesis eq 18 (paper 000)"),
+    "pd_beta": (PDBeta, "fractional PD^β, thesis eq 20 (paper 000)"),
+    "pd_smc": (PDSMC, "PD sliding mode (sgn or boundary layer φ), thesis eq 21–28 (paper 000)"),
+    "pd_smc_rl": (PDSMCPowerRate, "PD-SMC with power-rate reaching law, thesis eq 29–30 (paper 000)"),
+    "pd_beta_smc": (PDBetaSMC, "PD^β sliding mode, thesis eq 31–34 (paper 000)"),
+    "pd_beta_smc_rl": (PDBetaSMCPowerRate, "PD^β-SMC with power-rate reaching law, thesis eq 35–36 (paper 000)"),
     "open_loop": (OpenLoopTorque, "open-loop sinusoidal body torque (cross-checks)"),
 }
 
-__all__ = ["REGISTRY", "Controller", "Param", "ParamError", "QuaternionPD", "OpenLoopTorque", "make"]
+__all__ = ["REGISTRY", "Controller", "Param", "ParamError", "QuaternionPD", "PDBeta", "PDSMC", "PDSMCPowerRate",
+           "PDBetaSMC", "PDBetaSMCPowerRate", "OpenLoopTorque", "make"]
 
 
-def make(name: str, reference=None, **params):
-    """Construct the law registered as ``name`` with validated ``params``."""
+def make(name: str, reference=None, sample_time: float | None = None, **params):
+    """Construct the law registered as ``name`` with validated ``params``.
+
+    ``sample_time`` [s] (the control period) is passed to laws with memory (``SAMPLED = True``:
+    fractional operators need a fixed step) and ignored by the others.
+    """
     try:
         cls = REGISTRY[name][0]
     except KeyError:
         raise ParamError(f"unknown controller {name!r}; allowed: {', '.join(sorted(REGISTRY))}") from None
+    if getattr(cls, "SAMPLED", False):
+        return cls(reference=reference, sample_time=sample_time, **params)
     return cls(reference=reference, **params)

@@ -43,7 +43,7 @@ class Param:
     """One declared controller parameter.
 
     kind: ``"float"`` (a number), ``"vec3"`` (three numbers; a single number is broadcast),
-    ``"int"`` or ``"bool"``.  ``low``/``high`` bound every component (inclusive unless
+    ``"vec2"`` (two numbers), ``"int"``, ``"bool"`` or ``"str"`` (one of ``choices``).  ``low``/``high`` bound every component (inclusive unless
     ``strict_low``).  ``doc`` says what it is, with units.
     """
 
@@ -53,20 +53,27 @@ class Param:
     low: float | None = None
     high: float | None = None
     strict_low: bool = False
+    choices: tuple[str, ...] = ()
 
     def allowed(self) -> str:
-        what = {"float": "a number", "vec3": "a number or a list of 3 numbers", "int": "an integer",
-                "bool": "true or false"}[self.kind]
+        if self.kind == "str":
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        what = {"float": "a number", "vec3": "a number or a list of 3 numbers", "vec2": "a list of 2 numbers",
+                "int": "an integer", "bool": "true or false"}[self.kind]
         lo = "" if self.low is None else (f" > {self.low:g}" if self.strict_low else f" >= {self.low:g}")
         hi = "" if self.high is None else f" <= {self.high:g}"
         bounds = (lo + (" and" if lo and hi else "") + hi) if (lo or hi) else ""
-        return what + (f", each{bounds}" if bounds and self.kind == "vec3" else bounds)
+        return what + (f", each{bounds}" if bounds and self.kind.startswith("vec") else bounds)
 
     def coerce(self, name: str, value: Any) -> Any:
         """Check ``value`` and return it in canonical form (vec3 → float ndarray (3,))."""
         bad = ParamError(f"{name} = {value!r} is not allowed: expected {self.allowed()}")
         if self.kind == "bool":
             if not isinstance(value, bool):
+                raise bad
+            return value
+        if self.kind == "str":
+            if value not in self.choices:
                 raise bad
             return value
         if self.kind == "int":
@@ -79,10 +86,11 @@ class Param:
                 raise bad
             out = float(value)
             comps = [out]
-        elif self.kind == "vec3":
-            if isinstance(value, (int, float)) and not isinstance(value, bool):
+        elif self.kind in ("vec3", "vec2"):
+            size = int(self.kind[-1])
+            if self.kind == "vec3" and isinstance(value, (int, float)) and not isinstance(value, bool):
                 value = [value] * 3
-            if (not isinstance(value, (list, tuple, np.ndarray)) or len(value) != 3
+            if (not isinstance(value, (list, tuple, np.ndarray)) or len(value) != size
                     or any(isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) for v in value)):
                 raise bad
             out = np.array(value, dtype=float)

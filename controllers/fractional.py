@@ -69,7 +69,7 @@ class GrunwaldLetnikov:
     (full memory: m = k, so a 200 s run at h = 10 ms, 20 001 samples × 3 channels, is ≈ 6e4 flops at the
     last step).  Memory: (m+1) weights + (m+1)·n_channels history doubles, twice the history for the
     ring; full memory holds capacity ≥ samples so far — ≈ 0.64 MB for ``max_samples=20001`` × 3,
-    up to 2× that if it had to grow by doubling.  Measured (numpy 2.4, timeit): ≈ 17 µs per update at
+    up to 2× that if it had to grow by doubling.  Measured (numpy 2.4, timeit): ≈ 12–17 µs per update at
     20 000 samples × 3 channels; a whole 20 001-sample full-memory run ≈ 0.13 s.
     """
 

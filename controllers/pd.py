@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.base import DeclaredParams, Param
+from mjatt.rotations import attitude_error
 from mjatt.state import AttitudeState, ConstantAttitude
 
 __all__ = ["QuaternionPD", "THESIS_KP", "THESIS_KD"]
@@ -46,14 +47,5 @@ class QuaternionPD(DeclaredParams):
 
     def compute(self, t: float, state: AttitudeState) -> np.ndarray:
         q_r, w_r = self.reference(t)
-        # q_er = q_s^-1 ⊗ q_r written out (eq 16): one small product per sample, no temporaries.
-        sw, sx, sy, sz = state.quat
-        rw, rx, ry, rz = q_r
-        ew = sw * rw + sx * rx + sy * ry + sz * rz
-        ex = sw * rx - sx * rw - sy * rz + sz * ry
-        ey = sw * ry + sx * rz - sy * rw - sz * rx
-        ez = sw * rz - sx * ry + sy * rx - sz * rw
-        if ew < 0.0:  # short way round
-            ex, ey, ez = -ex, -ey, -ez
-        q_e = np.array((ex, ey, ez))
+        q_e = attitude_error(state.quat, q_r)[1:]  # eq 16, short way
         return 2.0 * self.kp * q_e + self.kd * (w_r - state.omega)

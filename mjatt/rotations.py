@@ -24,6 +24,7 @@ import numpy as np
 __all__ = [
     "attitude_error",
     "error_angle",
+    "error_kinematics",
     "from_axis_angle",
     "from_scalar_last",
     "normalize",
@@ -109,9 +110,29 @@ def attitude_error(q_s: np.ndarray, q_r: np.ndarray) -> np.ndarray:
     ``q_s`` is the measured attitude, ``q_r`` the reference; both w-first.  Works on (..., 4) arrays.
     The vector part ``q_er[..., 1:]`` is the thesis's ``q_e``.
     """
+    if np.ndim(q_s) == 1 and np.ndim(q_r) == 1:  # one sample: scalar arithmetic, ~10x faster
+        sw, sx, sy, sz = q_s
+        rw, rx, ry, rz = q_r
+        e = np.array((sw * rw + sx * rx + sy * ry + sz * rz,
+                      sw * rx - sx * rw - sy * rz + sz * ry,
+                      sw * ry + sx * rz - sy * rw - sz * rx,
+                      sw * rz - sx * ry + sy * rx - sz * rw))
+        return -e if e[0] < 0.0 else e
     q_er = qmul(qconj(q_s), q_r)
     sign = np.where(q_er[..., :1] < 0.0, -1.0, 1.0)
     return q_er * sign
+
+
+def error_kinematics(q_er: np.ndarray) -> np.ndarray:
+    """Q_e with ``q̇_e = ½ Q_e ω_e`` for the error of :func:`attitude_error` and ω_e = ω_r − ω_s, at a
+    constant reference (the thesis's case): ``Q_e = w I − [q_e×]``.
+
+    The thesis prints (eq 24–25) ``Q_e = q_e4 I + [q_e×]``, which belongs to the opposite error
+    convention; with its own eq 16 and ω_e = ω_r − ω_s the cross term changes sign (checked by finite
+    differences in tests/test_smc.py).
+    """
+    w, x, y, z = q_er
+    return np.array([[w, z, -y], [-z, w, x], [y, -x, w]])
 
 
 def error_angle(q_er: np.ndarray) -> np.ndarray:

@@ -144,7 +144,8 @@ class Scenario:
 
     def make_controller(self):
         params = {k: v for k, v in self.controller.items() if k != "name"}
-        return controllers.make(self.controller["name"], reference=self.make_reference(), **params)
+        return controllers.make(self.controller["name"], reference=self.make_reference(),
+                                sample_time=self.control_period, **params)
 
     def make_disturbances(self) -> list:
         out = []

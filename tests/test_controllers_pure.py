@@ -32,8 +32,10 @@ def test_importing_and_computing_loads_no_simulator():
 
 def test_every_law_follows_the_protocol():
     state = AttitudeState(0.0, np.array([0.5, 0.5, 0.5, 0.5]), np.array([0.02, -0.07, 0.05]), np.zeros(3))
+    import controllers
+
     for name, (cls, doc) in REGISTRY.items():
-        c = cls()
+        c = controllers.make(name, sample_time=0.01)
         c.reset()
         u = c.compute(0.0, state)
         assert np.shape(u) == (3,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
