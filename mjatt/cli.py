@@ -100,8 +100,9 @@ def _cmd_list(args) -> int:
         print(json.dumps({"scenarios": scen, "controllers": ctrls, "models": models}, indent=2))
         return 0
     print("scenarios (mjatt run NAME):")
+    width = max(map(len, scen), default=0)
     for n, d in scen.items():
-        print(f"  {n:<24} {d}")
+        print(f"  {n:<{width}}  {d}")
     print("controllers (--controller NAME, parameters for --set controller.KEY=VALUE):")
     for n, c in ctrls.items():
         print(f"  {n:<24} {c['description']}")
@@ -217,6 +218,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mjatt: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # e.g. `mjatt list | head`
+        sys.stdout = None
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

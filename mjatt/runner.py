@@ -17,6 +17,7 @@ so the recording (which stores ns) reproduces them exactly.
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -88,9 +89,12 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     ``"diverged"`` and ``message`` names the simulation time.  Ctrl-C, or an exception raised by the
     controller, closes the recording cleanly (status ``"interrupted"`` / ``"error"``) and re-raises.
     """
-    m = model if model is not None else load_model(scenario.model)
+    # a copy: the scenario's plant changes and limits must not leak into the caller's model
+    m = copy.copy(model) if model is not None else load_model(scenario.model)
     adapter = ADAPTERS[scenario.vehicle](m)
     adapter.set_saturation(scenario.saturation)
+    if scenario.plant["inertia_scale"] != [1.0, 1.0, 1.0]:
+        adapter.scale_inertia(scenario.plant["inertia_scale"])
     steps = scenario.control_period / m.opt.timestep
     if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
         raise ScenarioError(f"{scenario.source}: control_rate = {scenario.control_rate:g} is not allowed: the "

@@ -11,6 +11,9 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
     seed = 0                       # master seed for every random input
     saturation = false             # enforce the model's ±1 N m wheel torque limit
 
+    extends = "satellite-pd"       # optional: start from another scenario (name or path), then
+                                   # override; a [controller] with another name replaces the law
+    [plant]     inertia_scale = [sx, sy, sz]: the simulated J is diag(s) J_model; the law keeps its own
     [initial]   quat = [w, x, y, z], omega = [rad/s], h_w = [N m s]
     [reference] quat = [w, x, y, z], omega = [rad/s]
     [controller] name = "pd", then the law's own parameters (``mjatt list`` shows them)
@@ -60,6 +63,9 @@ TOP = {
     "saturation": ("bool", False, "enforce the wheel torque limit"),
 }
 TABLES = {
+    "plant": {
+        "inertia_scale": ("vec3pos", [1.0, 1.0, 1.0], "factor on each diagonal entry of the plant's J"),
+    },
     "initial": {
         "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "attitude, w-first"),
         "omega": ("vec3", [0.0, 0.0, 0.0], "body rate [rad/s]"),
@@ -93,7 +99,7 @@ DISTURBANCE_KEYS = {
 ALLOWED_WORDS = {
     "str": "a string", "float": "a number", "pos": "a number > 0", "nonneg": "a number >= 0",
     "int": "an integer >= 0", "bool": "true or false", "quat": "a list of 4 numbers (w, x, y, z), not all 0",
-    "vec3": "a list of 3 numbers", "vec3nonneg": "a list of 3 numbers >= 0",
+    "vec3": "a list of 3 numbers", "vec3nonneg": "a list of 3 numbers >= 0", "vec3pos": "a list of 3 numbers > 0",
 }
 
 
@@ -109,6 +115,7 @@ class Scenario:
     control_rate: float
     seed: int
     saturation: bool
+    plant: dict[str, Any]
     initial: dict[str, Any]
     reference: dict[str, Any]
     controller: dict[str, Any]
@@ -163,10 +170,27 @@ def load_scenario(name_or_path: str | Path, overrides: list[str] | tuple[str, ..
                   controller: str | None = None) -> Scenario:
     """Load a shipped scenario by name or a TOML file by path, apply CLI-style overrides
     (``"controller.kp=[1, 2, 3]"``; ``controller`` replaces the law and its parameters), validate."""
+    data, path = _read_table(name_or_path, chain=())
+    if controller is not None:
+        data["controller"] = {"name": controller}
+    for item in overrides:
+        key, value = parse_override(item, str(path))
+        _set_path(data, key, value, str(path))
+    return scenario_from_dict(data, source=str(path))
+
+
+def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: Path | None = None) -> tuple[dict, Path]:
+    """The raw table of a scenario file with its ``extends`` chain merged in (base first)."""
+    candidate = Path(name_or_path)
+    if relative_to is not None and not candidate.is_absolute() and (relative_to / candidate).is_file():
+        candidate = relative_to / candidate
     try:
-        path = scenario_path(name_or_path)
+        path = scenario_path(candidate)
     except ResourceError as e:
-        raise ScenarioError(str(e)) from None
+        where = f"{chain[-1]}: extends: " if chain else ""
+        raise ScenarioError(where + str(e)) from None
+    if str(path.resolve()) in chain:
+        raise ScenarioError(f"{path}: extends forms a cycle: {' -> '.join(chain + (str(path.resolve()),))}")
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
@@ -175,12 +199,28 @@ def load_scenario(name_or_path: str | Path, overrides: list[str] | tuple[str, ..
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
-    if controller is not None:
-        data["controller"] = {"name": controller}
-    for item in overrides:
-        key, value = parse_override(item, str(path))
-        _set_path(data, key, value, str(path))
-    return scenario_from_dict(data, source=str(path))
+    base = data.pop("extends", None)
+    if base is None:
+        return data, path
+    if not isinstance(base, str):
+        raise ScenarioError(f"{path}: extends = {base!r} is not allowed: expected a scenario name or path")
+    parent, _ = _read_table(base, chain + (str(path.resolve()),), relative_to=path.parent)
+    return _merge(parent, data), path
+
+
+def _merge(base: dict, over: dict) -> dict:
+    """``over`` on top of ``base``: tables merge key by key, everything else is replaced; a
+    [controller] naming another law replaces the base's law and its parameters."""
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if k == "controller" and isinstance(v, dict) and v.get("name", out.get(k, {}).get("name")) != \
+                out.get(k, {}).get("name"):
+            out[k] = copy.deepcopy(v)
+        elif isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
 
 
 def parse_override(item: str, source: str = "--set") -> tuple[str, Any]:
@@ -237,12 +277,12 @@ def _check(kind: str, value: Any, where: str, source: str) -> Any:
         if not number(value) or (kind == "pos" and value <= 0) or (kind == "nonneg" and value < 0):
             raise bad()
         return float(value)
-    if kind in ("vec3", "vec3nonneg", "quat"):
+    if kind in ("vec3", "vec3nonneg", "vec3pos", "quat"):
         n = 4 if kind == "quat" else 3
         if not isinstance(value, list) or len(value) != n or not all(number(v) for v in value):
             raise bad()
         out = [float(v) for v in value]
-        if kind == "vec3nonneg" and min(out) < 0:
+        if (kind == "vec3nonneg" and min(out) < 0) or (kind == "vec3pos" and min(out) <= 0):
             raise bad()
         if kind == "quat":
             norm = math.sqrt(sum(v * v for v in out))

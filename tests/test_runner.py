@@ -68,3 +68,21 @@ def test_divergence_stops_with_time_and_keeps_recording(tmp_path):
     rec = read_recording(tmp_path / "d.rrd")
     assert rec.run_info["status"] == "diverged"
     assert len(rec.times) == len(r.times)
+
+
+def test_inertia_scale_changes_the_plant_only():
+    """[plant] inertia_scale: ω̇ = T_d / (s J) on the plant, and the caller's model is left as it was."""
+    from mjatt.models import load_model
+    from mjatt.vehicles.satellite import SatelliteAdapter
+
+    model = load_model("satellite")
+    before = model.body_inertia.copy()
+    sc = scenario_from_dict({
+        "duration": 2.0, "plant": {"inertia_scale": [1.4, 1.6, 2.0]},
+        "controller": {"name": "open_loop", "amplitude": 0.0},
+        "disturbances": [{"type": "constant", "torque": [0.5, 0.3, 0.2], "start": 0.0, "stop": 1.0}],
+    })
+    r = simulate(sc, model=model)
+    assert np.allclose(r.signals["omega"][-1], [0.5 / 70, 0.3 / 120, 0.2 / 200], rtol=1e-9)
+    assert np.array_equal(model.body_inertia, before)
+    assert np.allclose(SatelliteAdapter(model).bus_inertia(), np.diag([50.0, 75.0, 100.0]))

@@ -87,3 +87,39 @@ def test_toml_round_trip():
         'disturbances=[{type="noise", sigma=[0.1,0.1,0.1], hold=0.1, start=60.0, stop=120.0}]'])
     again = scenario_from_dict(tomllib.loads(to_toml(sc.raw)))
     assert again.raw == sc.raw
+
+
+def test_extends_merges_tables_and_replaces_the_law(tmp_path):
+    """A scenario extending another keeps the base's tables, overrides key by key, and a [controller]
+    naming another law drops the base law's parameters."""
+    base = tmp_path / "base.toml"
+    base.write_text('name = "b"\nduration = 10.0\n[initial]\nomega = [0.1, 0.0, 0.0]\n'
+                    '[controller]\nname = "pd"\nkp = [1.0, 2.0, 3.0]\n')
+    child = tmp_path / "child.toml"
+    child.write_text('extends = "base.toml"\nname = "c"\n[initial]\nquat = [0.0, 1.0, 0.0, 0.0]\n'
+                     '[controller]\nkd = [4.0, 5.0, 6.0]\n')
+    sc = load_scenario(child)
+    assert sc.name == "c" and sc.duration == 10.0
+    assert sc.initial["omega"] == [0.1, 0.0, 0.0] and sc.initial["quat"] == [0.0, 1.0, 0.0, 0.0]
+    assert sc.controller["kp"] == [1.0, 2.0, 3.0] and sc.controller["kd"] == [4.0, 5.0, 6.0]
+    other = tmp_path / "other.toml"
+    other.write_text('extends = "base.toml"\n[controller]\nname = "pd_smc"\n')
+    assert load_scenario(other).controller["kp"] == [2.3997] * 3  # the SMC law's own defaults
+    loop = tmp_path / "loop.toml"
+    loop.write_text('extends = "loop.toml"\n')
+    with pytest.raises(ScenarioError, match="cycle"):
+        load_scenario(loop)
+    bad = tmp_path / "bad.toml"
+    bad.write_text('extends = "nowhere"\n')
+    with pytest.raises(ScenarioError, match="extends: unknown scenario"):
+        load_scenario(bad)
+
+
+def test_every_shipped_scenario_loads():
+    from mjatt.resources import scenario_names
+
+    names = scenario_names()
+    assert len(names) >= 32
+    for n in names:
+        sc = load_scenario(n)
+        assert sc.name == n, n

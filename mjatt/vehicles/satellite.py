@@ -117,6 +117,17 @@ class SatelliteAdapter:
     def _wheel_joints(self):
         return [_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in WHEELS]
 
+    def scale_inertia(self, factors) -> None:
+        """Make the plant's J (:meth:`bus_inertia`) diag(factors) · J by changing the bus body's own
+        inertia (a perturbed plant; controllers keep their nominal J).  Needs a diagonal J."""
+        J = self.bus_inertia()
+        if not np.allclose(J, np.diag(np.diag(J)), atol=1e-12 * np.abs(J).max()):
+            raise ModelError("inertia_scale needs a diagonal J about the bus axes")
+        if not np.allclose(self.model.body_iquat[self.bus], [1, 0, 0, 0]):
+            raise ModelError("inertia_scale needs the bus inertia aligned with the bus axes")
+        others = np.diag(J) - self.model.body_inertia[self.bus]  # the wheels' transverse share
+        self.model.body_inertia[self.bus] = np.asarray(factors, float) * np.diag(J) - others
+
     def set_saturation(self, enabled: bool) -> None:
         """Enforce (or not) the model's wheel ctrlrange, the ±1 N m limit of thesis Table 1."""
         self.model.actuator_ctrllimited[self.wheel_act] = 1 if enabled else 0
