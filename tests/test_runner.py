@@ -77,12 +77,15 @@ def test_inertia_scale_changes_the_plant_only():
 
     model = load_model("satellite")
     before = model.body_inertia.copy()
-    sc = scenario_from_dict({
-        "duration": 2.0, "plant": {"inertia_scale": [1.4, 1.6, 2.0]},
-        "controller": {"name": "open_loop", "amplitude": 0.0},
-        "disturbances": [{"type": "constant", "torque": [0.5, 0.3, 0.2], "start": 0.0, "stop": 1.0}],
-    })
-    r = simulate(sc, model=model)
-    assert np.allclose(r.signals["omega"][-1], [0.5 / 70, 0.3 / 120, 0.2 / 200], rtol=1e-9)
+    for axis, j_scaled in enumerate([1.4 * 50, 1.6 * 75, 2.0 * 100]):  # one axis at a time: no gyroscopic term
+        torque = [0.0, 0.0, 0.0]
+        torque[axis] = 0.5
+        sc = scenario_from_dict({
+            "duration": 2.0, "plant": {"inertia_scale": [1.4, 1.6, 2.0]},
+            "controller": {"name": "open_loop", "amplitude": 0.0},
+            "disturbances": [{"type": "constant", "torque": torque, "start": 0.0, "stop": 1.0}],
+        })
+        r = simulate(sc, model=model)
+        assert r.signals["omega"][-1][axis] == pytest.approx(0.5 / j_scaled, rel=1e-9)
     assert np.array_equal(model.body_inertia, before)
     assert np.allclose(SatelliteAdapter(model).bus_inertia(), np.diag([50.0, 75.0, 100.0]))
