@@ -4,6 +4,10 @@
     mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd] [--json]
     mjatt inspect FILE.rrd [--json]
     mjatt crosscheck satellite [--json]
+    mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
+    mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
+                         [--duration S] [--json]
+    mjatt compare satellite [--out DIR] [--no-record] [--json]
 
 Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable);
 2 bad input (one line on stderr names what is wrong and what is allowed); 130 interrupted.
@@ -54,6 +58,24 @@ def _parser() -> argparse.ArgumentParser:
     cc = sub.add_parser("crosscheck", help="compare the MuJoCo model with the analytic model")
     cc.add_argument("vehicle", help="vehicle to check (satellite)")
     cc.add_argument("--json", action="store_true")
+
+    tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
+    tu.add_argument("vehicle", help="vehicle (satellite)")
+    tu.add_argument("--method", choices=("frequency", "cost"), required=True)
+    tu.add_argument("--controller", metavar="NAME", help="law to tune with --method cost (mjatt list)")
+    tu.add_argument("--kd", default="thesis", choices=("thesis", "optimal"),
+                    help="frequency method: Kd from the thesis (default) or the effort-optimal eq 13 bound")
+    tu.add_argument("--seed", type=int, default=0, help="cost method: optimizer seed")
+    tu.add_argument("--maxiter", type=int, help="cost method: optimizer generations")
+    tu.add_argument("--popsize", type=int, help="cost method: population size multiplier")
+    tu.add_argument("--duration", type=float, help="cost method: horizon [s] (default: the scenario's)")
+    tu.add_argument("--json", action="store_true")
+
+    co = sub.add_parser("compare", help="run every law over every thesis case and write the report")
+    co.add_argument("vehicle", help="vehicle (satellite)")
+    co.add_argument("--out", metavar="DIR", default="mjatt-compare/satellite", help="report folder")
+    co.add_argument("--no-record", action="store_true", help="skip the per-run .rrd files")
+    co.add_argument("--json", action="store_true")
     return p
 
 
@@ -198,8 +220,7 @@ def _same(a, b) -> bool:
 
 
 def _cmd_crosscheck(args) -> int:
-    if args.vehicle != "satellite":
-        raise BadInput(f"crosscheck: vehicle {args.vehicle!r} is not available; allowed: satellite")
+    _need_satellite("crosscheck", args.vehicle)
     from mjatt.crosscheck import crosscheck_satellite, format_crosscheck
 
     result = crosscheck_satellite()
@@ -207,11 +228,67 @@ def _cmd_crosscheck(args) -> int:
     return 0 if result.get("passed", True) else 1
 
 
+def _need_satellite(command: str, vehicle: str) -> None:
+    if vehicle != "satellite":
+        raise BadInput(f"{command}: vehicle {vehicle!r} is not available; allowed: satellite")
+
+
+def _cmd_tune(args) -> int:
+    _need_satellite("tune", args.vehicle)
+    if args.method == "frequency":
+        if args.controller is not None:
+            raise BadInput("tune --method frequency designs PD and PD^β together; --controller is for --method cost")
+        from mjatt.tuning import design_satellite, format_design
+
+        result = design_satellite(kd=args.kd)
+        print(json.dumps(_jsonable(result), indent=2) if args.json else format_design(result))
+        return 0
+    import controllers
+    from mjatt.tuning_cost import format_tuning, tune_cost
+
+    if args.controller is None:
+        raise BadInput("tune --method cost needs --controller NAME; allowed: "
+                       + ", ".join(n for n in sorted(controllers.REGISTRY) if n != "open_loop"))
+    if args.controller not in controllers.REGISTRY or args.controller == "open_loop":
+        import difflib
+
+        close = difflib.get_close_matches(args.controller, list(controllers.REGISTRY), n=1)
+        raise BadInput(f"--controller {args.controller!r} is not a tunable law"
+                       + (f" (did you mean {close[0]!r}?)" if close else "") + "; allowed: "
+                       + ", ".join(n for n in sorted(controllers.REGISTRY) if n != "open_loop"))
+    for flag in ("maxiter", "popsize"):
+        if getattr(args, flag) is not None and getattr(args, flag) < 1:
+            raise BadInput(f"--{flag} {getattr(args, flag)}: expected an integer >= 1")
+    if args.duration is not None and not args.duration > 0:
+        raise BadInput(f"--duration {args.duration:g}: expected a number > 0")
+    kw = {k: getattr(args, k) for k in ("maxiter", "popsize", "duration") if getattr(args, k) is not None}
+    try:
+        result = tune_cost(args.controller, seed=args.seed, **kw)
+    except ValueError as e:
+        raise BadInput(" ".join(str(e).split())) from None
+    print(json.dumps(_jsonable(result), indent=2) if args.json else format_tuning(result))
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    _need_satellite("compare", args.vehicle)
+    from mjatt.compare import compare_satellite, format_compare
+
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"--out {str(out)!r}: cannot create the folder ({e.strerror})") from None
+    result = compare_satellite(out, record=not args.no_record)
+    print(json.dumps(_jsonable(result), indent=2) if args.json else format_compare(result))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
-        return {"list": _cmd_list, "run": _cmd_run, "inspect": _cmd_inspect,
-                "crosscheck": _cmd_crosscheck}[args.command](args)
+        return {"list": _cmd_list, "run": _cmd_run, "inspect": _cmd_inspect, "crosscheck": _cmd_crosscheck,
+                "tune": _cmd_tune, "compare": _cmd_compare}[args.command](args)
     except BadInput as e:
         print(f"mjatt: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -58,6 +58,11 @@ BAD = [
     (["inspect", "/nonexistent.rrd"], "does not exist"),
     (["crosscheck", "rocket"], "allowed: satellite"),
     (["frobnicate"], "invalid choice"),
+    (["tune", "satellite", "--method", "cost"], "needs --controller"),
+    (["tune", "satellite", "--method", "cost", "--controller", "pdsmc"], "did you mean 'pd_smc'"),
+    (["tune", "satellite", "--method", "guess"], "invalid choice"),
+    (["tune", "rocket", "--method", "frequency"], "allowed: satellite"),
+    (["compare", "rocket"], "allowed: satellite"),
     (["run"], "required"),
 ]
 
@@ -96,3 +101,12 @@ def test_diverged_run_exits_1_and_keeps_recording(mjatt_cmd, tmp_path):
     assert "diverged at t = " in p.stderr and "Traceback" not in p.stderr
     q = run(mjatt_cmd, "inspect", str(out), "--json")
     assert q.returncode == 0 and json.loads(q.stdout)["run"]["status"] == "diverged"
+
+
+def test_tune_frequency_json(mjatt_cmd):
+    """`mjatt tune satellite --method frequency --json` reproduces the thesis K_P within 0.5 %."""
+    p = run(mjatt_cmd, "tune", "satellite", "--method", "frequency", "--json")
+    assert p.returncode == 0, p.stderr
+    axes = json.loads(p.stdout)["axes"]
+    for a in axes:
+        assert abs(a["rel_diff"]["kp"]) < 0.005 and abs(a["beta_diff"]) < 0.002
