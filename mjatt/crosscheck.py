@@ -29,9 +29,8 @@ import numpy as np
 from mjatt.analytic.satellite import simulate_analytic
 from mjatt.models import load_model
 from mjatt.rotations import error_angle, qconj, qmul
-from mjatt.runner import simulate
+from mjatt.runner import prepare_plant, simulate
 from mjatt.scenario import load_scenario, scenario_from_dict
-from mjatt.vehicles import ADAPTERS
 
 __all__ = ["TARGETS", "crosscheck_satellite", "format_crosscheck", "compare_satellite"]
 
@@ -53,10 +52,10 @@ def compare_satellite(scenario, model=None) -> dict:
 
     ``model``: an already compiled model instead of ``scenario.model`` (J and τ_w come from it).
     """
-    model = model if model is not None else load_model(scenario.model)
-    adapter = ADAPTERS[scenario.vehicle](model)
+    base = model if model is not None else load_model(scenario.model)
+    model, adapter = prepare_plant(scenario, base)  # the same plant the runner builds from `base`
     t0 = time.perf_counter()
-    mj = simulate(scenario, model=model, progress=False)
+    mj = simulate(scenario, model=base, progress=False)
     t1 = time.perf_counter()
     if mj.status != "completed":
         raise RuntimeError(f"MuJoCo run of {scenario.name!r} did not complete: {mj.message}")

@@ -26,14 +26,14 @@ import mujoco
 import numpy as np
 
 from mjatt import metrics as metrics_mod
-from mjatt.disturbances import sample_all
+from mjatt.disturbances import sample_all, split
 from mjatt.models import load_model
 from mjatt.progress import Progress
 from mjatt.rotations import attitude_error, error_angle
 from mjatt.scenario import Scenario, ScenarioError
 from mjatt.vehicles import ADAPTERS
 
-__all__ = ["RunResult", "SimulationDiverged", "simulate", "derived_signals"]
+__all__ = ["RunResult", "SimulationDiverged", "prepare_plant", "simulate", "derived_signals"]
 
 
 class SimulationDiverged(RuntimeError):
@@ -74,6 +74,30 @@ def _warning_text(data) -> str:
     return "MuJoCo warnings: " + ", ".join(hits) if hits else ""
 
 
+def prepare_plant(scenario: Scenario, model: mujoco.MjModel | None = None):
+    """(model, adapter) with the scenario's [plant] changes and saturation flag applied.
+
+    ``model`` (optional) is copied first, so the changes never leak into the caller's model.  Every
+    engine (the MuJoCo runner, the analytic cross-check) builds its plant here.
+    """
+    m = copy.copy(model) if model is not None else load_model(scenario.model)
+    adapter = ADAPTERS[scenario.vehicle](m)
+    adapter.set_saturation(scenario.saturation)
+    plant = scenario.plant
+    try:
+        if plant.get("inertia") is not None:
+            adapter.set_inertia(plant["inertia"])
+        if plant["inertia_scale"] != [1.0, 1.0, 1.0]:
+            adapter.scale_inertia(plant["inertia_scale"])
+        if plant.get("wheel_tau") is not None:
+            adapter.set_wheel_tau(plant["wheel_tau"])
+        if plant.get("torque_limit") is not None:
+            adapter.set_torque_limit(plant["torque_limit"])
+    except ValueError as e:
+        raise ScenarioError(f"{scenario.source}: [plant]: {e}") from None
+    return m, adapter
+
+
 def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
              progress: bool | None = None, model: mujoco.MjModel | None = None) -> RunResult:
     """Run ``scenario`` and return its samples and metrics; write a recording to ``out`` if given.
@@ -89,12 +113,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     ``"diverged"`` and ``message`` names the simulation time.  Ctrl-C, or an exception raised by the
     controller, closes the recording cleanly (status ``"interrupted"`` / ``"error"``) and re-raises.
     """
-    # a copy: the scenario's plant changes and limits must not leak into the caller's model
-    m = copy.copy(model) if model is not None else load_model(scenario.model)
-    adapter = ADAPTERS[scenario.vehicle](m)
-    adapter.set_saturation(scenario.saturation)
-    if scenario.plant["inertia_scale"] != [1.0, 1.0, 1.0]:
-        adapter.scale_inertia(scenario.plant["inertia_scale"])
+    m, adapter = prepare_plant(scenario, model)
     steps = scenario.control_period / m.opt.timestep
     if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
         raise ScenarioError(f"{scenario.source}: control_rate = {scenario.control_rate:g} is not allowed: the "
@@ -108,7 +127,11 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
 
     n = scenario.n_samples
     ns, times = scenario.sample_times()
-    dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
+    disturbances = scenario.make_disturbances()
+    dist = sample_all(disturbances, times, scenario.seed)  # time-only part, tabulated
+    _, state_dist = split(disturbances)
+    for sd in state_dist:
+        sd.bind(adapter.bus_inertia())  # the plant's J, after the scenario's changes
     ref_q, ref_w = scenario.make_reference().sample(times)
     lo, hi = adapter.torque_limit[:, 0], adapter.torque_limit[:, 1]
     saturate = scenario.saturation
@@ -174,6 +197,8 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
                 break
             # ---- zero-order hold over one control period, stepped in C
             adapter.command(d, torque)
+            if state_dist:
+                dist[k] += sum(sd.torque(t, state.quat) for sd in state_dist)
             adapter.set_disturbance(d, dist[k])
             mujoco.mj_step(m, d, steps)
             # ---- divergence: NaN/Inf or exploding rate (NaN fails every comparison), or MuJoCo's

@@ -15,7 +15,8 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
                                    # override; a [controller] with another name replaces the law
     [plant]     inertia_scale = [sx, sy, sz]: the simulated J is diag(s) J_model; the law keeps its own
     [initial]   quat = [w, x, y, z], omega = [rad/s], h_w = [N m s]
-    [reference] quat = [w, x, y, z], omega = [rad/s]
+    [reference] type = "constant" (default; quat = [w, x, y, z], omega = [rad/s]) or another type of
+                mjatt.references.REFERENCES with its own keys
     [controller] name = "pd", then the law's own parameters (``mjatt list`` shows them)
     [[disturbances]] type = "constant" | "noise", ... (mjatt.disturbances)
     [metrics]   settling_band, settling_mode, settling_signal, reach_tol
@@ -64,16 +65,15 @@ TOP = {
 }
 TABLES = {
     "plant": {
+        "inertia": ("inertia", None, "plant J [kg m²]: 3 diagonal entries or a symmetric 3×3 (default: the model's)"),
         "inertia_scale": ("vec3pos", [1.0, 1.0, 1.0], "factor on each diagonal entry of the plant's J"),
+        "wheel_tau": ("pos", None, "wheel lag time constant [s] (default: the model's)"),
+        "torque_limit": ("pos", None, "wheel torque limit [N m] when saturation is on (default: the model's)"),
     },
     "initial": {
         "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "attitude, w-first"),
         "omega": ("vec3", [0.0, 0.0, 0.0], "body rate [rad/s]"),
         "h_w": ("vec3", [0.0, 0.0, 0.0], "absolute wheel momentum [N m s]"),
-    },
-    "reference": {
-        "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "reference attitude, w-first"),
-        "omega": ("vec3", [0.0, 0.0, 0.0], "reference body rate [rad/s]"),
     },
     "metrics": {
         "settling_band": ("pos", 0.02, "settling band (fraction of the initial value, or rad)"),
@@ -92,13 +92,10 @@ CHOICES = {
     ("metrics", "settling_mode"): ("relative", "absolute"),
     ("metrics", "settling_signal"): ("error_angle", "omega_error"),
 }
-DISTURBANCE_KEYS = {
-    "constant": {"type": "str", "torque": "vec3", "start": "nonneg", "stop": "pos"},
-    "noise": {"type": "str", "sigma": "vec3nonneg", "hold": "pos", "start": "nonneg", "stop": "pos"},
-}
 ALLOWED_WORDS = {
     "str": "a string", "float": "a number", "pos": "a number > 0", "nonneg": "a number >= 0",
     "int": "an integer >= 0", "bool": "true or false", "quat": "a list of 4 numbers (w, x, y, z), not all 0",
+    "inertia": "3 positive numbers (diagonal) or a symmetric positive-definite 3×3 list of lists",
     "vec3": "a list of 3 numbers", "vec3nonneg": "a list of 3 numbers >= 0", "vec3pos": "a list of 3 numbers > 0",
 }
 
@@ -145,9 +142,10 @@ class Scenario:
         return ns, ns / 1e9
 
     def make_reference(self):
-        from mjatt.state import ConstantAttitude
+        from mjatt.references import REFERENCES
 
-        return ConstantAttitude(tuple(self.reference["quat"]), tuple(self.reference["omega"]))
+        cls = REFERENCES[self.reference["type"]][0]
+        return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in self.reference.items() if k != "type"})
 
     def make_controller(self):
         params = {k: v for k, v in self.controller.items() if k != "name"}
@@ -155,10 +153,11 @@ class Scenario:
                                 sample_time=self.control_period, **params)
 
     def make_disturbances(self) -> list:
+        """Fresh disturbance objects (state-dependent ones still need ``bind(J)``)."""
         out = []
         for d in self.disturbances:
-            kw = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items() if k != "type"}
-            out.append(dist_mod.ConstantTorque(**kw) if d["type"] == "constant" else dist_mod.NoiseTorque(**kw))
+            cls = dist_mod.DISTURBANCES[d["type"]][0]
+            out.append(cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items() if k != "type"}))
         return out
 
     def to_toml(self) -> str:
@@ -277,6 +276,18 @@ def _check(kind: str, value: Any, where: str, source: str) -> Any:
         if not number(value) or (kind == "pos" and value <= 0) or (kind == "nonneg" and value < 0):
             raise bad()
         return float(value)
+    if kind == "inertia":
+        if isinstance(value, list) and len(value) == 3 and all(isinstance(r, list) for r in value):
+            if not all(len(r) == 3 and all(number(v) for v in r) for r in value):
+                raise bad()
+            J = np.array(value, dtype=float)
+        elif isinstance(value, list) and len(value) == 3 and all(number(v) for v in value):
+            J = np.diag(np.array(value, dtype=float))
+        else:
+            raise bad()
+        if not np.allclose(J, J.T) or np.linalg.eigvalsh(J).min() <= 0:
+            raise bad()
+        return J.tolist()
     if kind in ("vec3", "vec3nonneg", "vec3pos", "quat"):
         n = 4 if kind == "quat" else 3
         if not isinstance(value, list) or len(value) != n or not all(number(v) for v in value):
@@ -303,6 +314,8 @@ def _table(data: dict, name: str, schema: dict, source: str) -> dict:
                                 f"allowed in [{name}]: {', '.join(schema)}")
     out = {}
     for k, (kind, default, _doc) in schema.items():
+        if k not in given and default is None:
+            continue  # optional key without a default: absent means "keep the model's"
         v = _check(kind, given[k], f"{name}.{k}", source) if k in given else copy.deepcopy(default)
         choices = CHOICES.get((name, k))
         if choices and v not in choices:
@@ -315,7 +328,7 @@ def _table(data: dict, name: str, schema: dict, source: str) -> dict:
 def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     """Validate a scenario table (as parsed from TOML) and fill in defaults."""
     data = copy.deepcopy(data)
-    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances"}
+    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference"}
     for k in data:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key {k!r}{_suggest(k, allowed)}; "
@@ -345,13 +358,38 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
                             f"{top['control_rate']:g} Hz)")
 
     ctrl = _controller(data.get("controller", {"name": "pd"}), source)
+    ref = _reference(data.get("reference", {}), source)
     dists = [_disturbance(i, d, period, source) for i, d in enumerate(_list(data, "disturbances", source))]
 
     raw = dict(top)
     raw.update(tables)
+    raw["reference"] = ref
     raw["controller"] = ctrl
     raw["disturbances"] = dists
-    return Scenario(**top, **tables, controller=ctrl, disturbances=dists, source=source, raw=raw)
+    return Scenario(**top, **tables, reference=ref, controller=ctrl, disturbances=dists, source=source, raw=raw)
+
+
+def _reference(table: Any, source: str) -> dict:
+    from mjatt.references import REFERENCES
+
+    if not isinstance(table, dict):
+        raise ScenarioError(f"{source}: [reference] must be a table, got {table!r}")
+    kind = table.get("type", "constant")
+    if kind not in REFERENCES:
+        raise ScenarioError(f"{source}: reference.type = {kind!r} is not allowed{_suggest(str(kind), REFERENCES)}; "
+                            f"expected one of: {', '.join(REFERENCES)}")
+    _cls, schema, required = REFERENCES[kind]
+    for k in table:
+        if k != "type" and k not in schema:
+            raise ScenarioError(f"{source}: unknown key reference.{k}{_suggest(k, schema)} for a {kind!r} "
+                                f"reference; allowed: {', '.join(schema)}")
+    for k in required:
+        if k not in table:
+            raise ScenarioError(f"{source}: reference ({kind}) needs {k!r}")
+    out = {"type": kind}
+    for k, (key_kind, default) in schema.items():
+        out[k] = _check(key_kind, table[k], f"reference.{k}", source) if k in table else copy.deepcopy(default)
+    return out
 
 
 def _list(data, key, source):
@@ -397,24 +435,27 @@ def _on_grid(value: float, period: float) -> bool:
 def _disturbance(i: int, table: dict, period: float, source: str) -> dict:
     where = f"disturbances[{i}]"
     kind = table.get("type")
-    if kind not in DISTURBANCE_KEYS:
+    if kind not in dist_mod.DISTURBANCES:
         raise ScenarioError(f"{source}: {where}.type = {kind!r} is not allowed: expected one of "
-                            + ", ".join(repr(k) for k in DISTURBANCE_KEYS))
-    schema = DISTURBANCE_KEYS[kind]
+                            + ", ".join(repr(k) for k in dist_mod.DISTURBANCES))
+    _cls, schema, required = dist_mod.DISTURBANCES[kind]
     for k in table:
-        if k not in schema:
+        if k != "type" and k not in schema:
             raise ScenarioError(f"{source}: unknown key {where}.{k}{_suggest(k, schema)} for a {kind!r} "
-                                f"disturbance; allowed: {', '.join(schema)}")
-    required = {"constant": ("torque",), "noise": ("sigma", "hold")}[kind]
+                                f"disturbance; allowed: type, {', '.join(schema)}")
     for k in required:
         if k not in table:
             raise ScenarioError(f"{source}: {where} ({kind}) needs {k!r}")
-    out = {k: _check(schema[k], v, f"{where}.{k}", source) for k, v in table.items()}
-    out.setdefault("start", 0.0)
-    if "stop" in out and out["stop"] <= out["start"]:
+    out = {"type": kind}
+    for k, (key_kind, default) in schema.items():
+        if k in table:
+            out[k] = _check(key_kind, table[k], f"{where}.{k}", source)
+        elif default is not None and not (isinstance(default, float) and math.isinf(default)):
+            out[k] = copy.deepcopy(default)
+    if out.get("stop", math.inf) <= out["start"]:
         raise ScenarioError(f"{source}: {where}.stop = {out['stop']:g} is not allowed: expected a time after "
                             f"start = {out['start']:g}")
-    for k in ("start", "stop", "hold"):
+    for k in dist_mod.GRID_KEYS:
         if k in out and not _on_grid(out[k], period):
             raise ScenarioError(f"{source}: {where}.{k} = {out[k]:g} is not allowed: expected a multiple of the "
                                 f"control period {period:g} s (disturbances are held between control samples)")

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mjatt.analytic.satellite import simulate_analytic
-from mjatt.crosscheck import TARGETS, crosscheck_satellite, format_crosscheck
+from mjatt.crosscheck import TARGETS, compare_satellite, crosscheck_satellite, format_crosscheck
 from mjatt.rotations import rotate
 from mjatt.scenario import load_scenario, scenario_from_dict
 
@@ -115,3 +115,26 @@ def test_result_is_json_and_formats(result):
     assert back == result
     text = format_crosscheck(result)
     assert "open_loop" in text and "closed_loop_pd" in text and "overall" in text
+
+
+PLANT_VARIANTS = {
+    "full inertia tensor": {"plant": {"inertia": [[20, 0, 0.9], [0, 17, 0], [0.9, 0, 15]]}},
+    "diagonal inertia, reordered": {"plant": {"inertia": [20, 17, 15]}},
+    "inertia scale": {"plant": {"inertia_scale": [1.4, 1.6, 1.2]}},
+    "fast lag, 0.5 N m limit": {"plant": {"wheel_tau": 0.02, "torque_limit": 0.5}, "saturation": True},
+    "sinusoid + gravity gradient": {"disturbances": [
+        {"type": "sinusoid", "amplitude": [0.5, 0.5, 0.5], "phase": [0.0, 1.5707963, 0.0]},
+        {"type": "gravity_gradient", "orbit_rate": 0.01}]},
+}
+
+
+@pytest.mark.parametrize("variant", PLANT_VARIANTS, ids=list(PLANT_VARIANTS))
+def test_plant_changes_and_disturbances_agree_with_eq11(variant):
+    """Every [plant] change and disturbance type is applied the same way by MuJoCo and eq 11: a PD run
+    from an oblique state agrees to 1e-9 rad/s.  (This caught MuJoCo trusting the compiler's
+    'inertial frame = body frame' flag after the bus inertia was rotated at run time.)"""
+    sc = scenario_from_dict({"duration": 20.0, "initial": {"quat": [0.9, 0.3, 0.2, 0.1], "omega": [0.01, 0.02, 0.0]},
+                             "controller": {"name": "pd", "kp": [2, 2, 2], "kd": [8, 8, 8]},
+                             **PLANT_VARIANTS[variant]})
+    c = compare_satellite(sc)
+    assert c["max_omega_diff"] < 1e-9 and c["max_angle_diff"] < 1e-9, c

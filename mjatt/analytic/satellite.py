@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mjatt.disturbances import sample_all
+from mjatt.disturbances import sample_all, split
 from mjatt.state import AttitudeState
 
 __all__ = ["AnalyticResult", "simulate_analytic", "eq11_rhs"]
@@ -101,7 +101,11 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
 
     n = scenario.n_samples
     _, times = scenario.sample_times()  # exactly the runner's sample instants
-    dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
+    disturbances = scenario.make_disturbances()
+    dist = sample_all(disturbances, times, scenario.seed)  # time-only part
+    _, state_dist = split(disturbances)
+    for sd in state_dist:
+        sd.bind(inertia)
 
     max_rate = scenario.limits["max_rate"]
     init = scenario.initial
@@ -118,6 +122,8 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
         torque_cmd[k] = T
         if k == n:
             break
+        if state_dist:  # held over the period, evaluated at the sample as in the runner
+            dist[k] += sum(sd.torque(times[k], state.quat) for sd in state_dist)
         sol = solve_ivp(f, (times[k], times[k + 1]), y, method="DOP853", rtol=rtol, atol=atol,
                         args=(-T, dist[k]))  # T_w = −T, T_d held
         if not sol.success:

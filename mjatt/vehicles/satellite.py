@@ -117,6 +117,42 @@ class SatelliteAdapter:
     def _wheel_joints(self):
         return [_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in WHEELS]
 
+    def set_inertia(self, J) -> None:
+        """Make the plant's J (:meth:`bus_inertia`) equal to ``J`` (3×3 symmetric, or 3 diagonal entries)
+        by setting the bus body's own inertia (principal values and frame); the wheels are unchanged."""
+        J = np.asarray(J, float)
+        J = np.diag(J) if J.shape == (3,) else J
+        current = self.bus_inertia()
+        R_bus = _mat(self.model.body_iquat[self.bus])
+        bus_own = R_bus @ np.diag(self.model.body_inertia[self.bus]) @ R_bus.T
+        target = J - (current - bus_own)  # what the bus body itself must carry
+        vals, vecs = np.linalg.eigh(target)
+        if vals.min() <= 0:
+            raise ModelError(f"inertia {J.tolist()} leaves the bus body a non-positive inertia")
+        if np.linalg.det(vecs) < 0:
+            vecs[:, 0] = -vecs[:, 0]
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, vecs.flatten())
+        self.model.body_inertia[self.bus] = vals
+        self.model.body_iquat[self.bus] = quat
+        if not np.allclose(quat, [1, 0, 0, 0]):
+            # The compiler flagged the bus's inertial frame as the body frame and its mass matrix
+            # block as diagonal; neither holds for a rotated inertia, and MuJoCo trusts both flags.
+            self.model.body_sameframe[self.bus] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
+            self.model.body_simple[self.bus] = 0
+            dofs = range(self.model.body_dofadr[self.bus], self.model.body_dofadr[self.bus] + self.model.body_dofnum[self.bus])
+            self.model.dof_simplenum[list(dofs)] = 0
+
+    def set_wheel_tau(self, tau: float) -> None:
+        """Wheel lag time constant τ_w [s] for all three wheels."""
+        self.model.actuator_dynprm[self.wheel_act, 0] = tau
+        self.wheel_tau = self.model.actuator_dynprm[self.wheel_act, 0].copy()
+
+    def set_torque_limit(self, limit: float) -> None:
+        """Wheel torque limit ±``limit`` [N m] (enforced when the scenario's saturation is on)."""
+        self.model.actuator_ctrlrange[self.wheel_act] = [-limit, limit]
+        self.torque_limit = self.model.actuator_ctrlrange[self.wheel_act].copy()
+
     def scale_inertia(self, factors) -> None:
         """Make the plant's J (:meth:`bus_inertia`) diag(factors) · J by changing the bus body's own
         inertia (a perturbed plant; controllers keep their nominal J).  Needs a diagonal J."""
