@@ -24,6 +24,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from mjatt import metrics as metrics_mod
 from mjatt.disturbances import sample_all, split
@@ -170,6 +171,10 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
 
     bar = Progress(scenario.duration, label=scenario.name, enabled=progress)
     status, message = "completed", ""
+    # The loop makes thousands of tiny BLAS calls (fractional memories, 3-vectors): a multithreaded
+    # BLAS only adds wake-up latency there, and on a loaded machine it stalls badly (a 200 s PD^β run
+    # took 40-110 s instead of 2.5 s).  One thread for the loop; restored on exit.
+    blas = threadpool_limits(limits=1, user_api="blas")
     wall0 = time.perf_counter()
     qp, qv = d.qpos, d.qvel
     ww = adapter.qvel_omega
@@ -222,6 +227,8 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
             recorder.close({}, {"status": status, "message": message, "end_time": float(times[max(k - 1, 0)])})
         bar.close()
         raise
+    finally:
+        blas.restore_original_limits()
     finish_rows(done)
     bar.close()
     wall = time.perf_counter() - wall0
