@@ -18,7 +18,18 @@ REGISTRY = {
     "pd_smc_rl": (PDSMCPowerRate, "PD-SMC with power-rate reaching law, thesis eq 29–30 (paper 000)"),
     "pd_beta_smc": (PDBetaSMC, "PD^β sliding mode, thesis eq 31–34 (paper 000)"),
     "pd_beta_smc_rl": (PDBetaSMCPowerRate, "PD^β-SMC with power-rate reaching law, thesis eq 35–36 (paper 000)"),
+    # paper 002 (Fang & Wen 2025), Euler-angle tracking; the module is imported here so that this block
+    # stands alone (it may move to the imports above)
+    "dual_loop_ismc": ((_dual_loop := __import__("controllers.dual_loop", fromlist=["DualLoopISMC"])).DualLoopISMC,
+                       "dual-loop integral SMC, outer ω_c / inner ISMC, eq 15–25 (paper 002, reconstructed)"),
+    "dual_loop_smc": (_dual_loop.EulerSMC, "single-loop SMC s = ė + Λe on Euler angles, section 3.1 (paper 002)"),
+    "dual_loop_pd": (_dual_loop.EulerRatePD, "rate-space Euler PD, the comparison law of paper 002 section 4"),
     "open_loop": (OpenLoopTorque, "open-loop sinusoidal body torque (cross-checks)"),
+    # paper 003 (controllers/hinf.py), imported inline so that its registration stays one block
+    "hinf": (__import__("controllers.hinf", fromlist=["NonlinearHinf"]).NonlinearHinf,
+             "nonlinear H∞ quaternion feedback u = −(aω + b1ε + b2ηε)/(2ρ²), eq 10 (paper 003)"),
+    "dalsmo_egeland": (__import__("controllers.hinf", fromlist=["DalsmoEgeland"]).DalsmoEgeland,
+                       "Dalsmo–Egeland linear quaternion H∞ feedback u = −(aω + bε)/(2ρ²) (paper 003 baseline)"),
 }
 
 __all__ = ["REGISTRY", "Controller", "Param", "ParamError", "QuaternionPD", "PDBeta", "PDSMC", "PDSMCPowerRate",

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjatt import metrics as metrics_mod
-from mjatt.recording import SCENARIO_ENTITY, SIGNAL_ENTITIES
+from mjatt.recording import SCENARIO_ENTITY
 
 __all__ = ["Recording", "RecordingError", "read_recording"]
 
@@ -41,10 +40,13 @@ class Recording:
         return float(self.times[-1] - self.times[0]) if len(self.times) else 0.0
 
     def recompute_metrics(self) -> dict[str, float]:
-        """Metrics from the logged signals, with the scenario's own [metrics] configuration."""
+        """Metrics from the logged signals, with the scenario's own [metrics] configuration — the
+        vehicle adapter's ``metrics``, the function the run itself used."""
+        from mjatt.vehicles import ADAPTERS
+
         if len(self.times) < 2:
             return {}
-        return metrics_mod.compute_all(self.times, self.signals, self.scenario["metrics"])
+        return ADAPTERS[self.vehicle].metrics(self.times, self.signals, self.scenario["metrics"])
 
 
 def _first(value):
@@ -89,7 +91,11 @@ def read_recording(path: str | Path) -> Recording:
         raise RecordingError(f"{path}: no {SCENARIO_ENTITY} document — not an mjatt recording")
     scenario = tomllib.loads(text)
     vehicle = scenario["vehicle"]
-    by_entity = {f"/{vehicle}/{sub}": name for name, (sub, _names) in SIGNAL_ENTITIES.items()}
+    from mjatt.vehicles import ADAPTERS
+
+    if vehicle not in ADAPTERS:
+        raise RecordingError(f"{path}: recorded vehicle {vehicle!r} is unknown to this mjatt")
+    by_entity = {f"/{vehicle}/{sub}": name for name, (sub, _names) in ADAPTERS[vehicle].ENTITIES.items()}
     prefix = f"/{vehicle}/control/"
 
     signals: dict[str, np.ndarray] = {}
@@ -102,7 +108,8 @@ def read_recording(path: str | Path) -> Recording:
         vals = np.concatenate([p[1] for p in parts])
         order = np.argsort(ns, kind="stable")
         ns, vals = ns[order], vals[order]
-        signals[name] = vals[:, 0] if name == "error_angle" else vals
+        scalar = ADAPTERS[vehicle].DERIVED.get(name) == 1  # derived scalars are 1-D in the run too
+        signals[name] = vals[:, 0] if scalar else vals
         times_ns = ns if times_ns is None or len(ns) < len(times_ns) else times_ns
     times = (times_ns / 1e9) if times_ns is not None else np.zeros(0)
     n = len(times)

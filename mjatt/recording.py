@@ -29,57 +29,44 @@ import rerun.blueprint as rrb
 
 from mjatt.rotations import qmul, to_xyzw
 
-__all__ = ["Recorder", "SIGNAL_ENTITIES", "SCENARIO_ENTITY", "series_names"]
+__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "series_names"]
 
 SCENARIO_ENTITY = "/scenario"
 
-#: signal name → (entity path below /<vehicle>, series names)
-SIGNAL_ENTITIES: dict[str, tuple[str, list[str]]] = {
-    "quat": ("attitude/quat", ["w", "x", "y", "z"]),
-    "error_angle": ("attitude/error_angle", ["error angle [rad]"]),
-    "q_e": ("attitude/q_e", ["q_e,x", "q_e,y", "q_e,z"]),
-    "omega": ("rate/omega", ["ω_x", "ω_y", "ω_z"]),
-    "omega_error": ("rate/omega_error", ["ω_e,x", "ω_e,y", "ω_e,z"]),
-    "ref_quat": ("reference/quat", ["w", "x", "y", "z"]),
-    "ref_omega": ("reference/omega", ["ω_r,x", "ω_r,y", "ω_r,z"]),
-    "wheel_speed": ("wheels/speed", ["Ω_x", "Ω_y", "Ω_z"]),
-    "h_w": ("wheels/momentum", ["h_w,x", "h_w,y", "h_w,z"]),
-    "torque_demand": ("control/torque_demand", ["T_x", "T_y", "T_z"]),
-    "torque_cmd": ("control/torque_cmd", ["T_x", "T_y", "T_z"]),
-    "torque_applied": ("control/torque_applied", ["T_c,x", "T_c,y", "T_c,z"]),
-    "disturbance": ("disturbance", ["T_d,x", "T_d,y", "T_d,z"]),
-}
-
-
-def series_names(signal: str, width: int) -> list[str]:
-    if signal in SIGNAL_ENTITIES:
-        return SIGNAL_ENTITIES[signal][1]
+def series_names(entities: dict, signal: str, width: int) -> list[str]:
+    if signal in entities:
+        return entities[signal][1]
     return [f"{signal}[{i}]" for i in range(width)] if width > 1 else [signal]
 
 
-def entity_of(vehicle: str, signal: str) -> str:
-    """Entity path of a logged signal; controller telemetry goes under ``control/``."""
-    sub = SIGNAL_ENTITIES[signal][0] if signal in SIGNAL_ENTITIES else f"control/{signal}"
+def entity_of(vehicle: str, entities: dict, signal: str) -> str:
+    """Entity path of a logged signal (the vehicle's ``ENTITIES`` table); controller telemetry and
+    anything else unlisted goes under ``control/``."""
+    sub = entities[signal][0] if signal in entities else f"control/{signal}"
     return f"/{vehicle}/{sub}"
 
 
-def _blueprint(vehicle: str, telemetry: list[str]) -> rrb.Blueprint:
-    v = f"/{vehicle}"
-    plots = [
-        rrb.TimeSeriesView(origin=f"{v}/rate/omega", name="angular velocity ω [rad/s]"),
-        rrb.TimeSeriesView(origin=f"{v}/attitude/quat", name="quaternion (w, x, y, z)"),
-        rrb.TimeSeriesView(origin=f"{v}/control", name="control torque [N m]",
-                           contents=[f"{v}/control/torque_cmd", f"{v}/control/torque_applied"]),
-    ]
-    if "sliding" in telemetry:
-        plots.append(rrb.TimeSeriesView(origin=f"{v}/control/sliding", name="sliding variable S"))
-    plots.append(rrb.TimeSeriesView(origin=f"{v}/attitude/error_angle", name="attitude error [rad]"))
+def _blueprint(adapter, telemetry: list[str]) -> rrb.Blueprint:
+    """The adapter's PANELS (time series, left) and SIDE_PANELS (right, under the 3-D view)."""
+    v = f"/{adapter.name}"
+
+    def views(panels):
+        out = []
+        for origin, title, contents in panels:
+            if isinstance(contents, str) and contents.startswith("telemetry:"):
+                if contents.split(":", 1)[1] not in telemetry:
+                    continue
+                contents = None
+            kw = {"contents": [f"{v}/{c}" for c in contents]} if contents else {}
+            out.append(rrb.TimeSeriesView(origin=f"{v}/{origin}", name=title, **kw))
+        return out
+
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(*plots),
+            rrb.Vertical(*views(adapter.PANELS)),
             rrb.Vertical(
                 rrb.Spatial3DView(origin="/world", name="3-D"),
-                rrb.TimeSeriesView(origin=f"{v}/wheels", name="wheels: speed [rad/s], momentum [N m s]"),
+                *views(adapter.SIDE_PANELS),
                 rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scenario"),
             ),
             column_shares=[2, 1],
@@ -93,27 +80,31 @@ class Recorder:
 
     Args:
         path: the ``.rrd`` to create (parent folders are created).
-        vehicle: entity prefix, e.g. ``"satellite"``.
+        adapter: the vehicle adapter: entity prefix (``name``), signal entities (``ENTITIES``),
+            blueprint panels (``PANELS``, ``SIDE_PANELS``) and the free-jointed ``root_body`` whose
+            pose is ``/world/<name>``.
         scenario_toml: the resolved scenario, stored as a text document.
         widths: signal name → number of components, for the static series names.
         model: the MjModel, whose bodies and geoms become the static 3-D visual.
-        root_body: the vehicle's free-jointed body (its pose is ``/world/<vehicle>``).
         recording_id: a stable id (defaults to the file stem).
     """
 
-    def __init__(self, path, vehicle: str, scenario_toml: str, widths: dict[str, int],
-                 model: mujoco.MjModel, root_body: str, recording_id: str | None = None):
+    def __init__(self, path, adapter, scenario_toml: str, widths: dict[str, int],
+                 model: mujoco.MjModel, recording_id: str | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.vehicle = vehicle
+        self.vehicle = vehicle = adapter.name
+        self.entities = adapter.ENTITIES
+        root_body = adapter.root_body
         self.widths = dict(widths)
         self.model = model
-        telemetry = [s for s in widths if s not in SIGNAL_ENTITIES]
+        telemetry = [s for s in widths if s not in self.entities]
         self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
-        self.rec.save(str(self.path), default_blueprint=_blueprint(vehicle, telemetry))
+        self.rec.save(str(self.path), default_blueprint=_blueprint(adapter, telemetry))
         self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
         for sig, w in widths.items():
-            self.rec.log(entity_of(vehicle, sig), rr.SeriesLines(names=series_names(sig, w)), static=True)
+            self.rec.log(entity_of(vehicle, self.entities, sig),
+                         rr.SeriesLines(names=series_names(self.entities, sig, w)), static=True)
         self._bodies = self._log_visual(root_body)
         self.rec.flush()
 
@@ -186,10 +177,10 @@ class Recorder:
         for sig, arr in signals.items():
             if sig not in self.widths:  # telemetry the controller did not declare up front
                 self.widths[sig] = arr.shape[1] if arr.ndim == 2 else 1
-                self.rec.log(entity_of(self.vehicle, sig), rr.SeriesLines(names=series_names(sig, self.widths[sig])),
-                             static=True)
+                self.rec.log(entity_of(self.vehicle, self.entities, sig),
+                             rr.SeriesLines(names=series_names(self.entities, sig, self.widths[sig])), static=True)
             col = arr if arr.ndim == 2 else arr[:, None]
-            self.rec.send_columns(entity_of(self.vehicle, sig), indexes=index,
+            self.rec.send_columns(entity_of(self.vehicle, self.entities, sig), indexes=index,
                                   columns=rr.Scalars.columns(scalars=col))
         for path, pos, quat in self._body_poses(qpos):
             self.rec.send_columns(path, indexes=index,

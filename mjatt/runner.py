@@ -2,12 +2,15 @@
 
 One control period is::
 
-    sample k (t_k = k / control_rate):  read state → controller.compute(t_k, state) → T_k
-    limit T_k to the wheel range if the scenario enforces saturation
-    ctrl ← wheel command (adapter), disturbance ctrl ← T_d(t_k)          zero-order hold
+    sample k (t_k = k / control_rate):  adapter.read → controller.compute(t_k, state) → u_k
+    adapter.limit(u_k) if the scenario enforces saturation
+    adapter.command(u_k), disturbance ctrl ← T_d(t_k)                    zero-order hold
     mj_step(model, data, nstep = control_period / timestep)              in C, no Python per step
     divergence check (non-finite or exploding rate, MuJoCo's reset on instability)
 
+The vehicle adapter (:mod:`mjatt.vehicles`) owns everything vehicle-specific: what it logs
+(``SIGNALS``), the command (``COMMAND``, ``COMMAND_WIDTH``, ``limit``), the initial state
+(``set_initial``), the derived error signals (``DERIVED``, ``derived``) and the metrics (``metrics``).
 Samples are buffered in preallocated arrays and handed to the recorder in chunks.  The run logs
 N + 1 samples (both ends); the command computed at the last sample is logged but never applied.
 
@@ -26,15 +29,14 @@ import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from mjatt import metrics as metrics_mod
 from mjatt.disturbances import sample_all, split
 from mjatt.models import load_model
 from mjatt.progress import Progress
-from mjatt.rotations import attitude_error, error_angle
+from mjatt.references import reference_signals
 from mjatt.scenario import Scenario, ScenarioError
 from mjatt.vehicles import ADAPTERS
 
-__all__ = ["RunResult", "SimulationDiverged", "prepare_plant", "simulate", "derived_signals"]
+__all__ = ["RunResult", "SimulationDiverged", "prepare_plant", "simulate"]
 
 
 class SimulationDiverged(RuntimeError):
@@ -59,13 +61,6 @@ class RunResult:
     recording: Path | None = None
     wall_time: float = 0.0
     extra: dict = field(default_factory=dict)
-
-
-def derived_signals(quat, omega, ref_quat, ref_omega) -> dict[str, np.ndarray]:
-    """Errors of thesis eq 16 from logged samples: q_e (vector part of the short-way q_er), the error
-    angle [rad] and ω_e = ω_r − ω_s."""
-    q_er = attitude_error(quat, ref_quat)
-    return {"q_e": q_er[:, 1:], "error_angle": error_angle(q_er), "omega_error": ref_omega - omega}
 
 
 def _warning_text(data) -> str:
@@ -123,8 +118,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     ctrl = controller if controller is not None else scenario.make_controller()
     ctrl.reset()
     d = mujoco.MjData(m)
-    init = scenario.initial
-    adapter.set_state(d, init["quat"], init["omega"], init["h_w"])
+    adapter.set_initial(d, scenario.initial)
 
     n = scenario.n_samples
     ns, times = scenario.sample_times()
@@ -133,28 +127,30 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     _, state_dist = split(disturbances)
     for sd in state_dist:
         sd.bind(adapter.bus_inertia())  # the plant's J, after the scenario's changes
-    ref_q, ref_w = scenario.make_reference().sample(times)
-    lo, hi = adapter.torque_limit[:, 0], adapter.torque_limit[:, 1]
+    refs = reference_signals(scenario.make_reference(), times)  # e.g. ref_quat, ref_omega
     saturate = scenario.saturation
+    limit = adapter.limit
+    demand_name, cmd_name = f"{adapter.COMMAND}_demand", f"{adapter.COMMAND}_cmd"
 
     rows = n + 1
     sig = {name: np.zeros((rows, w)) for name, w in adapter.SIGNALS.items()}
-    sig["torque_demand"] = np.zeros((rows, 3))
-    sig["torque_cmd"] = np.zeros((rows, 3))
+    sig[demand_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
+    sig[cmd_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
+    demand, cmd = sig[demand_name], sig[cmd_name]
     qpos = np.zeros((rows, m.nq))
     telemetry: dict[str, np.ndarray] = {}
+    derived = {name: np.zeros((rows, w)) if w > 1 else np.zeros(rows) for name, w in adapter.DERIVED.items()}
 
     recorder = None
     chunk = scenario.recording["chunk"]
     if out is not None:
         from mjatt.recording import Recorder
 
-        widths = dict(adapter.SIGNALS, error_angle=1, q_e=3, omega_error=3, ref_quat=4, ref_omega=3,
-                      torque_demand=3, torque_cmd=3, disturbance=3)
+        widths = dict(adapter.SIGNALS, **adapter.DERIVED, disturbance=3)
+        widths.update({k: v.shape[1] if v.ndim == 2 else 1 for k, v in refs.items()})
+        widths[demand_name] = widths[cmd_name] = adapter.COMMAND_WIDTH
         widths.update(getattr(ctrl, "TELEMETRY", {}))
-        recorder = Recorder(out, adapter.name, scenario.to_toml(), widths, m, adapter.root_body)
-
-    derived = {"q_e": np.zeros((rows, 3)), "error_angle": np.zeros(rows), "omega_error": np.zeros((rows, 3))}
+        recorder = Recorder(out, adapter, scenario.to_toml(), widths, m)
     flushed = 0
 
     def finish_rows(upto: int) -> None:
@@ -163,10 +159,10 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         if upto <= flushed:
             return
         s = slice(flushed, upto)
-        for k, v in derived_signals(sig["quat"][s], sig["omega"][s], ref_q[s], ref_w[s]).items():
+        for k, v in adapter.derived(sig, refs, s).items():
             derived[k][s] = v
         if recorder is not None:
-            recorder.write(ns[s], _logged(sig, derived, telemetry, ref_q, ref_w, dist, s), qpos[s])
+            recorder.write(ns[s], _logged(sig, derived, telemetry, refs, dist, s), qpos[s])
         flushed = upto
 
     bar = Progress(scenario.duration, label=scenario.name, enabled=progress)
@@ -187,11 +183,11 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
             # ---- sample k: the adapter logs its signals and hands back the typed state
             state = read(d, t, sig, k)
             qpos[k] = qp
-            torque = ctrl.compute(t, state)
-            sig["torque_demand"][k] = torque
+            u = ctrl.compute(t, state)
+            demand[k] = u
             if saturate:
-                torque = np.minimum(np.maximum(torque, lo), hi)
-            sig["torque_cmd"][k] = torque
+                u = limit(u)
+            cmd[k] = u
             if ctrl.telemetry:
                 for name, value in ctrl.telemetry.items():
                     buf = telemetry.get(name)
@@ -201,7 +197,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
             if k == n:
                 break
             # ---- zero-order hold over one control period, stepped in C
-            adapter.command(d, torque)
+            adapter.command(d, u)
             if state_dist:
                 dist[k] += sum(sd.torque(t, state.quat) for sd in state_dist)
             adapter.set_disturbance(d, dist[k])
@@ -234,8 +230,8 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     wall = time.perf_counter() - wall0
 
     t_out = times[:done]
-    signals = {k: v[:done] for k, v in _logged(sig, derived, telemetry, ref_q, ref_w, dist, slice(0, done)).items()}
-    result_metrics = metrics_mod.compute_all(t_out, signals, scenario.metrics) if done >= 2 else {}
+    signals = {k: v[:done] for k, v in _logged(sig, derived, telemetry, refs, dist, slice(0, done)).items()}
+    result_metrics = adapter.metrics(t_out, signals, scenario.metrics) if done >= 2 else {}
     run_info = {"status": status, "message": message, "end_time": float(t_out[-1]) if done else 0.0}
     path = None
     if recorder is not None:
@@ -244,9 +240,10 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     return RunResult(scenario, t_out, signals, result_metrics, status, message, path, wall)
 
 
-def _logged(sig, derived, telemetry, ref_q, ref_w, dist, s) -> dict[str, np.ndarray]:
+def _logged(sig, derived, telemetry, refs, dist, s) -> dict[str, np.ndarray]:
     out = {name: arr[s] for name, arr in sig.items()}
     out.update({name: arr[s] for name, arr in derived.items()})
-    out["ref_quat"], out["ref_omega"], out["disturbance"] = ref_q[s], ref_w[s], dist[s]
+    out.update({name: arr[s] for name, arr in refs.items()})
+    out["disturbance"] = dist[s]
     out.update({name: arr[s] for name, arr in telemetry.items()})
     return out

@@ -14,7 +14,7 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
     extends = "satellite-pd"       # optional: start from another scenario (name or path), then
                                    # override; a [controller] with another name replaces the law
     [plant]     inertia_scale = [sx, sy, sz]: the simulated J is diag(s) J_model; the law keeps its own
-    [initial]   quat = [w, x, y, z], omega = [rad/s], h_w = [N m s]
+    [initial]   the vehicle's INITIAL keys (satellite: quat = [w, x, y, z], omega = [rad/s], h_w = [N m s])
     [reference] type = "constant" (default; quat = [w, x, y, z], omega = [rad/s]) or another type of
                 mjatt.references.REFERENCES with its own keys
     [controller] name = "pd", then the law's own parameters (``mjatt list`` shows them)
@@ -69,11 +69,6 @@ TABLES = {
         "inertia_scale": ("vec3pos", [1.0, 1.0, 1.0], "factor on each diagonal entry of the plant's J"),
         "wheel_tau": ("pos", None, "wheel lag time constant [s] (default: the model's)"),
         "torque_limit": ("pos", None, "wheel torque limit [N m] when saturation is on (default: the model's)"),
-    },
-    "initial": {
-        "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "attitude, w-first"),
-        "omega": ("vec3", [0.0, 0.0, 0.0], "body rate [rad/s]"),
-        "h_w": ("vec3", [0.0, 0.0, 0.0], "absolute wheel momentum [N m s]"),
     },
     "metrics": {
         "settling_band": ("pos", 0.02, "settling band (fraction of the initial value, or rad)"),
@@ -328,7 +323,7 @@ def _table(data: dict, name: str, schema: dict, source: str) -> dict:
 def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     """Validate a scenario table (as parsed from TOML) and fill in defaults."""
     data = copy.deepcopy(data)
-    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference"}
+    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference", "initial"}
     for k in data:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key {k!r}{_suggest(k, allowed)}; "
@@ -347,6 +342,7 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
         raise ScenarioError(f"{source}: vehicle = {top['vehicle']!r} is not allowed"
                             f"{_suggest(top['vehicle'], ADAPTERS)}; expected one of: {', '.join(ADAPTERS)}")
     tables = {name: _table(data, name, schema, source) for name, schema in TABLES.items()}
+    tables["initial"] = _table(data, "initial", ADAPTERS[top["vehicle"]].INITIAL, source)  # per vehicle
     if tables["recording"]["chunk"] < 1:
         raise ScenarioError(f"{source}: recording.chunk = 0 is not allowed: expected an integer >= 1")
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from controllers import REGISTRY
 from controllers.pd import QuaternionPD
+from mjatt.euler import EulerSingularityError
 from mjatt.state import AttitudeState
 
 CONTROLLERS = Path(__file__).resolve().parent.parent / "controllers"
@@ -37,7 +38,12 @@ def test_every_law_follows_the_protocol():
     for name, (cls, doc) in REGISTRY.items():
         c = controllers.make(name, sample_time=0.01)
         c.reset()
-        u = c.compute(0.0, state)
+        try:
+            u = c.compute(0.0, state)
+        except EulerSingularityError:  # Euler-angle laws (paper 002): this state is exactly ψ = 90°
+            c.reset()
+            u = c.compute(0.0, AttitudeState(0.0, np.array([0.9, 0.1, 0.3, 0.3]), state.omega,
+                                             state.h_w))
         assert np.shape(u) == (3,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
         assert doc and cls.__doc__
 

@@ -18,6 +18,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from mjatt import metrics as metrics_mod
+from mjatt.rotations import attitude_error, error_angle
 from mjatt.state import AttitudeState
 
 __all__ = ["SatelliteAdapter", "wheel_command", "WHEELS", "DISTURBANCES"]
@@ -206,6 +208,62 @@ class SatelliteAdapter:
 
     #: signals :meth:`read` logs at every control sample → number of components
     SIGNALS = {"quat": 4, "omega": 3, "h_w": 3, "wheel_speed": 3, "torque_applied": 3}
+    #: the controller's output: the desired body torque T [N m]
+    COMMAND, COMMAND_WIDTH = "torque", 3
+    #: error signals computed from the logged samples and the reference (:meth:`derived`)
+    DERIVED = {"q_e": 3, "error_angle": 1, "omega_error": 3}
+    #: scenario [initial] keys → (kind, default, doc)
+    INITIAL = {
+        "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "attitude, w-first"),
+        "omega": ("vec3", [0.0, 0.0, 0.0], "body rate [rad/s]"),
+        "h_w": ("vec3", [0.0, 0.0, 0.0], "absolute wheel momentum [N m s]"),
+    }
+    #: signal → (entity path below /satellite, series names) in recordings
+    ENTITIES = {
+        "quat": ("attitude/quat", ["w", "x", "y", "z"]),
+        "error_angle": ("attitude/error_angle", ["error angle [rad]"]),
+        "q_e": ("attitude/q_e", ["q_e,x", "q_e,y", "q_e,z"]),
+        "omega": ("rate/omega", ["ω_x", "ω_y", "ω_z"]),
+        "omega_error": ("rate/omega_error", ["ω_e,x", "ω_e,y", "ω_e,z"]),
+        "ref_quat": ("reference/quat", ["w", "x", "y", "z"]),
+        "ref_omega": ("reference/omega", ["ω_r,x", "ω_r,y", "ω_r,z"]),
+        "wheel_speed": ("wheels/speed", ["Ω_x", "Ω_y", "Ω_z"]),
+        "h_w": ("wheels/momentum", ["h_w,x", "h_w,y", "h_w,z"]),
+        "torque_demand": ("control/torque_demand", ["T_x", "T_y", "T_z"]),
+        "torque_cmd": ("control/torque_cmd", ["T_x", "T_y", "T_z"]),
+        "torque_applied": ("control/torque_applied", ["T_c,x", "T_c,y", "T_c,z"]),
+        "disturbance": ("disturbance", ["T_d,x", "T_d,y", "T_d,z"]),
+    }
+    #: default blueprint: (origin below /satellite, title, contents or None); the thesis figure set
+    PANELS = [
+        ("rate/omega", "angular velocity ω [rad/s]", None),
+        ("attitude/quat", "quaternion (w, x, y, z)", None),
+        ("control", "control torque [N m]", ["control/torque_cmd", "control/torque_applied"]),
+        ("control/sliding", "sliding variable S", "telemetry:sliding"),
+        ("attitude/error_angle", "attitude error [rad]", None),
+    ]
+    SIDE_PANELS = [("wheels", "wheels: speed [rad/s], momentum [N m s]", None)]
+
+    def set_initial(self, data, initial: dict) -> None:
+        """Scenario [initial] table (:attr:`INITIAL` keys) → :meth:`set_state`."""
+        self.set_state(data, initial["quat"], initial["omega"], initial["h_w"])
+
+    def limit(self, torque: np.ndarray) -> np.ndarray:
+        """The body torque clipped to the wheel torque limit (when the scenario enforces saturation)."""
+        return np.minimum(np.maximum(torque, self.torque_limit[:, 0]), self.torque_limit[:, 1])
+
+    @staticmethod
+    def derived(sig: dict, refs: dict, s: slice) -> dict[str, np.ndarray]:
+        """Errors of thesis eq 16 for rows ``s``: q_e (vector part of the short-way q_er), the error
+        angle [rad] and ω_e = ω_r − ω_s."""
+        q_er = attitude_error(sig["quat"][s], refs["ref_quat"][s])
+        return {"q_e": q_er[:, 1:], "error_angle": error_angle(q_er),
+                "omega_error": refs["ref_omega"][s] - sig["omega"][s]}
+
+    @staticmethod
+    def metrics(t: np.ndarray, signals: dict, config: dict) -> dict[str, float]:
+        """Thesis indices (:func:`mjatt.metrics.compute_all`)."""
+        return metrics_mod.compute_all(t, signals, config)
 
     def read(self, data, t: float, buffers: dict[str, np.ndarray], k: int) -> AttitudeState:
         """The state at sample ``k`` (time ``t``); also writes row ``k`` of each :attr:`SIGNALS` buffer.

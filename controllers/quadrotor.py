@@ -1,0 +1,631 @@
+"""Crazyflie 2.0 trajectory-tracking laws of paper 001 (LQR eq 7–9 and 22–24, PD eq 10–14, SMC eq 15–21).
+
+Pure numpy/scipy; never imports mujoco.  Every law is called as ``compute(t, state) -> f`` with
+``state`` a :class:`QuadrotorState` and returns the four **commanded rotor thrusts** f_d (4,) [N]
+(rotor order of eq 4; the MJCF's ``rotor1..rotor4`` ctrl).  The reference is a trajectory object of
+:mod:`controllers.trajectories` (``ref(t)`` → position, velocity, acceleration, yaw and its rates).
+
+**Plant (paper eq 1–5, J = 0).**  World z up; body → world rotation
+R = R_z(ψ) R_y(θ) R_x(φ) (eq 13, the ZYX roll-pitch-yaw convention; :func:`quat_to_euler`)::
+
+    m [ẍ ÿ z̈]ᵀ = R e₃ U1 − m g e₃ + d_xyz                                     (eq 1)
+    I_x ṗ = U2 + (I_y − I_z) q r + d_φ,  I_y q̇ = U3 + (I_z − I_x) p r + d_θ,
+    I_z ṙ = U4 + (I_x − I_y) p q + d_ψ                                        (eq 2)
+    [φ̇ θ̇ ψ̇]ᵀ = W(φ, θ) [p q r]ᵀ                                                (eq 3, :func:`euler_rates`)
+    U = M f,  M = [[1, 1, 1, 1], [−a, −a, a, a], [−a, a, a, −a], [−κ, κ, −κ, κ]]   (eq 4, a = l/√2 = 0.046 m)
+    f_i = K_F Ω_i²                                                              (eq 5)
+
+and a first-order rotor lag (eq 6; the MJCF lags thrust, see models_xml/crazyflie.xml).
+
+**Saturations (Table II), all reported in ``telemetry``** as signed flags (−1 lower clip, +1 upper clip,
+0 free) so that a recording can count them: desired angles φ_d, θ_d ∈ [−0.5, 0.5] rad
+(``sat_angle``), U1 ∈ [0.07, 0.71] N (``sat_u1``), U2..U4 ∈ [−1e-3, 1e-3] N m (``sat_torque``) and the
+rotor speeds of eq 11, Ω ∈ [Ω_min, Ω_max] = [0, 3050] rad/s (``sat_rotor``; Ω² < 0 from eq 11 is the
+lower clip).  Table II's U1 max 0.71 N exceeds 4 K_F Ω_max² = 0.599 N: the two are separate clips, as
+in the paper.  ``limits = false`` turns all of a law's clips off.
+
+**PD (eq 10–14, Table III), :class:`QuadPD`.**  All gains are *acceleration-level* (the printed
+K_P = 11 on φ would be 11 N m/rad at torque level, 10⁴ × the 1e-3 N m torque limit)::
+
+    a_p = K_P,pos e_p + K_D,pos ė_p                      e_p = p_d − p, ė_p = v_d − v   (eq 10, no I term)
+    F   = m R_z(ψ)ᵀ (a_p + g e₃)                                                      (eq 12)
+    φ_d = −atan2(F_y, F_z),  θ_d = atan2(F_x, F_z)   (clipped)                        (eq 14)
+    U1  = F_z = m (g + a_p,z)
+    U2..4 = I (K_P,att e_Θ + K_D,att ė_Θ),  e_Θ = Θ_d − Θ,  ė_Θ = Θ̇_d − Θ̇
+    Ω²  = eq 11 (U)  →  clip  →  f = K_F Ω²
+
+*Derivation from eq 2*: with p, q, r ≈ φ̇, θ̇, ψ̇ and the gyroscopic products neglected (linear PD),
+I_x φ̈ = U2 gives ë_φ + K_D ė_φ + K_P e_φ = φ̈_d: poles −3 ± 1.41j for Table III.  Near hover eq 1 gives
+ẍ = g θ, ÿ = −g φ and z̈ = U1/m − g, so eq 12–14 make θ_d = a_p,x/g, φ_d = −a_p,y/g, z̈ = a_p,z.
+
+*Departures / readings* (the paper prints no more):
+  * R in eq 12 is read as the **heading rotation R_z(ψ)** (measured ψ).  With the full R(φ, θ, ψ) the
+    "desired" angles of eq 14 would be relative to the current attitude (θ_d ≈ a_x/g − θ) and the
+    attitude loop would see 2θ: the printed structure only makes sense with the yaw-only rotation.
+  * ė_Θ contains the rate of the desired angle, **Θ̇_d = backward difference** of the clipped φ_d, θ_d
+    over the actual sample spacing (what a Simulink PD on the error signal does; ψ̇_d comes from the
+    reference).  With Θ̇_d = 0 (``desired_derivatives = "none"``) the Table III cascade is *unstable*:
+    the x-loop characteristic polynomial becomes s⁴ + 6s³ + 11s² + 55s + 55 (Routh: sign change),
+    while with Θ̇_d it is s⁴ + 6s³ + 41s² + 85s + 55 (stable).
+  * ``feedforward = true`` adds the reference acceleration to a_p (off by default: eq 10 has none);
+    ``tilt_compensation = true`` divides U1 by cos φ cos θ (off: U1 = F_z as the block diagram reads).
+
+**SMC (eq 15–21, Table IV), :class:`QuadSMC`.**  s = ė + λe (eq 15), u_D = k s/(|s| + ε) (eq 17, the
+printed "k_s/(|s| + ε)" is k·s).  From eq 1 (m z̈ = cφ cθ U1 − m g) and eq 2 with p, q, r = φ̇, θ̇, ψ̇, J = 0,
+requiring ṡ = −k s/(|s| + ε) (i.e. ë = −λė − u_D)::
+
+    U1 = m/(cφ cθ) (g + z̈_d + λ_z ė_z + k_z s_z/(|s_z| + ε_z))                       (eq 18)
+    U2 = I_x (φ̈_d + λ_φ ė_φ + k_φ s_φ/(|s_φ| + ε_φ)) − (I_y − I_z) θ̇ ψ̇               (eq 19)
+    U3 = I_y (θ̈_d + λ_θ ė_θ + k_θ s_θ/(|s_θ| + ε_θ)) − (I_z − I_x) φ̇ ψ̇               (eq 20)
+    U4 = I_z (ψ̈_d + λ_ψ ė_ψ + k_ψ s_ψ/(|s_ψ| + ε_ψ)) − (I_x − I_y) φ̇ θ̇               (eq 21, corrected)
+
+  * **Eq 21 prints I_x as the leading factor**; eq 2 (I_z ṙ = U4 + (I_x − I_y) p q) needs I_z, and the
+    printed "(I_x − I_y)/I_z" inside the bracket only cancels with I_z.  We use I_z.
+  * Position (x, y) uses the PD law of Table III (the paper: "for position control, eqn 12, 13 and 14
+    are used"; Table IV has no x, y gains); the z component of a_p in eq 12 is the SMC's
+    z̈_d + λ_z ė_z + u_D,z.
+  * Θ̇_d and Θ̈_d of φ_d, θ_d are backward first and second differences of the clipped desired angles
+    (``desired_derivatives = "none"`` sets both to 0); ψ_d, ψ̇_d, ψ̈_d come from the reference.
+  * Euler rates Θ̇ = W ω (eq 3) are used for ė and in the gyroscopic products, as printed.
+
+**LQR (eq 7–9, 22–24), :class:`QuadLQR`.**  x = [x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇] (eq 8), u = f − m g/4 (eq 9),
+f = m g/4 − K (x − x_ref) with x_ref = [p_d, v_d, 0, 0, ψ_d, 0, 0, ψ̇_d] (the paper's Fig. 3 regulates the
+state error; angles and rates other than yaw are referenced to 0).  ``gain = "published"`` uses
+:data:`PUBLISHED_K` (eq 22–24 verbatim; the block labelled K(:, 8:12) is columns 9–12), ``"riccati"``
+solves the CARE for :func:`hover_linearisation` with ``q_diag`` and R = ``r`` I₄.  The paper's K is
+*not* reproduced by identity weights; Q = diag(1, 1, 2, 0, 0, 0, 1, 1, 2, 0, 0, 0), R = 1000 I₄ gives
+‖ΔK‖_F/‖K‖_F = 3.0 %, max |ΔK| = 0.00175 (6.8 % of max |K|) with the diagonal inertia, and 2.3 % /
+0.00117 (4.5 %) with the identified full tensor (``inertia_products``) — the published K's asymmetric
+entries (e.g. −0.0259 vs −0.0230 on φ) cannot come from a diagonal model.  The only clip is the rotor
+range f ∈ [K_F Ω_min², K_F Ω_max²] (``sat_rotor``), the actuator's own.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from controllers.base import DeclaredParams, Param, ParamError
+from controllers.trajectories import Hover
+
+__all__ = [
+    "QuadrotorState", "QuadLQR", "QuadPD", "QuadSMC", "OpenLoopThrust", "VecParam",
+    "MASS", "INERTIA", "INERTIA_PRODUCTS", "ARM", "ARM_LENGTH", "KF", "KAPPA", "T_ROT", "OMEGA_MAX", "OMEGA_MIN",
+    "U1_RANGE", "TORQUE_MAX", "ANGLE_MAX", "GRAVITY", "HOVER_THRUST", "THRUST_MAX",
+    "PUBLISHED_K", "PUBLISHED_POLES", "LQR_Q", "LQR_R",
+    "mixer_matrix", "mix", "unmix", "eq11_matrix", "allocate", "inertia_matrix",
+    "quat_to_euler", "euler_to_quat", "euler_rates", "rotation_zyx", "wrap_angle", "state_vector",
+    "hover_linearisation", "lqr_gain",
+]
+
+# ---- Table II ---------------------------------------------------------------------------------------
+MASS = 0.028                                       #: m [kg]
+INERTIA = (16.571710e-6, 16.655602e-6, 29.261652e-6)  #: I_x, I_y, I_z [kg m²] (diagonal form)
+INERTIA_PRODUCTS = (0.830806e-6, 0.718277e-6, 1.800197e-6)  #: identified I_xy, I_xz, I_yz [kg m²] (option)
+ARM_LENGTH = 0.065                                 #: l [m], adjacent-rotor spacing
+ARM = 0.046                                        #: a = l/√2 rounded as the paper does: eq 4's moment arm [m]
+KF = 1.61e-8                                       #: K_F [N s²]: f = K_F Ω²
+KAPPA = 0.006                                      #: κ [m]: τ_i = κ f_i
+T_ROT = 0.05                                       #: rotor time constant [s] (eq 6)
+OMEGA_MAX = 3050.0                                 #: [rad/s]
+OMEGA_MIN = 0.0                                    #: [rad/s]
+U1_RANGE = (0.07, 0.71)                            #: total-thrust clip [N]
+TORQUE_MAX = 1e-3                                  #: |U2..U4| clip [N m]
+ANGLE_MAX = 0.5                                    #: |φ_d|, |θ_d| clip [rad]
+GRAVITY = 9.81                                     #: [m/s²]
+HOVER_THRUST = MASS * GRAVITY / 4.0                #: m g / 4 = 0.06867 N per rotor
+THRUST_MAX = KF * OMEGA_MAX ** 2                   #: K_F Ω_max² = 0.14977 N per rotor
+
+#: Published LQR gain, eq 22–24 verbatim (rows: rotors 1–4; columns: x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇).
+PUBLISHED_K = np.array([
+    [-0.0157, 0.0158, 0.0223, -0.0090, 0.0091, 0.0177, -0.0259, -0.0254, -0.0220, -0.0027, -0.0025, -0.0080],
+    [0.0157, 0.0155, 0.0223, 0.0089, 0.0086, 0.0177, -0.0230, 0.0249, 0.0224, -0.0017, 0.0024, 0.0077],
+    [0.0156, -0.0155, 0.0223, 0.0088, -0.0087, 0.0177, 0.0234, 0.0242, -0.0226, 0.0018, 0.0021, -0.0076],
+    [-0.0156, -0.0158, 0.0223, -0.0087, -0.0090, 0.0177, 0.0254, -0.0237, 0.0222, 0.0026, -0.0020, 0.0079],
+])
+PUBLISHED_K.setflags(write=False)
+#: closed-loop poles of PUBLISHED_K on :func:`hover_linearisation` (shared/spec/crazyflie.md, 2 decimals)
+PUBLISHED_POLES = (-10.37 + 7.92j, -10.37 - 7.92j, -9.78 + 8.68j, -9.78 - 8.68j, -3.25 + 2.84j, -3.25 - 2.84j,
+                   -2.21 + 2.24j, -2.21 - 2.24j, -2.21 + 2.24j, -2.21 - 2.24j, -1.26 + 1.26j, -1.26 - 1.26j)
+#: the weights that reproduce PUBLISHED_K (ours, shared/spec/crazyflie.md)
+LQR_Q = (1.0, 1.0, 2.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 0.0, 0.0, 0.0)
+LQR_R = 1000.0
+
+
+@dataclass(slots=True)
+class QuadrotorState:
+    """What a quadrotor law may read at a sample instant (MuJoCo free joint: qpos, qvel).
+
+    Attributes:
+        t: simulation time [s].
+        pos: CoM position (3,) [m], world frame (qpos[0:3]).
+        vel: CoM velocity (3,) [m/s], world frame (qvel[0:3]).
+        quat: attitude (4,) w-first, body → world (qpos[3:7]).
+        omega: body rate (p, q, r) (3,) [rad/s], body frame (qvel[3:6]).
+    """
+
+    t: float
+    pos: np.ndarray
+    vel: np.ndarray
+    quat: np.ndarray
+    omega: np.ndarray
+
+
+# ---- parameters with more than three components -------------------------------------------------------
+
+@dataclass(frozen=True)
+class VecParam(Param):
+    """A fixed-length numeric vector parameter (``size`` components; a single number is broadcast)."""
+
+    size: int = 0
+
+    def allowed(self) -> str:
+        lo = "" if self.low is None else (f" > {self.low:g}" if self.strict_low else f" >= {self.low:g}")
+        hi = "" if self.high is None else f" <= {self.high:g}"
+        b = lo + (" and" if lo and hi else "") + hi
+        return f"a number or a list of {self.size} numbers" + (f", each{b}" if b else "")
+
+    def coerce(self, name: str, value: Any) -> np.ndarray:
+        bad = ParamError(f"{name} = {value!r} is not allowed: expected {self.allowed()}")
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = [value] * self.size
+        if (not isinstance(value, (list, tuple, np.ndarray)) or len(value) != self.size
+                or any(isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) for v in value)):
+            raise bad
+        out = np.array(value, dtype=float)
+        for c in out:
+            if not np.isfinite(c):
+                raise bad
+            if self.low is not None and (c <= self.low if self.strict_low else c < self.low):
+                raise bad
+            if self.high is not None and c > self.high:
+                raise bad
+        return out
+
+
+# ---- rotations (ZYX roll-pitch-yaw of eq 13) ------------------------------------------------------------
+
+def wrap_angle(a):
+    """Angle(s) wrapped to [−π, π)."""
+    if isinstance(a, float):
+        return (a + math.pi) % (2.0 * math.pi) - math.pi
+    return (np.asarray(a, float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def quat_to_euler(q) -> np.ndarray:
+    """(φ, θ, ψ) [rad] of a w-first body → world quaternion, R = R_z(ψ) R_y(θ) R_x(φ) (eq 13).
+
+    Works on (..., 4) arrays.  θ ∈ [−π/2, π/2] (asin, argument clipped); φ, ψ ∈ (−π, π].
+    """
+    q = np.asarray(q, float)
+    if q.ndim == 1:  # one sample: scalar arithmetic, ~10x faster
+        w, x, y, z = (float(c) for c in q)
+        return np.array([math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
+                         math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z)))),
+                         math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))])
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    phi = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    theta = np.arcsin(np.clip(2.0 * (w * y - x * z), -1.0, 1.0))
+    psi = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.stack([phi, theta, psi], axis=-1)
+
+
+def euler_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:
+    """w-first quaternion of R_z(ψ) R_y(θ) R_x(φ)."""
+    cr, sr = math.cos(phi / 2), math.sin(phi / 2)
+    cp, sp = math.cos(theta / 2), math.sin(theta / 2)
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return np.array([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+
+
+def rotation_zyx(phi: float, theta: float, psi: float) -> np.ndarray:
+    """Eq 13: R = R_z(ψ) R_y(θ) R_x(φ), body → world."""
+    cf, sf, ct, st, cs, ss = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    return np.array([[cs * ct, cs * st * sf - ss * cf, cs * st * cf + ss * sf],
+                     [ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf],
+                     [-st, ct * sf, ct * cf]])
+
+
+def euler_rates(euler, omega) -> np.ndarray:
+    """Eq 3: (φ̇, θ̇, ψ̇) from the body rates (p, q, r); singular at θ = ±π/2."""
+    phi, theta = float(euler[0]), float(euler[1])
+    p, q, r = omega
+    sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
+    tt = math.tan(theta)
+    return np.array([p + sf * tt * q + cf * tt * r, cf * q - sf * r, (sf * q + cf * r) / ct])
+
+
+def state_vector(state: QuadrotorState) -> np.ndarray:
+    """The 12-state x of eq 8: [x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇] (Euler rates by eq 3)."""
+    eul = quat_to_euler(state.quat)
+    return np.concatenate([state.pos, state.vel, eul, euler_rates(eul, state.omega)])
+
+
+# ---- mixer (eq 4) and its inverse (eq 11) ----------------------------------------------------------------
+
+def mixer_matrix(arm: float = ARM, kappa: float = KAPPA) -> np.ndarray:
+    """Eq 4: [U1 U2 U3 U4] = M f, a = l/√2."""
+    a, k = arm, kappa
+    return np.array([[1.0, 1.0, 1.0, 1.0], [-a, -a, a, a], [-a, a, a, -a], [-k, k, -k, k]])
+
+
+_M_DEFAULT = mixer_matrix()
+
+
+def mix(f, arm: float = ARM, kappa: float = KAPPA) -> np.ndarray:
+    """U = M f (eq 4): total thrust [N] and roll, pitch, yaw torques [N m] of rotor thrusts f [N]."""
+    return mixer_matrix(arm, kappa) @ np.asarray(f, float)
+
+
+def unmix(U, arm: float = ARM, kappa: float = KAPPA) -> np.ndarray:
+    """f = M⁻¹ U, no clipping (eq 11 times K_F)."""
+    return np.linalg.solve(mixer_matrix(arm, kappa), np.asarray(U, float))
+
+
+def eq11_matrix(arm_length: float = ARM_LENGTH, kappa: float = KAPPA, kf: float = KF) -> np.ndarray:
+    """Eq 11 as printed (Ω² = this @ U), with l the arm length; equals (K_F M)⁻¹ for a = l/√2."""
+    c, d, e = 1.0 / (4 * kf), math.sqrt(2.0) / (4 * kf * arm_length), 1.0 / (4 * kappa * kf)
+    return np.array([[c, -d, -d, -e], [c, -d, d, e], [c, d, d, -e], [c, d, -d, e]])
+
+
+def allocate(U, *, arm: float = ARM, kappa: float = KAPPA, kf: float = KF, omega_min: float = OMEGA_MIN,
+             omega_max: float = OMEGA_MAX, clip: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eq 11 and its square root: U → Ω² → Ω clipped to [Ω_min, Ω_max] → f = K_F Ω².
+
+    Returns (f [N] (4,), Ω [rad/s] (4,), flags (4,): −1 where Ω was raised to Ω_min (including
+    Ω² < 0), +1 where cut to Ω_max, else 0).  ``clip = False``: f = M⁻¹ U unclipped, Ω = sqrt(max(Ω², 0)).
+    """
+    w2 = np.linalg.solve(mixer_matrix(arm, kappa), np.asarray(U, float)) / kf
+    if not clip:
+        return kf * w2, np.sqrt(np.maximum(w2, 0.0)), np.zeros(4)
+    lo2, hi2 = omega_min * omega_min, omega_max * omega_max
+    flags = np.where(w2 < lo2, -1.0, np.where(w2 > hi2, 1.0, 0.0))
+    w2 = np.clip(w2, lo2, hi2)
+    return kf * w2, np.sqrt(w2), flags
+
+
+def inertia_matrix(inertia=INERTIA, products=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """3×3 inertia from the diagonal (I_x, I_y, I_z) and products (I_xy, I_xz, I_yz) [kg m²]."""
+    ix, iy, iz = inertia
+    xy, xz, yz = products
+    return np.array([[ix, xy, xz], [xy, iy, yz], [xz, yz, iz]], float)
+
+
+# ---- linearisation and LQR --------------------------------------------------------------------------------
+
+def hover_linearisation(mass: float = MASS, inertia=INERTIA, arm: float = ARM, kappa: float = KAPPA,
+                        gravity: float = GRAVITY) -> tuple[np.ndarray, np.ndarray]:
+    """(A 12×12, B 12×4) of eq 1–4 about hover for x of eq 8 and u = f − m g/4 (eq 9).
+
+    ẍ = g θ, ÿ = −g φ, z̈ = ΣΔf/m, [φ̈ θ̈ ψ̈] = I⁻¹ [U2 U3 U4] (eq 4 mixer).  ``inertia``: the diagonal
+    (3,) or a full 3×3 tensor.  The rotor lag is not part of the design model (the paper's 12 states).
+    """
+    I = np.asarray(inertia, float)
+    I = np.diag(I) if I.ndim == 1 else I
+    A = np.zeros((12, 12))
+    A[0:3, 3:6] = np.eye(3)
+    A[6:9, 9:12] = np.eye(3)
+    A[3, 7] = gravity
+    A[4, 6] = -gravity
+    B = np.zeros((12, 4))
+    M = mixer_matrix(arm, kappa)
+    B[5] = 1.0 / mass
+    B[9:12] = np.linalg.solve(I, M[1:])
+    return A, B
+
+
+def lqr_gain(Q, R, A: np.ndarray | None = None, B: np.ndarray | None = None) -> np.ndarray:
+    """K = R⁻¹ Bᵀ P with P from the continuous algebraic Riccati equation (MATLAB ``lqr``).
+
+    Q: (12,) diagonal or 12×12; R: scalar (R = r I₄), (4,) diagonal or 4×4.  A, B default to
+    :func:`hover_linearisation` with Table II values.
+    """
+    if A is None or B is None:
+        A, B = hover_linearisation()
+    Q = np.asarray(Q, float)
+    Q = np.diag(Q) if Q.ndim == 1 else Q
+    m = B.shape[1]
+    R = np.asarray(R, float)
+    R = R * np.eye(m) if R.ndim == 0 else (np.diag(R) if R.ndim == 1 else R)
+    P = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    return np.linalg.solve(R, B.T @ P)
+
+
+# ---- the laws -----------------------------------------------------------------------------------------------
+
+_VEHICLE = {
+    "mass": Param("float", MASS, "nominal mass m used by the law [kg] (Table II)", low=0.0, strict_low=True),
+    "inertia": Param("vec3", INERTIA, "nominal I_x, I_y, I_z used by the law [kg m²] (Table II)", low=0.0,
+                     strict_low=True),
+    "arm": Param("float", ARM, "moment arm a = l/√2 of eq 4 [m]", low=0.0, strict_low=True),
+    "kappa": Param("float", KAPPA, "thrust-to-yaw-torque factor κ [m] (eq 5)", low=0.0, strict_low=True),
+    "kf": Param("float", KF, "thrust factor K_F [N s²] (eq 5)", low=0.0, strict_low=True),
+    "omega_min": Param("float", OMEGA_MIN, "minimum rotor speed Ω_min [rad/s]", low=0.0),
+    "omega_max": Param("float", OMEGA_MAX, "maximum rotor speed Ω_max [rad/s]", low=0.0, strict_low=True),
+    "gravity": Param("float", GRAVITY, "g [m/s²]", low=0.0),
+    "limits": Param("bool", True, "apply the law's Table II clips (each reported in telemetry)"),
+}
+_CASCADE_LIMITS = {
+    "u1_range": Param("vec2", U1_RANGE, "clip of U1 [N] (Table II)", low=0.0),
+    "torque_max": Param("float", TORQUE_MAX, "clip of |U2|, |U3|, |U4| [N m] (Table II)", low=0.0, strict_low=True),
+    "angle_max": Param("float", ANGLE_MAX, "clip of |φ_d|, |θ_d| [rad] (Table II)", low=0.0, strict_low=True),
+    "desired_derivatives": Param("str", "difference", "rates (and for SMC accelerations) of φ_d, θ_d: backward "
+                                 "differences ('difference') or zero ('none')", choices=("difference", "none")),
+    "feedforward": Param("bool", False, "add the reference acceleration to the position PD (eq 10 has none)"),
+}
+
+
+class _QuadLaw(DeclaredParams):
+    """Shared: parameters, reference, Euler angles/rates, the eq 11 allocation with its clips."""
+
+    SAMPLED = False
+    TELEMETRY: dict[str, int] = {}
+
+    def __init__(self, reference=None, **params):
+        self._init_params(params)
+        self.reference = reference if reference is not None else Hover()
+        self._M = mixer_matrix(self.arm, self.kappa)
+        self._check()
+        self.telemetry: dict[str, np.ndarray] = {}
+        self.reset()
+
+    def _check(self) -> None:
+        if self.omega_min > self.omega_max:
+            raise ParamError(f"omega_min = {self.omega_min:g} exceeds omega_max = {self.omega_max:g}")
+
+    def reset(self) -> None:
+        self.telemetry = {}
+
+    def _allocate(self, U: np.ndarray):
+        """:func:`allocate` with the inverse mixer precomputed (same arithmetic, per-call fast path)."""
+        if self._Minv is None:
+            self._Minv = np.linalg.inv(self._M)
+        w2 = (self._Minv @ U) / self.kf
+        if not self.limits:
+            return self.kf * w2, np.sqrt(np.maximum(w2, 0.0)), np.zeros(4)
+        lo2, hi2 = self.omega_min * self.omega_min, self.omega_max * self.omega_max
+        flags = _flags(w2, lo2, hi2)
+        w2 = np.minimum(np.maximum(w2, lo2), hi2)
+        return self.kf * w2, np.sqrt(w2), flags
+
+    _Minv = None
+
+
+def _flags(x, lo, hi) -> np.ndarray:
+    """−1 below lo, +1 above hi, else 0 (component-wise)."""
+    if isinstance(x, float):
+        return np.array([-1.0 if x < lo else (1.0 if x > hi else 0.0)])
+    return np.array([-1.0 if v < lo else (1.0 if v > hi else 0.0) for v in x])
+
+
+class _Cascade(_QuadLaw):
+    """Position loop → eq 12–14 → attitude loop → U → eq 11 (shared by PD and SMC)."""
+
+    TELEMETRY = {"euler": 3, "euler_des": 3, "accel_des": 3, "u_demand": 4, "u_cmd": 4, "u_alloc": 4,
+                 "rotor_speed": 4, "sat_angle": 2, "sat_u1": 1, "sat_torque": 3, "sat_rotor": 4}
+
+    def _check(self) -> None:
+        super()._check()
+        if self.u1_range[0] > self.u1_range[1]:
+            raise ParamError(f"u1_range = {self.u1_range.tolist()} must be [low, high] with low <= high")
+
+    def reset(self) -> None:
+        super().reset()
+        self._prev_t = None
+        self._prev_ang = None
+        self._prev_rate = None
+        self._rate_d = np.zeros(2)
+        self._acc_d = np.zeros(2)
+
+    def _desired_angles(self, a: np.ndarray, psi: float):
+        """Eq 12–14 with R = R_z(ψ): F = m R_z(ψ)ᵀ (a + g e₃); returns (φ_d, θ_d) clipped, F, flags."""
+        c, s = math.cos(psi), math.sin(psi)
+        ax, ay, az = a
+        F = self.mass * np.array([c * ax + s * ay, -s * ax + c * ay, az + self.gravity])
+        ang = np.array([-math.atan2(F[1], F[2]), math.atan2(F[0], F[2])])
+        flags = np.zeros(2)
+        if self.limits:
+            am = self.angle_max
+            flags = _flags(ang, -am, am)
+            ang = np.minimum(np.maximum(ang, -am), am)
+        return ang, F, flags
+
+    def _desired_derivatives(self, t: float, ang: np.ndarray):
+        """Backward differences of the clipped (φ_d, θ_d): rates after 2 calls, accelerations after 3."""
+        if self.desired_derivatives == "none":
+            return np.zeros(2), np.zeros(2)
+        if self._prev_t is not None and t > self._prev_t:
+            dt = t - self._prev_t
+            rate = (ang - self._prev_ang) / dt
+            self._acc_d = (rate - self._prev_rate) / dt if self._prev_rate is not None else np.zeros(2)
+            self._rate_d = rate
+            self._prev_rate = rate
+        if self._prev_t is None or t > self._prev_t:
+            self._prev_t, self._prev_ang = t, ang.copy()
+        return self._rate_d, self._acc_d
+
+    def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
+        ref = self.reference(t)
+        eul = quat_to_euler(state.quat)
+        eul_rate = euler_rates(eul, state.omega)
+        a = self._position_accel(ref, state)
+        ang_d, F, sat_angle = self._desired_angles(a, float(eul[2]))
+        rate_d2, acc_d2 = self._desired_derivatives(t, ang_d)
+        eul_d = np.array([ang_d[0], ang_d[1], ref.yaw])
+        e = eul_d - eul
+        e[2] = wrap_angle(float(e[2]))
+        e_dot = np.array([rate_d2[0], rate_d2[1], ref.yaw_rate]) - eul_rate
+        acc_d = np.array([acc_d2[0], acc_d2[1], ref.yaw_acc])
+        U = np.empty(4)
+        U[0] = self._thrust(F, eul, ref, state)
+        U[1:] = self._torques(e, e_dot, acc_d, eul_rate)
+        U_cmd = U.copy()
+        sat_u1, sat_tq = np.zeros(1), np.zeros(3)
+        if self.limits:
+            lo, hi, tm = float(self.u1_range[0]), float(self.u1_range[1]), self.torque_max
+            sat_u1 = _flags(float(U[0]), lo, hi)
+            sat_tq = _flags(U[1:], -tm, tm)
+            U_cmd[0] = min(max(U[0], lo), hi)
+            U_cmd[1:] = np.minimum(np.maximum(U[1:], -tm), tm)
+        f, omega, sat_rotor = self._allocate(U_cmd)
+        self.telemetry = {"euler": eul, "euler_des": eul_d, "accel_des": a, "u_demand": U, "u_cmd": U_cmd,
+                          "u_alloc": self._M @ f, "rotor_speed": omega, "sat_angle": sat_angle,
+                          "sat_u1": sat_u1, "sat_torque": sat_tq, "sat_rotor": sat_rotor}
+        self._extra_telemetry()
+        return f
+
+    def _pd_xy(self, ref, state, kp, kd) -> np.ndarray:
+        a = kp * (ref.pos[:2] - state.pos[:2]) + kd * (ref.vel[:2] - state.vel[:2])
+        return a + ref.acc[:2] if self.feedforward else a
+
+    def _extra_telemetry(self) -> None:
+        pass
+
+
+class QuadPD(_Cascade):
+    """Cascaded PD of eq 10–14 (Table III gains, no integral term); returns rotor thrusts f [N]."""
+
+    PARAMS = {
+        "kp_pos": Param("vec3", (5.0, 5.0, 10.0), "K_P for x, y, z [1/s²] (Table III)", low=0.0),
+        "kd_pos": Param("vec3", (5.0, 5.0, 5.0), "K_D for x, y, z [1/s] (Table III)", low=0.0),
+        "kp_att": Param("vec3", (11.0, 11.0, 11.0), "K_P for φ, θ, ψ [1/s²] (Table III)", low=0.0),
+        "kd_att": Param("vec3", (6.0, 6.0, 6.0), "K_D for φ, θ, ψ [1/s] (Table III)", low=0.0),
+        "tilt_compensation": Param("bool", False, "U1 = F_z / (cos φ cos θ) instead of F_z"),
+        **_VEHICLE, **_CASCADE_LIMITS,
+    }
+
+    def _position_accel(self, ref, state) -> np.ndarray:
+        a = np.empty(3)
+        a[:2] = self._pd_xy(ref, state, self.kp_pos[:2], self.kd_pos[:2])
+        a[2] = self.kp_pos[2] * (ref.pos[2] - state.pos[2]) + self.kd_pos[2] * (ref.vel[2] - state.vel[2])
+        if self.feedforward:
+            a[2] += ref.acc[2]
+        return a
+
+    def _thrust(self, F, eul, ref, state) -> float:
+        return F[2] / (math.cos(eul[0]) * math.cos(eul[1])) if self.tilt_compensation else F[2]
+
+    def _torques(self, e, e_dot, acc_d, eul_rate) -> np.ndarray:
+        return self.inertia * (self.kp_att * e + self.kd_att * e_dot)
+
+
+class QuadSMC(_Cascade):
+    """Sliding mode, eq 15–21 (Table IV; eq 21 with I_z), position x, y by the Table III PD."""
+
+    TELEMETRY = {**_Cascade.TELEMETRY, "sliding": 4}
+    PARAMS = {
+        "k_z": Param("float", 4.0, "switching gain k_z [m/s²] (Table IV)", low=0.0),
+        "lam_z": Param("float", 4.0, "λ_z [1/s] (Table IV)", low=0.0),
+        "eps_z": Param("float", 0.1, "smoothing ε_z [m/s] (Table IV)", low=0.0, strict_low=True),
+        "k_att": Param("vec3", (22.0, 22.0, 22.0), "switching gains k_φ, k_θ, k_ψ [rad/s²] (Table IV)", low=0.0),
+        "lam_att": Param("vec3", (4.0, 4.0, 4.0), "λ_φ, λ_θ, λ_ψ [1/s] (Table IV)", low=0.0),
+        "eps_att": Param("vec3", (0.1, 0.1, 0.1), "smoothing ε_φ, ε_θ, ε_ψ [rad/s] (Table IV)", low=0.0,
+                         strict_low=True),
+        "kp_pos": Param("vec2", (5.0, 5.0), "position PD K_P for x, y [1/s²] (Table III)", low=0.0),
+        "kd_pos": Param("vec2", (5.0, 5.0), "position PD K_D for x, y [1/s] (Table III)", low=0.0),
+        **_VEHICLE, **_CASCADE_LIMITS,
+    }
+
+    def reset(self) -> None:
+        super().reset()
+        self._s = np.zeros(4)
+
+    def _position_accel(self, ref, state) -> np.ndarray:
+        a = np.empty(3)
+        a[:2] = self._pd_xy(ref, state, self.kp_pos, self.kd_pos)
+        e_z = ref.pos[2] - state.pos[2]
+        e_z_dot = ref.vel[2] - state.vel[2]
+        s_z = e_z_dot + self.lam_z * e_z                                          # eq 15
+        self._s[0] = s_z
+        a[2] = ref.acc[2] + self.lam_z * e_z_dot + self.k_z * s_z / (abs(s_z) + self.eps_z)  # eq 17–18
+        return a
+
+    def _thrust(self, F, eul, ref, state) -> float:
+        return F[2] / (math.cos(eul[0]) * math.cos(eul[1]))                      # eq 18: m(g + …)/(cφ cθ)
+
+    def _torques(self, e, e_dot, acc_d, eul_rate) -> np.ndarray:
+        s = e_dot + self.lam_att * e                                              # eq 15
+        self._s[1:] = s
+        ix, iy, iz = self.inertia
+        dphi, dth, dpsi = eul_rate
+        gyro = np.array([(iy - iz) * dth * dpsi, (iz - ix) * dphi * dpsi, (ix - iy) * dphi * dth])
+        return self.inertia * (acc_d + self.lam_att * e_dot + self.k_att * s / (np.abs(s) + self.eps_att)) - gyro
+
+    def _extra_telemetry(self) -> None:
+        self.telemetry["sliding"] = self._s.copy()
+
+
+class QuadLQR(_QuadLaw):
+    """Full-state LQR, eq 7–9: f = m g/4 − K (x − x_ref); K published (eq 22–24) or from the CARE."""
+
+    TELEMETRY = {"euler": 3, "state_error": 12, "u_demand": 4, "u_alloc": 4, "sat_rotor": 4}
+    PARAMS = {
+        "gain": Param("str", "published", "K: the paper's eq 22–24 ('published') or solved from q_diag, r "
+                      "('riccati')", choices=("published", "riccati")),
+        "q_diag": VecParam("vec", LQR_Q, "diagonal of Q for x = [x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇] ('riccati')",
+                           low=0.0, size=12),
+        "r": Param("float", LQR_R, "R = r I₄ [1/N²] ('riccati')", low=0.0, strict_low=True),
+        "inertia_products": Param("vec3", (0.0, 0.0, 0.0), "I_xy, I_xz, I_yz of the design model [kg m²] "
+                                  "('riccati'; the identified tensor has (0.830806, 0.718277, 1.800197)e-6)"),
+        **_VEHICLE,
+    }
+
+    def __init__(self, reference=None, **params):
+        super().__init__(reference, **params)
+        if self.gain == "published":
+            self.K = PUBLISHED_K.copy()
+        else:
+            A, B = hover_linearisation(self.mass, inertia_matrix(self.inertia, self.inertia_products), self.arm,
+                                       self.kappa, self.gravity)
+            self.K = lqr_gain(self.q_diag, self.r, A, B)
+        self.hover_thrust = self.mass * self.gravity / 4.0
+
+    def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
+        ref = self.reference(t)
+        x = state_vector(state)
+        x_ref = np.zeros(12)
+        x_ref[0:3], x_ref[3:6], x_ref[8], x_ref[11] = ref.pos, ref.vel, ref.yaw, ref.yaw_rate
+        e = x - x_ref
+        e[8] = wrap_angle(float(e[8]))
+        f = self.hover_thrust - self.K @ e                                       # eq 9
+        f_demand = f.copy()
+        sat = np.zeros(4)
+        if self.limits:
+            lo, hi = self.kf * self.omega_min ** 2, self.kf * self.omega_max ** 2
+            sat = _flags(f, lo, hi)
+            f = np.minimum(np.maximum(f, lo), hi)
+        self.telemetry = {"euler": x[6:9], "state_error": e, "u_demand": f_demand, "u_alloc": self._M @ f,
+                          "sat_rotor": sat}
+        return f
+
+
+class OpenLoopThrust(DeclaredParams):
+    """Open-loop rotor thrusts f_i(t) = bias_i + amplitude_i sin(2π frequency_i t + phase_i) [N] (cross-checks).
+
+    The vehicle is open-loop unstable: keep horizons short (≲ 1 s).
+    """
+
+    SAMPLED = False
+    TELEMETRY: dict[str, int] = {}
+    PARAMS = {
+        "bias": VecParam("vec", HOVER_THRUST, "constant thrust per rotor [N] (default m g/4)", size=4),
+        "amplitude": VecParam("vec", (5e-4, -4e-4, 3e-4, 2e-4), "sinusoid amplitude per rotor [N]", size=4),
+        "frequency": VecParam("vec", (1.0, 1.7, 2.3, 3.1), "sinusoid frequency per rotor [Hz]", low=0.0, size=4),
+        "phase": VecParam("vec", (0.0, 0.5, 1.0, 1.5), "sinusoid phase per rotor [rad]", size=4),
+    }
+
+    def __init__(self, reference=None, **params):
+        self._init_params(params)
+        self.reference = reference  # unused: open loop
+        self.telemetry: dict[str, np.ndarray] = {}
+
+    def reset(self) -> None:
+        """No internal state."""
+
+    def compute(self, t: float, state=None) -> np.ndarray:
+        return self.bias + self.amplitude * np.sin(2.0 * np.pi * self.frequency * t + self.phase)

@@ -1,0 +1,156 @@
+"""Independent reference for the Crazyflie: paper 001 eq 1–6 integrated with scipy (no MuJoCo).
+
+The plant (``shared/spec/crazyflie.md``; J = 0, so eq 2's gyroscopic rotor term vanishes)::
+
+    ṗ = v,   m v̇ = R(q) e₃ U1 − m g e₃                       (eq 1, world frame, z up; d_xyz = 0)
+    I ω̇ = [U2 U3 U4]ᵀ − ω × I ω + d                          (eq 2 for diagonal I; any 3×3 I here)
+    q̇ = ½ q ⊗ (0, ω)                                          (w-first, body → world; replaces eq 3)
+    U = M f                                                   (eq 4: mixer with moment arm a and κ)
+
+The attitude is integrated as a **quaternion** (not Euler angles: no singularity, and it is directly
+MuJoCo's qpos[3:7]); ω is the body rate (MuJoCo's qvel[3:6]).  The quaternion is not renormalised
+(its norm error is reported).  The rotor lag (eq 6) has two forms:
+
+* ``lag = "thrust"`` (default, the MJCF's): τ ḟ = f_d − f, state f (4,) — what MuJoCo's
+  ``dyntype="filter"`` actuator integrates;
+* ``lag = "omega"`` (the paper's eq 6): τ Ω̇ = Ω_d − Ω, f = K_F Ω², Ω_d = sqrt(f_d / K_F) — to measure what
+  lagging thrust instead of speed changes (same time constant about hover).
+
+The run mirrors a sampled controller: at each sample instant ``times[k]`` the controller sees a
+:class:`controllers.quadrotor.QuadrotorState`, its thrust command f_d (clipped to ``thrust_limit``
+like MuJoCo's ctrlrange) and the moment disturbance row ``moment_disturbance[k]`` are held until
+``times[k + 1]`` (zero-order hold), and the equations are integrated segment by segment with DOP853.
+Parameters are explicit (mass, inertia, arm, κ, τ, g); a MuJoCo adapter should take them from the MJCF.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from controllers.quadrotor import (ARM, GRAVITY, INERTIA, KAPPA, KF, MASS, T_ROT, THRUST_MAX, QuadrotorState,
+                                   mixer_matrix, quat_to_euler)
+
+__all__ = ["QuadAnalyticResult", "quad_rhs", "simulate_quadrotor"]
+
+
+@dataclass
+class QuadAnalyticResult:
+    """Samples at the control instants (N + 1 rows, both ends)."""
+
+    times: np.ndarray
+    pos: np.ndarray         # (N+1, 3) m, world
+    vel: np.ndarray         # (N+1, 3) m/s, world
+    quat: np.ndarray        # (N+1, 4) w-first, body → world
+    omega: np.ndarray       # (N+1, 3) rad/s, body
+    thrust: np.ndarray      # (N+1, 4) N, actual rotor thrusts (= MuJoCo act)
+    thrust_cmd: np.ndarray  # (N+1, 4) N, commanded thrusts after the clip (last row never applied)
+    quat_norm_error: float = 0.0
+    nfev: int = 0
+
+    @property
+    def euler(self) -> np.ndarray:
+        """(N+1, 3) roll, pitch, yaw [rad] (ZYX, eq 13)."""
+        return quat_to_euler(self.quat)
+
+    @property
+    def signals(self) -> dict[str, np.ndarray]:
+        return {"pos": self.pos, "vel": self.vel, "quat": self.quat, "omega": self.omega, "thrust": self.thrust,
+                "thrust_cmd": self.thrust_cmd}
+
+
+def quad_rhs(mass: float, inertia, mixer: np.ndarray, t_rot, gravity: float = GRAVITY, lag: str = "thrust",
+             kf: float = KF):
+    """Right-hand side f(t, y, f_cmd, d) for y = (p, v, q, ω, r) (17 values), r = f (thrust lag) or Ω.
+
+    ``inertia``: (3,) diagonal or 3×3; ``t_rot``: scalar or (4,); ``d``: body moment (3,) [N m].
+    """
+    if lag not in ("thrust", "omega"):
+        raise ValueError(f"lag = {lag!r}: expected 'thrust' or 'omega'")
+    I = np.asarray(inertia, float)
+    I = np.diag(I) if I.ndim == 1 else I
+    I_inv = np.linalg.inv(I)
+    M = np.asarray(mixer, float)
+    inv_tau = 1.0 / np.broadcast_to(np.asarray(t_rot, float), (4,))
+    omega_lag = lag == "omega"
+
+    def f(t, y, f_cmd, d):
+        v, q, w, r = y[3:6], y[6:10], y[10:13], y[13:17]
+        thrust = kf * r * r if omega_lag else r
+        U = M @ thrust
+        qw, qx, qy, qz = q
+        # R(q) e3 (body z in the world) of the normalised q, as MuJoCo uses it; q stays unit to ~1e-13
+        zb = np.array([2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), qw * qw - qx * qx - qy * qy + qz * qz])
+        a = zb * (U[0] / (mass * (qw * qw + qx * qx + qy * qy + qz * qz)))
+        a[2] -= gravity
+        w_dot = I_inv @ (U[1:] + d - np.cross(w, I @ w))
+        wx, wy, wz = w
+        q_dot = 0.5 * np.array([-qx * wx - qy * wy - qz * wz,   # ½ q ⊗ (0, ω)
+                                qw * wx + qy * wz - qz * wy,
+                                qw * wy - qx * wz + qz * wx,
+                                qw * wz + qx * wy - qy * wx])
+        target = np.sqrt(np.maximum(f_cmd, 0.0) / kf) if omega_lag else f_cmd
+        return np.concatenate([v, a, q_dot, w_dot, (target - r) * inv_tau])
+
+    return f
+
+
+def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.0, 0.0),
+                       quat0=(1.0, 0.0, 0.0, 0.0), omega0=(0.0, 0.0, 0.0), thrust0=None,
+                       moment_disturbance=None, mass: float = MASS, inertia=INERTIA, arm: float = ARM,
+                       kappa: float = KAPPA, t_rot=T_ROT, gravity: float = GRAVITY, kf: float = KF,
+                       thrust_limit=(0.0, THRUST_MAX), lag: str = "thrust", rtol: float = 1e-12,
+                       atol: float = 1e-14) -> QuadAnalyticResult:
+    """Integrate eq 1–6 with ``controller`` sampled at ``times`` (zero-order hold in between).
+
+    Args:
+        controller: an object with ``compute(t, QuadrotorState) -> f_d (4,)`` [N] (``reset()`` is called
+            here if it has one; pass a fresh object if the law has memory).
+        times: sample instants (N + 1,), increasing; the run spans times[0] … times[-1].
+        pos0, vel0, quat0, omega0: initial state (world pos/vel, w-first quat, body rate).
+        thrust0: initial actual thrusts (4,) [N] (the lag state); default m g/4 each (hover).
+        moment_disturbance: (N + 1, 3) body moments d [N m], row k held over [times[k], times[k+1]).
+        mass, inertia ((3,) or 3×3), arm, kappa, t_rot, gravity, kf: the model (Table II by default).
+        thrust_limit: (low, high) clip of the command (MuJoCo's ctrlrange), or None.
+        lag: "thrust" (MJCF) or "omega" (paper eq 6).
+    """
+    times = np.asarray(times, float)
+    n = len(times) - 1
+    if n < 1 or np.any(np.diff(times) <= 0):
+        raise ValueError("times must be increasing with at least 2 entries")
+    rhs = quad_rhs(mass, inertia, mixer_matrix(arm, kappa), t_rot, gravity, lag, kf)
+    if hasattr(controller, "reset"):
+        controller.reset()
+    dist = np.zeros((n + 1, 3)) if moment_disturbance is None else np.asarray(moment_disturbance, float)
+    if dist.shape != (n + 1, 3):
+        raise ValueError(f"moment_disturbance must be ({n + 1}, 3), got {dist.shape}")
+    f0 = np.full(4, mass * gravity / 4.0) if thrust0 is None else np.asarray(thrust0, float)
+    r0 = np.sqrt(f0 / kf) if lag == "omega" else f0
+    y = np.concatenate([pos0, vel0, quat0, omega0, r0]).astype(float)
+    out = np.zeros((n + 1, 17))
+    cmd = np.zeros((n + 1, 4))
+    nfev = 0
+    for k in range(n + 1):
+        out[k] = y
+        state = QuadrotorState(times[k], y[0:3].copy(), y[3:6].copy(), y[6:10].copy(), y[10:13].copy())
+        f_cmd = np.asarray(controller.compute(times[k], state), float)
+        if thrust_limit is not None:
+            f_cmd = np.clip(f_cmd, thrust_limit[0], thrust_limit[1])
+        cmd[k] = f_cmd
+        if k == n:
+            break
+        sol = solve_ivp(rhs, (times[k], times[k + 1]), y, method="DOP853", rtol=rtol, atol=atol,
+                        args=(f_cmd, dist[k]))
+        if not sol.success:
+            raise RuntimeError(f"analytic integration failed at t = {times[k]:.4f} s: {sol.message}")
+        nfev += sol.nfev
+        y = sol.y[:, -1]
+        if not np.all(np.isfinite(y)):
+            raise RuntimeError(f"analytic run diverged at t = {times[k + 1]:.4f} s")
+    r = out[:, 13:17]
+    thrust = kf * r * r if lag == "omega" else r
+    norm_err = float(np.max(np.abs(np.linalg.norm(out[:, 6:10], axis=1) - 1.0)))
+    return QuadAnalyticResult(times, out[:, 0:3], out[:, 3:6], out[:, 6:10], out[:, 10:13], thrust, cmd, norm_err,
+                              nfev)
