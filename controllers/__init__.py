@@ -5,35 +5,48 @@
 """
 
 from controllers.base import Controller, Param, ParamError
+from controllers.dual_loop import DualLoopISMC, EulerRatePD, EulerSMC
+from controllers.hinf import DalsmoEgeland, NonlinearHinf
 from controllers.open_loop import OpenLoopTorque
 from controllers.pd import QuaternionPD
 from controllers.pdbeta import PDBeta
+from controllers.quadrotor import OpenLoopThrust, QuadLQR, QuadPD, QuadSMC
 from controllers.smc import PDSMC, PDBetaSMC, PDBetaSMCPowerRate, PDSMCPowerRate
 
-#: scenario name → (class, one-line description with the paper reference)
+#: scenario name → (class, one-line description with the paper reference).  A law flies the vehicle
+#: named by its class attribute ``VEHICLE`` (default "satellite").
 REGISTRY = {
+    # paper 000 (Chakrabarti 2019), satellite with reaction wheels
     "pd": (QuaternionPD, "quaternion PD, thesis eq 18 (paper 000)"),
     "pd_beta": (PDBeta, "fractional PD^β, thesis eq 20 (paper 000)"),
     "pd_smc": (PDSMC, "PD sliding mode (sgn or boundary layer φ), thesis eq 21–28 (paper 000)"),
     "pd_smc_rl": (PDSMCPowerRate, "PD-SMC with power-rate reaching law, thesis eq 29–30 (paper 000)"),
     "pd_beta_smc": (PDBetaSMC, "PD^β sliding mode, thesis eq 31–34 (paper 000)"),
     "pd_beta_smc_rl": (PDBetaSMCPowerRate, "PD^β-SMC with power-rate reaching law, thesis eq 35–36 (paper 000)"),
-    # paper 002 (Fang & Wen 2025), Euler-angle tracking; the module is imported here so that this block
-    # stands alone (it may move to the imports above)
-    "dual_loop_ismc": ((_dual_loop := __import__("controllers.dual_loop", fromlist=["DualLoopISMC"])).DualLoopISMC,
-                       "dual-loop integral SMC, outer ω_c / inner ISMC, eq 15–25 (paper 002, reconstructed)"),
-    "dual_loop_smc": (_dual_loop.EulerSMC, "single-loop SMC s = ė + Λe on Euler angles, section 3.1 (paper 002)"),
-    "dual_loop_pd": (_dual_loop.EulerRatePD, "rate-space Euler PD, the comparison law of paper 002 section 4"),
+    # paper 002 (Fang & Wen 2025), Euler-angle tracking
+    "dual_loop_ismc": (DualLoopISMC, "dual-loop integral SMC, outer ω_c / inner ISMC (paper 002, reconstructed)"),
+    "dual_loop_smc": (EulerSMC, "single-loop SMC s = ė + Λe on Euler angles, section 3.1 (paper 002)"),
+    "dual_loop_pd": (EulerRatePD, "rate-space Euler PD, the comparison law of paper 002 section 4"),
+    # paper 003 (Show et al. 2003)
+    "hinf": (NonlinearHinf, "nonlinear H∞ quaternion feedback u = −(aω + b1ε + b2ηε)/(2ρ²), eq 10 (paper 003)"),
+    "dalsmo_egeland": (DalsmoEgeland, "Dalsmo–Egeland linear quaternion H∞ feedback u = −(aω + bε)/(2ρ²) (paper 003 baseline)"),
     "open_loop": (OpenLoopTorque, "open-loop sinusoidal body torque (cross-checks)"),
-    # paper 003 (controllers/hinf.py), imported inline so that its registration stays one block
-    "hinf": (__import__("controllers.hinf", fromlist=["NonlinearHinf"]).NonlinearHinf,
-             "nonlinear H∞ quaternion feedback u = −(aω + b1ε + b2ηε)/(2ρ²), eq 10 (paper 003)"),
-    "dalsmo_egeland": (__import__("controllers.hinf", fromlist=["DalsmoEgeland"]).DalsmoEgeland,
-                       "Dalsmo–Egeland linear quaternion H∞ feedback u = −(aω + bε)/(2ρ²) (paper 003 baseline)"),
+    # paper 001, Crazyflie 2.0 (rotor thrusts out)
+    "quad_lqr": (QuadLQR, "LQR on the 12-state hover linearisation, eq 7–9 / 22–24 (paper 001)"),
+    "quad_pd": (QuadPD, "PD cascade, eq 10–14, Table III (paper 001)"),
+    "quad_smc": (QuadSMC, "sliding mode, eq 15–21 (I_z in eq 21 corrected), Table IV (paper 001)"),
+    "quad_open_loop": (OpenLoopThrust, "open-loop sinusoidal rotor thrusts (cross-checks)"),
 }
 
+
+def vehicle_of(name: str) -> str:
+    """The vehicle a registered law flies."""
+    return getattr(REGISTRY[name][0], "VEHICLE", "satellite")
+
+
 __all__ = ["REGISTRY", "Controller", "Param", "ParamError", "QuaternionPD", "PDBeta", "PDSMC", "PDSMCPowerRate",
-           "PDBetaSMC", "PDBetaSMCPowerRate", "OpenLoopTorque", "make"]
+           "PDBetaSMC", "PDBetaSMCPowerRate", "DualLoopISMC", "EulerSMC", "EulerRatePD", "NonlinearHinf",
+           "DalsmoEgeland", "OpenLoopTorque", "QuadLQR", "QuadPD", "QuadSMC", "OpenLoopThrust", "make", "vehicle_of"]
 
 
 def make(name: str, reference=None, sample_time: float | None = None, **params):

@@ -361,6 +361,7 @@ _CASCADE_LIMITS = {
 
 
 class _QuadLaw(DeclaredParams):
+    VEHICLE = "crazyflie"
     """Shared: parameters, reference, Euler angles/rates, the eq 11 allocation with its clips."""
 
     SAMPLED = False
@@ -610,6 +611,7 @@ class OpenLoopThrust(DeclaredParams):
     The vehicle is open-loop unstable: keep horizons short (≲ 1 s).
     """
 
+    VEHICLE = "crazyflie"
     SAMPLED = False
     TELEMETRY: dict[str, int] = {}
     PARAMS = {

@@ -9,6 +9,8 @@ Two kinds:
   ``constant`` (``torque`` on ``start ≤ t < stop``), ``noise`` (seeded Gaussian per axis, ``sigma``,
   redrawn every ``hold`` s — our reconstruction of the thesis's "random noise"), ``sinusoid``
   (``bias + amplitude · sin(frequency · t + phase)``, frequency in rad/s);
+  ``band_limited_white_noise`` (paper 001: power P, sample time T_s, σ = sqrt(P/T_s) —
+  :mod:`mjatt.quad_disturbance`);
 * **state-dependent** (``torque(t, quat) -> (3,)``, after ``bind(J)`` with the plant's J):
   ``gravity_gradient`` — T_gg = 3 n² ĉ × (J ĉ) with ĉ the body-frame unit vector to the Earth's centre
   on a circular orbit of rate n (paper 003).
@@ -140,3 +142,12 @@ def sample_all(disturbances, times: np.ndarray, seed: int) -> np.ndarray:
         if hasattr(dist, "sample"):
             total += dist.sample(times, np.random.default_rng([seed, i]))
     return total
+
+
+# paper 001's moment noise lives with the quadrotor (it imports NoiseTorque from here, hence at the end)
+from mjatt.quad_disturbance import BandLimitedWhiteNoise  # noqa: E402
+
+DISTURBANCES["band_limited_white_noise"] = (
+    BandLimitedWhiteNoise,
+    {"power": ("vec3nonneg", [1e-9, 1e-9, 1e-9]), "sample_time": ("pos", 0.01), **_WINDOW}, ())
+GRID_KEYS = GRID_KEYS + ("sample_time",)

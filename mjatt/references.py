@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjatt.euler import DEFAULT_MARGIN, EulerSingularityError, body_rates, euler_to_quat
+from controllers.trajectories import Hover, Square, Step
 from mjatt.state import ConstantAttitude
 
-__all__ = ["REFERENCES", "ConstantAttitude", "EulerCosine", "reference_signals"]
+__all__ = ["REFERENCES", "REFERENCE_VEHICLE", "ConstantAttitude", "EulerCosine", "reference_signals"]
 
 
 @dataclass(frozen=True)
@@ -74,13 +75,24 @@ REFERENCES = {
     "euler_cosine": (EulerCosine, {"amplitude": ("vec3", None), "frequency": ("vec3nonneg", [1.0, 1.0, 1.0]),
                                    "phase": ("vec3", [0.0, 0.0, 0.0]), "offset": ("vec3", [0.0, 0.0, 0.0])},
                      ("amplitude",)),
+    # paper 001 trajectories (controllers/trajectories.py), for the Crazyflie
+    "hover": (Hover, {"pos": ("vec3", [0.0, 0.0, 1.0]), "yaw": ("float", 0.0)}, ()),
+    "step": (Step, {"start": ("vec3", [0.0, 0.0, 1.0]), "stop": ("vec3", [0.5, 0.5, 1.5]), "t_step": ("nonneg", 1.0),
+                    "yaw_start": ("float", 0.0), "yaw_stop": ("float", 0.0)}, ()),
+    "square": (Square, {"side": ("pos", 1.0), "altitude": ("float", 1.0), "origin": ("vec2", [0.0, 0.0]),
+                        "start": ("nonneg", 2.0), "leg_time": ("pos", 5.0), "hold": ("nonneg", 2.0),
+                        "laps": ("int", 1), "profile": ("str", "min_jerk"), "yaw": ("float", 0.0)}, ()),
 }
+#: reference type → the vehicle it is for
+REFERENCE_VEHICLE = {"constant": "satellite", "euler_cosine": "satellite", "hover": "crazyflie",
+                     "step": "crazyflie", "square": "crazyflie"}
 
 
 def reference_signals(reference, times) -> dict:
-    """The reference's logged signals at ``times``: ``reference.signals(times)`` if it has one (e.g.
-    trajectories), else the attitude pair ``sample(times)`` as ``ref_quat`` (N, 4), ``ref_omega`` (N, 3)."""
-    if hasattr(reference, "signals"):
-        return reference.signals(times)
-    q, w = reference.sample(times)
+    """The reference's logged signals at ``times``: a trajectory's ``sample`` dict with each key
+    prefixed ``ref_``, or an attitude reference's pair as ``ref_quat`` (N, 4), ``ref_omega`` (N, 3)."""
+    out = reference.sample(times)
+    if isinstance(out, dict):  # trajectories: pos, vel, acc, yaw, ...
+        return {f"ref_{k}": v for k, v in out.items()}
+    q, w = out
     return {"ref_quat": q, "ref_omega": w}

@@ -57,7 +57,7 @@ TOP = {
     "name": ("str", None, "scenario id"),
     "description": ("str", "", "free text"),
     "vehicle": ("str", "satellite", "vehicle adapter"),
-    "model": ("str", "satellite", "shipped model name or MJCF path"),
+    "model": ("str", None, "shipped model name or MJCF path (default: the vehicle's own)"),
     "duration": ("pos", 200.0, "simulated time [s]"),
     "control_rate": ("pos", 100.0, "controller sample rate [Hz]"),
     "seed": ("int", 0, "master seed"),
@@ -91,7 +91,7 @@ ALLOWED_WORDS = {
     "str": "a string", "float": "a number", "pos": "a number > 0", "nonneg": "a number >= 0",
     "int": "an integer >= 0", "bool": "true or false", "quat": "a list of 4 numbers (w, x, y, z), not all 0",
     "inertia": "3 positive numbers (diagonal) or a symmetric positive-definite 3×3 list of lists",
-    "vec3": "a list of 3 numbers", "vec3nonneg": "a list of 3 numbers >= 0", "vec3pos": "a list of 3 numbers > 0",
+    "vec3": "a list of 3 numbers", "vec2": "a list of 2 numbers", "vec4nonneg": "a list of 4 numbers >= 0", "vec3nonneg": "a list of 3 numbers >= 0", "vec3pos": "a list of 3 numbers > 0",
 }
 
 
@@ -283,12 +283,12 @@ def _check(kind: str, value: Any, where: str, source: str) -> Any:
         if not np.allclose(J, J.T) or np.linalg.eigvalsh(J).min() <= 0:
             raise bad()
         return J.tolist()
-    if kind in ("vec3", "vec3nonneg", "vec3pos", "quat"):
-        n = 4 if kind == "quat" else 3
+    if kind in ("vec3", "vec3nonneg", "vec3pos", "quat", "vec2", "vec4nonneg"):
+        n = {"quat": 4, "vec4nonneg": 4, "vec2": 2}.get(kind, 3)
         if not isinstance(value, list) or len(value) != n or not all(number(v) for v in value):
             raise bad()
         out = [float(v) for v in value]
-        if (kind == "vec3nonneg" and min(out) < 0) or (kind == "vec3pos" and min(out) <= 0):
+        if (kind in ("vec3nonneg", "vec4nonneg") and min(out) < 0) or (kind == "vec3pos" and min(out) <= 0):
             raise bad()
         if kind == "quat":
             norm = math.sqrt(sum(v * v for v in out))
@@ -332,8 +332,10 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     for k, (kind, default, _doc) in TOP.items():
         if k in data:
             top[k] = _check(kind, data[k], k, source)
-        elif default is None:
+        elif k == "name":
             top[k] = Path(source).stem if source != "<dict>" else "scenario"
+        elif default is None:
+            top[k] = None  # filled in per vehicle below
         else:
             top[k] = default
     from mjatt.vehicles import ADAPTERS
@@ -343,6 +345,11 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
                             f"{_suggest(top['vehicle'], ADAPTERS)}; expected one of: {', '.join(ADAPTERS)}")
     tables = {name: _table(data, name, schema, source) for name, schema in TABLES.items()}
     tables["initial"] = _table(data, "initial", ADAPTERS[top["vehicle"]].INITIAL, source)  # per vehicle
+    from mjatt.vehicles import DEFAULTS
+
+    defaults = DEFAULTS[top["vehicle"]]
+    if top["model"] is None:
+        top["model"] = defaults["model"]
     if tables["recording"]["chunk"] < 1:
         raise ScenarioError(f"{source}: recording.chunk = 0 is not allowed: expected an integer >= 1")
 
@@ -353,8 +360,8 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
                             f"non-zero number of control periods ({period:g} s at control_rate "
                             f"{top['control_rate']:g} Hz)")
 
-    ctrl = _controller(data.get("controller", {"name": "pd"}), source)
-    ref = _reference(data.get("reference", {}), source)
+    ctrl = _controller(data.get("controller", {"name": defaults["controller"]}), source, top["vehicle"])
+    ref = _reference(data.get("reference", {}), source, top["vehicle"], defaults["reference"])
     dists = [_disturbance(i, d, period, source) for i, d in enumerate(_list(data, "disturbances", source))]
 
     raw = dict(top)
@@ -365,15 +372,16 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     return Scenario(**top, **tables, reference=ref, controller=ctrl, disturbances=dists, source=source, raw=raw)
 
 
-def _reference(table: Any, source: str) -> dict:
-    from mjatt.references import REFERENCES
+def _reference(table: Any, source: str, vehicle: str, default: str) -> dict:
+    from mjatt.references import REFERENCE_VEHICLE, REFERENCES
 
     if not isinstance(table, dict):
         raise ScenarioError(f"{source}: [reference] must be a table, got {table!r}")
-    kind = table.get("type", "constant")
-    if kind not in REFERENCES:
-        raise ScenarioError(f"{source}: reference.type = {kind!r} is not allowed{_suggest(str(kind), REFERENCES)}; "
-                            f"expected one of: {', '.join(REFERENCES)}")
+    kind = table.get("type", default)
+    fits = [k for k in REFERENCES if REFERENCE_VEHICLE[k] == vehicle]
+    if kind not in fits:
+        raise ScenarioError(f"{source}: reference.type = {kind!r} is not allowed for vehicle {vehicle!r}"
+                            f"{_suggest(str(kind), fits)}; expected one of: {', '.join(fits)}")
     _cls, schema, required = REFERENCES[kind]
     for k in table:
         if k != "type" and k not in schema:
@@ -385,6 +393,11 @@ def _reference(table: Any, source: str) -> dict:
     out = {"type": kind}
     for k, (key_kind, default) in schema.items():
         out[k] = _check(key_kind, table[k], f"reference.{k}", source) if k in table else copy.deepcopy(default)
+    cls = REFERENCES[kind][0]
+    try:  # the reference's own checks (e.g. a command through the Euler singularity) are input errors too
+        cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in out.items() if k != "type"})
+    except (ValueError, TypeError) as e:
+        raise ScenarioError(f"{source}: [reference] ({kind}): {' '.join(str(e).split())}") from None
     return out
 
 
@@ -395,16 +408,22 @@ def _list(data, key, source):
     return v
 
 
-def _controller(table: Any, source: str) -> dict:
+def _controller(table: Any, source: str, vehicle: str = "satellite") -> dict:
+    from mjatt.vehicles import DEFAULTS
+
     if not isinstance(table, dict):
         raise ScenarioError(f"{source}: [controller] must be a table, got {table!r}")
-    name = table.get("name", "pd")
+    name = table.get("name", DEFAULTS[vehicle]["controller"])
     if not isinstance(name, str):
         raise ScenarioError(f"{source}: controller.name = {name!r} is not allowed: expected a string")
     if name not in controllers.REGISTRY:
         raise ScenarioError(f"{source}: controller.name = {name!r} is not a known controller"
                             f"{_suggest(name, controllers.REGISTRY)}; allowed: "
                             f"{', '.join(sorted(controllers.REGISTRY))}")
+    if controllers.vehicle_of(name) != vehicle:
+        fits = sorted(n for n in controllers.REGISTRY if controllers.vehicle_of(n) == vehicle)
+        raise ScenarioError(f"{source}: controller.name = {name!r} flies the {controllers.vehicle_of(name)}, not the "
+                            f"{vehicle}; allowed for {vehicle!r}: {', '.join(fits)}")
     cls = controllers.REGISTRY[name][0]
     params = {k: v for k, v in table.items() if k != "name"}
     for k in params:

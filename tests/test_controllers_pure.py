@@ -32,12 +32,20 @@ def test_importing_and_computing_loads_no_simulator():
 
 
 def test_every_law_follows_the_protocol():
-    state = AttitudeState(0.0, np.array([0.5, 0.5, 0.5, 0.5]), np.array([0.02, -0.07, 0.05]), np.zeros(3))
+    """Every registered law: reset(), compute(t, state) → a finite command of its vehicle's width."""
     import controllers
+    from controllers.quadrotor import QuadrotorState
 
+    state = AttitudeState(0.0, np.array([0.5, 0.5, 0.5, 0.5]), np.array([0.02, -0.07, 0.05]), np.zeros(3))
+    quad = QuadrotorState(0.0, np.array([0.1, -0.1, 0.9]), np.zeros(3), np.array([0.99, 0.05, -0.05, 0.1]),
+                          np.array([0.1, -0.2, 0.05]))
     for name, (cls, doc) in REGISTRY.items():
         c = controllers.make(name, sample_time=0.01)
         c.reset()
+        if controllers.vehicle_of(name) == "crazyflie":
+            u = c.compute(0.0, quad)
+            assert np.shape(u) == (4,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
+            continue
         try:
             u = c.compute(0.0, state)
         except EulerSingularityError:  # Euler-angle laws (paper 002): this state is exactly ψ = 90°

@@ -1,0 +1,208 @@
+"""Crazyflie adapter: MjData ↔ :class:`controllers.quadrotor.QuadrotorState` and rotor-thrust commands for
+``models_xml/crazyflie.xml`` (paper 001).
+
+Conventions, in one place:
+
+* **Command** = the four commanded rotor thrusts f_d [N] (ctrl of ``rotor1..4``); the activation is the
+  actual (lagged) thrust.  :meth:`limit` clips to the model's ctrlrange [0, K_F Ω_max²].
+* **State**: position and velocity of the CoM in the world frame (free joint qpos[0:3], qvel[0:3]),
+  attitude w-first body → world, body rate (qvel[3:6]).
+* **Wrench**: ``mixer`` (4×4, from the compiled model's rotor sites and gears) maps f to
+  [U1 (total thrust), U2, U3, U4 (body moments)] — eq 4 of the paper (tests/test_crazyflie.py pins it).
+* **Disturbances** are body-frame moments on ``disturbance_x/y/z`` (site ``imu``), as for the satellite.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from controllers.quadrotor import QuadrotorState, quat_to_euler
+from mjatt.vehicles.satellite import DISTURBANCES, ModelError, _id
+
+__all__ = ["CrazyflieAdapter", "ROTORS", "quad_metrics"]
+
+ROTORS = ("rotor1", "rotor2", "rotor3", "rotor4")
+
+
+def _rms(x) -> float:
+    return float(np.sqrt(np.mean(np.square(x)))) if np.size(x) else float("nan")
+
+
+def quad_metrics(t: np.ndarray, signals: dict, config: dict) -> dict[str, float]:
+    """Tracking indices, each exactly:
+
+    * ``rms_pos_error``, ``max_pos_error``: RMS and max over the samples of ‖p − p_d‖ (3-D) [m];
+    * ``rms_x/y/z``, ``max_x/y/z``: the same per world axis [m];
+    * ``rms_tilt_deg``: RMS of the tilt (angle between body z and world z) [deg];
+      ``rms_yaw_error_deg``: RMS of ψ − ψ_d (wrapped) [deg];
+    * ``thrust_effort``: ∫ Σ f_i² dt of the held thrust command [N² s] (zero-order hold);
+      ``torque_effort``: ∫ (U2² + U3² + U4²) dt of the moments the command asks for [N² m² s];
+    * ``time_saturated_<flag>``: seconds with any component of the law's saturation flag
+      ``sat_<flag>`` active (zero-order hold; laws report them as telemetry).
+    """
+    e = signals["pos_error"]
+    dt = np.diff(t)
+    f = signals["thrust_cmd"]
+    U = signals["wrench_cmd"]
+    out = {
+        "rms_pos_error": _rms(np.linalg.norm(e, axis=1)),
+        "max_pos_error": float(np.max(np.linalg.norm(e, axis=1))),
+    }
+    for i, ax in enumerate("xyz"):
+        out[f"rms_{ax}"] = _rms(e[:, i])
+        out[f"max_{ax}"] = float(np.max(np.abs(e[:, i])))
+    out["rms_tilt_deg"] = _rms(np.degrees(signals["tilt"]))
+    out["rms_yaw_error_deg"] = _rms(np.degrees(signals["yaw_error"]))
+    out["thrust_effort"] = float(np.sum((f[:-1] ** 2).sum(axis=1) * dt))
+    out["torque_effort"] = float(np.sum((U[:-1, 1:] ** 2).sum(axis=1) * dt))
+    for name, arr in signals.items():
+        if name.startswith("sat_"):
+            active = np.any(np.nan_to_num(np.atleast_2d(arr.T).T) != 0, axis=1)[:-1]
+            out[f"time_saturated_{name[4:]}"] = float(np.sum(dt[active]))
+    return out
+
+
+class CrazyflieAdapter:
+    """Reads and writes the Crazyflie model's MjData (body ``crazyflie`` with a free joint, rotor
+    actuators ``rotor1..4`` with a first-order thrust lag, disturbance actuators ``disturbance_x/y/z``)."""
+
+    name = "crazyflie"
+    root_body = "crazyflie"
+    SIGNALS = {"pos": 3, "vel": 3, "quat": 4, "omega": 3, "thrust_applied": 4}
+    COMMAND, COMMAND_WIDTH = "thrust", 4
+    DERIVED = {"pos_error": 3, "euler": 3, "tilt": 1, "yaw_error": 1, "wrench_cmd": 4}
+    INITIAL = {
+        "pos": ("vec3", [0.0, 0.0, 1.0], "CoM position [m], world frame"),
+        "vel": ("vec3", [0.0, 0.0, 0.0], "CoM velocity [m/s], world frame"),
+        "quat": ("quat", [1.0, 0.0, 0.0, 0.0], "attitude, w-first"),
+        "omega": ("vec3", [0.0, 0.0, 0.0], "body rate [rad/s]"),
+        "thrust": ("vec4nonneg", None, "actual rotor thrusts (lag state) [N]; default hover m g / 4 each"),
+    }
+    ENTITIES = {
+        "pos": ("position/pos", ["x", "y", "z"]),
+        "ref_pos": ("position/ref", ["x_d", "y_d", "z_d"]),
+        "pos_error": ("position/error", ["e_x", "e_y", "e_z"]),
+        "vel": ("velocity/vel", ["v_x", "v_y", "v_z"]),
+        "ref_vel": ("velocity/ref", ["v_x,d", "v_y,d", "v_z,d"]),
+        "ref_acc": ("reference/acc", ["a_x,d", "a_y,d", "a_z,d"]),
+        "ref_yaw": ("attitude/ref_yaw", ["ψ_d"]),
+        "ref_yaw_rate": ("reference/yaw_rate", ["ψ̇_d"]),
+        "ref_yaw_acc": ("reference/yaw_acc", ["ψ̈_d"]),
+        "quat": ("attitude/quat", ["w", "x", "y", "z"]),
+        "euler": ("attitude/euler", ["φ", "θ", "ψ"]),
+        "tilt": ("attitude/tilt", ["tilt [rad]"]),
+        "yaw_error": ("attitude/yaw_error", ["ψ − ψ_d [rad]"]),
+        "omega": ("rate/omega", ["p", "q", "r"]),
+        "thrust_demand": ("rotors/thrust_demand", ["f1", "f2", "f3", "f4"]),
+        "thrust_cmd": ("rotors/thrust_cmd", ["f1", "f2", "f3", "f4"]),
+        "thrust_applied": ("rotors/thrust_applied", ["f1", "f2", "f3", "f4"]),
+        "wrench_cmd": ("rotors/wrench_cmd", ["U1 [N]", "U2 [N m]", "U3 [N m]", "U4 [N m]"]),
+        "disturbance": ("disturbance", ["d_φ", "d_θ", "d_ψ"]),
+    }
+    PANELS = [
+        ("position", "position and reference [m]", ["position/pos", "position/ref"]),
+        ("position/error", "position error [m]", None),
+        ("attitude", "Euler angles (φ, θ, ψ) [rad]", ["attitude/euler", "attitude/ref_yaw"]),
+        ("rotors", "rotor thrusts [N]", ["rotors/thrust_cmd", "rotors/thrust_applied"]),
+        ("disturbance", "moment disturbance [N m]", None),
+    ]
+    SIDE_PANELS = [("rate/omega", "body rate (p, q, r) [rad/s]", None)]
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        body = _id(model, mujoco.mjtObj.mjOBJ_BODY, "crazyflie")
+        free = model.body_jntadr[body]
+        if free < 0 or model.jnt_type[free] != mujoco.mjtJoint.mjJNT_FREE:
+            raise ModelError("body 'crazyflie' needs a free joint")
+        self.body = body
+        q0, v0 = model.jnt_qposadr[free], model.jnt_dofadr[free]
+        self.qpos_pos, self.qpos_quat = slice(q0, q0 + 3), slice(q0 + 3, q0 + 7)
+        self.qvel_vel, self.qvel_omega = slice(v0, v0 + 3), slice(v0 + 3, v0 + 6)
+        self.rotor_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, r) for r in ROTORS])
+        self.act_adr = np.array([model.actuator_actadr[a] for a in self.rotor_act])
+        if np.any(self.act_adr < 0):
+            raise ModelError("rotor actuators need a first-order lag (dyntype='filter')")
+        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in DISTURBANCES])
+        self.thrust_range = model.actuator_ctrlrange[self.rotor_act].copy()
+        self.mass = float(model.body_subtreemass[body])
+        self.gravity = float(-model.opt.gravity[2])
+        self.mixer = self._mixer()
+
+    def _mixer(self) -> np.ndarray:
+        """[U1 U2 U3 U4] = M f from the rotor sites (body frame) and the actuator gears."""
+        m = self.model
+        M = np.zeros((4, 4))
+        for j, a in enumerate(self.rotor_act):
+            site = m.actuator_trnid[a, 0]
+            x, y, _ = m.site_pos[site]
+            gear = m.actuator_gear[a]
+            M[:, j] = [gear[2], y * gear[2], -x * gear[2], gear[5]]
+        return M
+
+    # ---- model-level settings --------------------------------------------------------------
+    def bus_inertia(self) -> np.ndarray:
+        """The body's inertia tensor about its CoM, body frame [kg m²]."""
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, self.model.body_iquat[self.body])
+        R = R.reshape(3, 3)
+        return R @ np.diag(self.model.body_inertia[self.body]) @ R.T
+
+    def set_saturation(self, enabled: bool) -> None:
+        """Enforce (or not) the rotor thrust range [0, K_F Ω_max²] in MuJoCo."""
+        self.model.actuator_ctrllimited[self.rotor_act] = 1 if enabled else 0
+
+    def hover_thrust(self) -> np.ndarray:
+        return np.full(4, self.mass * self.gravity / 4.0)
+
+    # ---- state -----------------------------------------------------------------------------------
+    def set_initial(self, data, initial: dict) -> None:
+        data.qpos[:] = 0.0
+        data.qvel[:] = 0.0
+        data.qpos[self.qpos_pos] = initial["pos"]
+        q = np.asarray(initial["quat"], float)
+        data.qpos[self.qpos_quat] = q / np.linalg.norm(q)
+        data.qvel[self.qvel_vel] = initial["vel"]
+        data.qvel[self.qvel_omega] = initial["omega"]
+        thrust = initial.get("thrust")
+        data.act[self.act_adr] = self.hover_thrust() if thrust is None else thrust
+        data.ctrl[:] = 0.0
+        data.ctrl[self.rotor_act] = data.act[self.act_adr]
+        mujoco.mj_forward(self.model, data)
+
+    def read(self, data, t: float, buffers: dict, k: int) -> QuadrotorState:
+        pos = data.qpos[self.qpos_pos].copy()
+        quat = data.qpos[self.qpos_quat].copy()
+        vel = data.qvel[self.qvel_vel].copy()
+        omega = data.qvel[self.qvel_omega].copy()
+        buffers["pos"][k] = pos
+        buffers["vel"][k] = vel
+        buffers["quat"][k] = quat
+        buffers["omega"][k] = omega
+        buffers["thrust_applied"][k] = data.act[self.act_adr]
+        return QuadrotorState(t, pos, vel, quat, omega)
+
+    # ---- commands -----------------------------------------------------------------------------------
+    def limit(self, thrust: np.ndarray) -> np.ndarray:
+        return np.minimum(np.maximum(thrust, self.thrust_range[:, 0]), self.thrust_range[:, 1])
+
+    def command(self, data, thrust) -> None:
+        data.ctrl[self.rotor_act] = thrust
+
+    def set_disturbance(self, data, moment_body) -> None:
+        data.ctrl[self.dist_act] = moment_body
+
+    # ---- derived signals and metrics -----------------------------------------------------------------
+    def derived(self, sig: dict, refs: dict, s: slice) -> dict[str, np.ndarray]:
+        """Position error p − p_d, ZYX Euler angles, tilt (body z from world z), yaw error, and the
+        wrench [U1..U4] = M f the held thrust command asks for (eq 4)."""
+        quat = sig["quat"][s]
+        euler = np.array([quat_to_euler(q) for q in quat]).reshape(-1, 3)
+        w, x, y, z = quat.T
+        cos_tilt = 1.0 - 2.0 * (x * x + y * y)  # (R e_z) · e_z
+        yaw_err = np.angle(np.exp(1j * (euler[:, 2] - refs["ref_yaw"][s])))
+        return {"pos_error": sig["pos"][s] - refs["ref_pos"][s], "euler": euler,
+                "tilt": np.arccos(np.clip(cos_tilt, -1.0, 1.0)), "yaw_error": yaw_err,
+                "wrench_cmd": sig["thrust_cmd"][s] @ self.mixer.T}
+
+    metrics = staticmethod(lambda t, signals, config: quad_metrics(t, signals, config))
