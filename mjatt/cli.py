@@ -3,11 +3,11 @@
     mjatt list [--json]
     mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd] [--json]
     mjatt inspect FILE.rrd [--json]
-    mjatt crosscheck satellite [--json]
+    mjatt crosscheck satellite|crazyflie [--json]
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
                          [--duration S] [--json]
-    mjatt compare satellite [--out DIR] [--no-record] [--json]
+    mjatt compare satellite|dual-loop|hinf|crazyflie [--out DIR] [--no-record] [--json]
 
 Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable);
 2 bad input (one line on stderr names what is wrong and what is allowed); 130 interrupted.
@@ -56,7 +56,7 @@ def _parser() -> argparse.ArgumentParser:
     ins.add_argument("--json", action="store_true")
 
     cc = sub.add_parser("crosscheck", help="compare the MuJoCo model with the analytic model")
-    cc.add_argument("vehicle", help="vehicle to check (satellite)")
+    cc.add_argument("vehicle", help="vehicle to check: satellite or crazyflie")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -71,9 +71,10 @@ def _parser() -> argparse.ArgumentParser:
     tu.add_argument("--duration", type=float, help="cost method: horizon [s] (default: the scenario's)")
     tu.add_argument("--json", action="store_true")
 
-    co = sub.add_parser("compare", help="run every law over every thesis case and write the report")
-    co.add_argument("vehicle", help="vehicle (satellite)")
-    co.add_argument("--out", metavar="DIR", default="mjatt-compare/satellite", help="report folder")
+    co = sub.add_parser("compare", help="run a paper's laws over its cases and write the report")
+    co.add_argument("study", help="satellite (paper 000), dual-loop (paper 002), hinf (paper 003), "
+                                  "crazyflie (paper 001)")
+    co.add_argument("--out", metavar="DIR", help="report folder (default mjatt-compare/<study>)")
     co.add_argument("--no-record", action="store_true", help="skip the per-run .rrd files")
     co.add_argument("--json", action="store_true")
     return p
@@ -87,7 +88,10 @@ def _num(v) -> str:
 
 
 def _metrics_table(metrics: dict) -> str:
-    from mjatt.metrics import METRIC_DOCS
+    from mjatt.metrics import METRIC_DOCS as SATELLITE_DOCS
+    from mjatt.vehicles.crazyflie import QUAD_METRIC_DOCS
+
+    METRIC_DOCS = {**SATELLITE_DOCS, **QUAD_METRIC_DOCS}
 
     rows = [(k, _num(v), METRIC_DOCS.get(k, ("", ""))[1], METRIC_DOCS.get(k, ("", ""))[0]) for k, v in metrics.items()]
     w = [max(len(r[i]) for r in rows + [("metric", "value", "unit", "definition")]) for i in range(4)]
@@ -220,7 +224,14 @@ def _same(a, b) -> bool:
 
 
 def _cmd_crosscheck(args) -> int:
-    _need_satellite("crosscheck", args.vehicle)
+    if args.vehicle == "crazyflie":
+        from mjatt.crosscheck_crazyflie import crosscheck_crazyflie, format_crosscheck_crazyflie
+
+        result = crosscheck_crazyflie()
+        print(json.dumps(_jsonable(result), indent=2) if args.json else format_crosscheck_crazyflie(result))
+        return 0 if result.get("passed", True) else 1
+    if args.vehicle != "satellite":
+        raise BadInput(f"crosscheck: vehicle {args.vehicle!r} is not available; allowed: satellite, crazyflie")
     from mjatt.crosscheck import crosscheck_satellite, format_crosscheck
 
     result = crosscheck_satellite()
@@ -270,17 +281,34 @@ def _cmd_tune(args) -> int:
     return 0
 
 
-def _cmd_compare(args) -> int:
-    _need_satellite("compare", args.vehicle)
-    from mjatt.compare import compare_satellite, format_compare
+#: compare study → (module, run function, format function)
+COMPARISONS = {
+    "satellite": ("mjatt.compare", "compare_satellite", "format_compare"),
+    "dual-loop": ("mjatt.compare_dual_loop", "compare_dual_loop", "format_dual_loop"),
+    "hinf": ("mjatt.compare_hinf", "compare_hinf", "format_hinf"),
+    "crazyflie": ("mjatt.compare_crazyflie", "compare_crazyflie", "format_compare_crazyflie"),
+}
 
-    out = Path(args.out)
+
+def _cmd_compare(args) -> int:
+    import importlib
+
+    if args.study not in COMPARISONS:
+        import difflib
+
+        close = difflib.get_close_matches(args.study, list(COMPARISONS), n=1)
+        raise BadInput(f"compare: study {args.study!r} is not available"
+                       + (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(COMPARISONS)}")
+    module, run_name, format_name = COMPARISONS[args.study]
+    mod = importlib.import_module(module)
+    out = Path(args.out) if args.out else Path("mjatt-compare") / args.study
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BadInput(f"--out {str(out)!r}: cannot create the folder ({e.strerror})") from None
-    result = compare_satellite(out, record=not args.no_record)
-    print(json.dumps(_jsonable(result), indent=2) if args.json else format_compare(result))
+    result = getattr(mod, run_name)(out, record=not args.no_record)
+    print(json.dumps(_jsonable(result), indent=2) if args.json else getattr(mod, format_name)(result))
+    print(f"\nreport: {out / 'report.md'}", file=sys.stderr)
     return 0
 
 

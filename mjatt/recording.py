@@ -87,10 +87,12 @@ class Recorder:
         widths: signal name → number of components, for the static series names.
         model: the MjModel, whose bodies and geoms become the static 3-D visual.
         recording_id: a stable id (defaults to the file stem).
+        reference_path: (N, 3) world positions of a trajectory reference, drawn once as a line
+            (``/world/reference``) beside the vehicle.
     """
 
     def __init__(self, path, adapter, scenario_toml: str, widths: dict[str, int],
-                 model: mujoco.MjModel, recording_id: str | None = None):
+                 model: mujoco.MjModel, recording_id: str | None = None, reference_path=None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.vehicle = vehicle = adapter.name
@@ -106,6 +108,9 @@ class Recorder:
             self.rec.log(entity_of(vehicle, self.entities, sig),
                          rr.SeriesLines(names=series_names(self.entities, sig, w)), static=True)
         self._bodies = self._log_visual(root_body)
+        if reference_path is not None and len(reference_path) > 1:
+            self.rec.log("/world/reference", rr.LineStrips3D([np.asarray(reference_path, float)],
+                                                             colors=[[255, 140, 0]], radii=[0.003]), static=True)
         self.rec.flush()
 
     # ---- 3-D: bodies as nested entities, geoms as static shapes ---------------------------------

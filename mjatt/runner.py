@@ -150,7 +150,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         widths.update({k: v.shape[1] if v.ndim == 2 else 1 for k, v in refs.items()})
         widths[demand_name] = widths[cmd_name] = adapter.COMMAND_WIDTH
         widths.update(getattr(ctrl, "TELEMETRY", {}))
-        recorder = Recorder(out, adapter, scenario.to_toml(), widths, m)
+        recorder = Recorder(out, adapter, scenario.to_toml(), widths, m, reference_path=refs.get("ref_pos"))
     flushed = 0
 
     def finish_rows(upto: int) -> None:

@@ -204,11 +204,11 @@ def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: P
 
 def _merge(base: dict, over: dict) -> dict:
     """``over`` on top of ``base``: tables merge key by key, everything else is replaced; a
-    [controller] naming another law replaces the base's law and its parameters."""
+    [controller] naming another law, or a [reference] of another type, replaces the base's table."""
     out = copy.deepcopy(base)
     for k, v in over.items():
-        if k == "controller" and isinstance(v, dict) and v.get("name", out.get(k, {}).get("name")) != \
-                out.get(k, {}).get("name"):
+        tag = {"controller": "name", "reference": "type"}.get(k)
+        if tag and isinstance(v, dict) and tag in v and v[tag] != out.get(k, {}).get(tag):
             out[k] = copy.deepcopy(v)
         elif isinstance(v, dict) and isinstance(out.get(k), dict):
             out[k] = _merge(out[k], v)

@@ -56,13 +56,15 @@ BAD = [
     (["run", "satellite-pd", "--out", "x.txt"], "must end in .rrd"),
     (["run", "satellite-pd", "--set", "nokeyvalue"], "KEY=VALUE"),
     (["inspect", "/nonexistent.rrd"], "does not exist"),
-    (["crosscheck", "rocket"], "allowed: satellite"),
+    (["crosscheck", "rocket"], "allowed: satellite, crazyflie"),
     (["frobnicate"], "invalid choice"),
     (["tune", "satellite", "--method", "cost"], "needs --controller"),
     (["tune", "satellite", "--method", "cost", "--controller", "pdsmc"], "did you mean 'pd_smc'"),
     (["tune", "satellite", "--method", "guess"], "invalid choice"),
     (["tune", "rocket", "--method", "frequency"], "allowed: satellite"),
-    (["compare", "rocket"], "allowed: satellite"),
+    (["compare", "rocket"], "allowed: satellite, dual-loop, hinf, crazyflie"),
+    (["compare", "hinff"], "did you mean 'hinf'"),
+    (["run", "satellite-pd", "--controller", "quad_pd"], "flies the crazyflie"),
     (["run"], "required"),
 ]
 

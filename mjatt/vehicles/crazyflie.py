@@ -20,13 +20,28 @@ import numpy as np
 from controllers.quadrotor import QuadrotorState, quat_to_euler
 from mjatt.vehicles.satellite import DISTURBANCES, ModelError, _id
 
-__all__ = ["CrazyflieAdapter", "ROTORS", "quad_metrics"]
+__all__ = ["CrazyflieAdapter", "ROTORS", "QUAD_METRIC_DOCS", "quad_metrics"]
 
 ROTORS = ("rotor1", "rotor2", "rotor3", "rotor4")
 
 
 def _rms(x) -> float:
     return float(np.sqrt(np.mean(np.square(x)))) if np.size(x) else float("nan")
+
+
+#: metric → (definition, unit), for tables
+QUAD_METRIC_DOCS = {
+    "rms_pos_error": ("RMS over the samples of ‖p − p_d‖", "m"),
+    "max_pos_error": ("max over the samples of ‖p − p_d‖", "m"),
+    **{f"rms_{a}": (f"RMS of the {a} position error", "m") for a in "xyz"},
+    **{f"max_{a}": (f"max |{a} position error|", "m") for a in "xyz"},
+    "rms_tilt_deg": ("RMS angle between body z and world z", "deg"),
+    "rms_yaw_error_deg": ("RMS of ψ − ψ_d (wrapped)", "deg"),
+    "thrust_effort": ("∫ Σ f_i² dt of the held rotor-thrust command", "N² s"),
+    "torque_effort": ("∫ (U2² + U3² + U4²) dt of the commanded moments", "N² m² s"),
+    **{f"time_saturated_{k}": (f"time with the law's '{k}' saturation active", "s")
+       for k in ("angle", "u1", "torque", "rotor")},
+}
 
 
 def quad_metrics(t: np.ndarray, signals: dict, config: dict) -> dict[str, float]:
