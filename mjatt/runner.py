@@ -10,7 +10,9 @@ One control period is::
 
 The vehicle adapter (:mod:`mjatt.vehicles`) owns everything vehicle-specific: what it logs
 (``SIGNALS``), the command (``COMMAND``, ``COMMAND_WIDTH``, ``limit``), the initial state
-(``set_initial``), the derived error signals (``DERIVED``, ``derived``) and the metrics (``metrics``).
+(``set_initial``), the derived error signals (``DERIVED``, ``derived``) and the metrics (``metrics``);
+optionally ``session(model, data)``, a context manager held around the stepping (e.g. to install a
+MuJoCo callback for the run and remove it afterwards).
 Samples are buffered in preallocated arrays and handed to the recorder in chunks.  The run logs
 N + 1 samples (both ends); the command computed at the last sample is logged but never applied.
 
@@ -20,6 +22,7 @@ so the recording (which stores ns) reproduces them exactly.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import time
 from dataclasses import dataclass, field
@@ -171,6 +174,10 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     # BLAS only adds wake-up latency there, and on a loaded machine it stalls badly (a 200 s PD^β run
     # took 40-110 s instead of 2.5 s).  One thread for the loop; restored on exit.
     blas = threadpool_limits(limits=1, user_api="blas")
+    # Vehicles whose physics needs Python (e.g. aerodynamics in mjcb_passive) install it for the run
+    # only, and always remove it again (also on errors): adapter.session(model, data) is a context manager.
+    session = adapter.session(m, d) if hasattr(adapter, "session") else contextlib.nullcontext()
+    session.__enter__()
     wall0 = time.perf_counter()
     qp, qv = d.qpos, d.qvel
     ww = adapter.qvel_omega
@@ -224,6 +231,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         bar.close()
         raise
     finally:
+        session.__exit__(None, None, None)
         blas.restore_original_limits()
     finish_rows(done)
     bar.close()
