@@ -46,27 +46,22 @@ def entity_of(vehicle: str, entities: dict, signal: str) -> str:
     return f"/{vehicle}/{sub}"
 
 
-def _blueprint(adapter, telemetry: list[str]) -> rrb.Blueprint:
-    """The adapter's PANELS (time series, left) and SIDE_PANELS (right, under the 3-D view)."""
-    v = f"/{adapter.name}"
-
-    def views(panels):
-        out = []
-        for origin, title, contents in panels:
-            if isinstance(contents, str) and contents.startswith("telemetry:"):
-                if contents.split(":", 1)[1] not in telemetry:
-                    continue
-                contents = None
-            kw = {"contents": [f"{v}/{c}" for c in contents]} if contents else {}
-            out.append(rrb.TimeSeriesView(origin=f"{v}/{origin}", name=title, **kw))
-        return out
-
+def _blueprint(adapters: list, telemetry: list[list[str]]) -> rrb.Blueprint:
+    """One vehicle: its PANELS (time series, left) and SIDE_PANELS (right, under the 3-D view).
+    Several (a scene): the 3-D view of all of them, and one tab of PANELS per vehicle."""
+    if len(adapters) > 1:
+        tabs = [rrb.Vertical(*_views(a, tel, a.PANELS), name=a.name) for a, tel in zip(adapters, telemetry)]
+        return rrb.Blueprint(rrb.Horizontal(rrb.Tabs(*tabs), rrb.Vertical(
+            rrb.Spatial3DView(origin="/world", name="3-D"),
+            rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scene")), column_shares=[1, 1]),
+            collapse_panels=True)
+    adapter, telemetry = adapters[0], telemetry[0]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(*views(adapter.PANELS)),
+            rrb.Vertical(*_views(adapter, telemetry, adapter.PANELS)),
             rrb.Vertical(
                 rrb.Spatial3DView(origin="/world", name="3-D"),
-                *views(adapter.SIDE_PANELS),
+                *_views(adapter, telemetry, adapter.SIDE_PANELS),
                 rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scenario"),
             ),
             column_shares=[2, 1],
@@ -75,45 +70,43 @@ def _blueprint(adapter, telemetry: list[str]) -> rrb.Blueprint:
     )
 
 
-class Recorder:
-    """Writes one run to ``path``.
+def _views(adapter, telemetry, panels) -> list:
+    """Time-series views for ``panels`` ((origin, title, contents) below /<vehicle>); a panel whose
+    contents is "telemetry:NAME" appears only when the law logs NAME."""
+    v = f"/{adapter.name}"
+    out = []
+    for origin, title, contents in panels:
+        if isinstance(contents, str) and contents.startswith("telemetry:"):
+            if contents.split(":", 1)[1] not in telemetry:
+                continue
+            contents = None
+        kw = {"contents": [f"{v}/{c}" for c in contents]} if contents else {}
+        out.append(rrb.TimeSeriesView(origin=f"{v}/{origin}", name=title, **kw))
+    return out
 
-    Args:
-        path: the ``.rrd`` to create (parent folders are created).
-        adapter: the vehicle adapter: entity prefix (``name``), signal entities (``ENTITIES``),
-            blueprint panels (``PANELS``, ``SIDE_PANELS``) and the free-jointed ``root_body`` whose
-            pose is ``/world/<name>``.
-        scenario_toml: the resolved scenario, stored as a text document.
-        widths: signal name → number of components, for the static series names.
-        model: the MjModel, whose bodies and geoms become the static 3-D visual.
-        recording_id: a stable id (defaults to the file stem).
-        reference_path: (N, 3) world positions of a trajectory reference, drawn once as a line
-            (``/world/reference``) beside the vehicle.
-    """
 
-    def __init__(self, path, adapter, scenario_toml: str, widths: dict[str, int],
-                 model: mujoco.MjModel, recording_id: str | None = None, reference_path=None):
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.vehicle = vehicle = adapter.name
+class _Channel:
+    """One vehicle's part of a recording: series names, its bodies and geoms, its columns."""
+
+    def __init__(self, rec, model: mujoco.MjModel, adapter, widths: dict[str, int], reference_path=None):
+        self.rec, self.model = rec, model
+        self.vehicle = adapter.name
+        self.prefix = getattr(adapter, "prefix", "")
         self.entities = adapter.ENTITIES
-        root_body = adapter.root_body
         self.widths = dict(widths)
-        self.model = model
-        telemetry = [s for s in widths if s not in self.entities]
-        self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
-        self.rec.save(str(self.path), default_blueprint=_blueprint(adapter, telemetry))
-        self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
-        for sig, w in widths.items():
-            self.rec.log(entity_of(vehicle, self.entities, sig),
+        for sig, w in self.widths.items():
+            self.rec.log(entity_of(self.vehicle, self.entities, sig),
                          rr.SeriesLines(names=series_names(self.entities, sig, w)), static=True)
-        self._bodies = self._log_visual(root_body)
+        self._bodies = self._log_visual(adapter.root_body)
         if reference_path is not None and len(reference_path) > 1:
-            self.rec.log("/world/reference", rr.LineStrips3D([np.asarray(reference_path, float)],
-                                                             colors=[[255, 140, 0]], radii=[0.003]), static=True)
-        self.rec.flush()
+            self.rec.log(f"/world/{self.vehicle}_reference", rr.LineStrips3D(
+                [np.asarray(reference_path, float)], colors=[[255, 140, 0]], radii=[0.003]), static=True)
 
     # ---- 3-D: bodies as nested entities, geoms as static shapes ---------------------------------
+    def _body_name(self, b: int) -> str:
+        name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
+        return name.removeprefix(self.prefix) or f"body{b}"
+
     def _log_visual(self, root_body: str) -> list[tuple[int, str]]:
         m = self.model
         root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, root_body)
@@ -122,7 +115,7 @@ class Recorder:
         for b in range(root + 1, m.nbody):  # MuJoCo orders bodies parent-before-child
             p = int(m.body_parentid[b])
             if p in paths:
-                paths[b] = f"{paths[p]}/{mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f'body{b}'}"
+                paths[b] = f"{paths[p]}/{self._body_name(b)}"
                 order.append(b)
         for b in order:
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
@@ -174,11 +167,8 @@ class Recorder:
 
     # ---- columns --------------------------------------------------------------------------------
     def write(self, times_ns: np.ndarray, signals: dict[str, np.ndarray], qpos: np.ndarray) -> None:
-        """Send rows at ``times_ns`` (integer ns) of every signal and the body poses as one chunk, then
-        flush.  Integer ns go in as they are, so the file holds exactly the run's time stamps."""
-        if len(times_ns) == 0:
-            return
-        index = [rr.TimeColumn("sim_time", duration=np.asarray(times_ns, dtype=np.int64).astype("timedelta64[ns]"))]
+        """Send this vehicle's rows at ``times_ns`` (integer ns): every signal and the body poses."""
+        index = _index(times_ns)
         for sig, arr in signals.items():
             if sig not in self.widths:  # telemetry the controller did not declare up front
                 self.widths[sig] = arr.shape[1] if arr.ndim == 2 else 1
@@ -190,13 +180,56 @@ class Recorder:
         for path, pos, quat in self._body_poses(qpos):
             self.rec.send_columns(path, indexes=index,
                                   columns=rr.Transform3D.columns(translation=pos, quaternion=to_xyzw(quat)))
+
+
+def _index(times_ns):
+    return [rr.TimeColumn("sim_time", duration=np.asarray(times_ns, dtype=np.int64).astype("timedelta64[ns]"))]
+
+
+class Recorder:
+    """Writes one run — one vehicle, or a scene of several — to ``path``.
+
+    Args:
+        path: the ``.rrd`` to create (parent folders are created).
+        vehicles: per vehicle ``(adapter, widths, reference_path)``: the adapter gives the entity
+            prefix (``name``), signal entities (``ENTITIES``), blueprint panels (``PANELS``,
+            ``SIDE_PANELS``) and the free-jointed ``root_body`` whose pose is ``/world/<name>``;
+            ``widths`` maps signal → components (for the series names); ``reference_path`` (N, 3) world
+            positions of a trajectory reference (drawn once as a line) or None.
+        scenario_toml: the resolved scenario (or scene), stored as a text document.
+        model: the MjModel, whose bodies and geoms become the static 3-D visual.
+        recording_id: a stable id (defaults to the file stem).
+    """
+
+    def __init__(self, path, vehicles: list, scenario_toml: str, model: mujoco.MjModel,
+                 recording_id: str | None = None):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        adapters = [v[0] for v in vehicles]
+        telemetry = [[s for s in v[1] if s not in v[0].ENTITIES] for v in vehicles]
+        self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
+        self.rec.save(str(self.path), default_blueprint=_blueprint(adapters, telemetry))
+        self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
+        self.channels = [_Channel(self.rec, model, a, w, ref) for a, w, ref in vehicles]
         self.rec.flush()
 
-    def close(self, metrics: dict[str, float], run_info: dict) -> None:
-        """Store the metrics and the run's status as properties, then close the file."""
-        if metrics:
-            self.rec.send_property("metrics", rr.AnyValues(**{k: float(v) for k, v in metrics.items()}))
+    def write(self, times_ns: np.ndarray, signals, qpos: np.ndarray) -> None:
+        """Send rows at ``times_ns`` (integer ns) of every vehicle's signals (a dict, or one dict per
+        vehicle) and the body poses as one chunk, then flush.  Integer ns go in as they are, so the
+        file holds exactly the run's time stamps."""
+        if len(times_ns) == 0:
+            return
+        for channel, sig in zip(self.channels, [signals] if isinstance(signals, dict) else signals):
+            channel.write(times_ns, sig, qpos)
+        self.rec.flush()
+
+    def close(self, metrics, run_info: dict) -> None:
+        """Store the metrics (a dict, or one per vehicle) and the run's status as properties, close."""
+        per_vehicle = [metrics] if isinstance(metrics, dict) else metrics
+        for channel, m in zip(self.channels, per_vehicle):
+            if m:
+                name = "metrics" if len(self.channels) == 1 else f"metrics_{channel.vehicle}"
+                self.rec.send_property(name, rr.AnyValues(**{k: float(v) for k, v in m.items()}))
         self.rec.send_property("run", rr.AnyValues(**run_info))
         self.rec.flush()
         self.rec.disconnect()
-

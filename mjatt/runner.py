@@ -113,139 +113,188 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     controller, closes the recording cleanly (status ``"interrupted"`` / ``"error"``) and re-raises.
     """
     m, adapter = prepare_plant(scenario, model)
+    steps = control_steps(scenario, m)
+    ctrl = controller if controller is not None else scenario.make_controller()
+    d = mujoco.MjData(m)
+    vehicle = VehicleRun(scenario, adapter, ctrl, d)
+    recorder = None
+    if out is not None:
+        from mjatt.recording import Recorder
+
+        recorder = Recorder(out, [vehicle.recording_spec()], scenario.to_toml(), m)
+    status, message, done, wall = run_loop(m, d, [vehicle], scenario, steps, recorder, progress)
+    result = vehicle.result(done, status, message, wall)
+    if recorder is not None:
+        recorder.close(result.metrics, {"status": status, "message": message,
+                                        "end_time": float(result.times[-1]) if done else 0.0})
+        result.recording = Path(out)
+    return result
+
+
+def control_steps(scenario: Scenario, m: mujoco.MjModel) -> int:
+    """Physics steps per control period; the period must be a whole number of model timesteps."""
     steps = scenario.control_period / m.opt.timestep
     if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
         raise ScenarioError(f"{scenario.source}: control_rate = {scenario.control_rate:g} is not allowed: the "
                             f"control period must be a whole number of model timesteps ({m.opt.timestep:g} s)")
-    steps = int(round(steps))
-    ctrl = controller if controller is not None else scenario.make_controller()
-    ctrl.reset()
-    d = mujoco.MjData(m)
-    adapter.set_initial(d, scenario.initial)
+    return int(round(steps))
 
-    n = scenario.n_samples
-    ns, times = scenario.sample_times()
-    disturbances = scenario.make_disturbances()
-    dist = sample_all(disturbances, times, scenario.seed)  # time-only part, tabulated
-    _, state_dist = split(disturbances)
-    for sd in state_dist:
-        sd.bind(adapter.bus_inertia())  # the plant's J, after the scenario's changes
-    refs = reference_signals(scenario.make_reference(), times)  # e.g. ref_quat, ref_omega
-    saturate = scenario.saturation
-    limit = adapter.limit
-    demand_name, cmd_name = f"{adapter.COMMAND}_demand", f"{adapter.COMMAND}_cmd"
 
-    rows = n + 1
-    sig = {name: np.zeros((rows, w)) for name, w in adapter.SIGNALS.items()}
-    sig[demand_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
-    sig[cmd_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
-    demand, cmd = sig[demand_name], sig[cmd_name]
-    qpos = np.zeros((rows, m.nq))
-    telemetry: dict[str, np.ndarray] = {}
-    derived = {name: np.zeros((rows, w)) if w > 1 else np.zeros(rows) for name, w in adapter.DERIVED.items()}
+class VehicleRun:
+    """One vehicle of a run: its adapter, law, inputs (reference, disturbances) and sample buffers.
 
-    recorder = None
+    :func:`simulate` flies one; :func:`mjatt.scene.simulate_scene` flies several in one MjData.
+    """
+
+    def __init__(self, scenario: Scenario, adapter, controller, data):
+        self.scenario, self.adapter, self.ctrl = scenario, adapter, controller
+        controller.reset()
+        adapter.set_initial(data, scenario.initial)
+        self.ns, self.times = scenario.sample_times()
+        self.n = n = scenario.n_samples
+        disturbances = scenario.make_disturbances()
+        self.dist = sample_all(disturbances, self.times, scenario.seed)  # time-only part, tabulated
+        _, self.state_dist = split(disturbances)
+        for sd in self.state_dist:
+            sd.bind(adapter.bus_inertia())  # the plant's J, after the scenario's changes
+        self.refs = reference_signals(scenario.make_reference(), self.times)  # e.g. ref_quat, ref_omega
+        rows = n + 1
+        self.demand_name, self.cmd_name = f"{adapter.COMMAND}_demand", f"{adapter.COMMAND}_cmd"
+        self.sig = {name: np.zeros((rows, w)) for name, w in adapter.SIGNALS.items()}
+        self.sig[self.demand_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
+        self.sig[self.cmd_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
+        self.telemetry: dict[str, np.ndarray] = {}
+        self.derived = {k: np.zeros((rows, w)) if w > 1 else np.zeros(rows) for k, w in adapter.DERIVED.items()}
+        self.max_rate = scenario.limits["max_rate"]
+        self.saturate = scenario.saturation
+        self._state = None
+
+    def recording_spec(self):
+        """(adapter, signal widths, reference path) for :class:`mjatt.recording.Recorder`."""
+        a = self.adapter
+        widths = dict(a.SIGNALS, **a.DERIVED, disturbance=3)
+        widths.update({k: v.shape[1] if v.ndim == 2 else 1 for k, v in self.refs.items()})
+        widths[self.demand_name] = widths[self.cmd_name] = a.COMMAND_WIDTH
+        widths.update(getattr(self.ctrl, "TELEMETRY", {}))
+        return a, widths, self.refs.get("ref_pos")
+
+    def sample(self, data, k: int, t: float) -> None:
+        """Sample k: the adapter logs its signals and hands back the state; the law's command."""
+        state = self._state = self.adapter.read(data, t, self.sig, k)
+        u = self.ctrl.compute(t, state)
+        self.sig[self.demand_name][k] = u
+        if self.saturate:
+            u = self.adapter.limit(u)
+        self.sig[self.cmd_name][k] = u
+        if self.ctrl.telemetry:
+            for name, value in self.ctrl.telemetry.items():
+                buf = self.telemetry.get(name)
+                if buf is None:
+                    buf = self.telemetry[name] = np.full((self.n + 1, np.size(value)), np.nan)
+                buf[k] = value
+
+    def apply(self, data, k: int, t: float) -> None:
+        """Hold sample k's command and disturbance over the coming control period."""
+        self.adapter.command(data, self.sig[self.cmd_name][k])
+        if self.state_dist:
+            self.dist[k] += sum(sd.torque(t, self._state.quat) for sd in self.state_dist)
+        self.adapter.set_disturbance(data, self.dist[k])
+
+    def diverged(self, data) -> str:
+        """'' if the vehicle is fine, else why not (NaN fails every comparison)."""
+        wx, wy, wz = data.qvel[self.adapter.qvel_omega]
+        lim = self.max_rate
+        if abs(wx) <= lim and abs(wy) <= lim and abs(wz) <= lim:
+            return ""
+        qv = data.qvel[self.adapter.qvel_omega]
+        return ("non-finite state" if not np.all(np.isfinite(qv)) else
+                f"body rate {np.abs(qv).max():.3g} rad/s exceeds limits.max_rate = {lim:g}")
+
+    def finish(self, s: slice) -> dict[str, np.ndarray]:
+        """Derived signals for rows ``s``; the rows' logged signals."""
+        for k, v in self.adapter.derived(self.sig, self.refs, s).items():
+            self.derived[k][s] = v
+        return _logged(self.sig, self.derived, self.telemetry, self.refs, self.dist, s)
+
+    def result(self, done: int, status: str, message: str, wall: float) -> "RunResult":
+        t_out = self.times[:done]
+        signals = self.finish(slice(0, done))
+        metrics = self.adapter.metrics(t_out, signals, self.scenario.metrics) if done >= 2 else {}
+        return RunResult(self.scenario, t_out, signals, metrics, status, message, None, wall)
+
+
+def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, recorder, progress):
+    """Step ``vehicles`` (sharing ``m``, ``d``) to the end: returns (status, message, samples, wall).
+
+    The recording (if any) gets a chunk every ``scenario.recording["chunk"]`` samples; on divergence
+    the samples up to it are kept; on Ctrl-C or an exception the file is closed readable and the
+    exception re-raised.
+    """
+    ns, times = vehicles[0].ns, vehicles[0].times
+    n, rows = vehicles[0].n, vehicles[0].n + 1
     chunk = scenario.recording["chunk"]
-    if out is not None:
-        from mjatt.recording import Recorder
-
-        widths = dict(adapter.SIGNALS, **adapter.DERIVED, disturbance=3)
-        widths.update({k: v.shape[1] if v.ndim == 2 else 1 for k, v in refs.items()})
-        widths[demand_name] = widths[cmd_name] = adapter.COMMAND_WIDTH
-        widths.update(getattr(ctrl, "TELEMETRY", {}))
-        recorder = Recorder(out, adapter, scenario.to_toml(), widths, m, reference_path=refs.get("ref_pos"))
     flushed = 0
 
-    def finish_rows(upto: int) -> None:
-        """Compute the derived signals for rows [flushed, upto) and send them to the recording."""
+    def flush(upto: int) -> None:
         nonlocal flushed
         if upto <= flushed:
             return
         s = slice(flushed, upto)
-        for k, v in adapter.derived(sig, refs, s).items():
-            derived[k][s] = v
+        logged = [v.finish(s) for v in vehicles]
         if recorder is not None:
-            recorder.write(ns[s], _logged(sig, derived, telemetry, refs, dist, s), qpos[s])
+            recorder.write(ns[s], logged, qpos[s])
         flushed = upto
 
+    qpos = np.zeros((rows, m.nq))
     bar = Progress(scenario.duration, label=scenario.name, enabled=progress)
-    status, message = "completed", ""
+    status, message, done = "completed", "", rows
     # The loop makes thousands of tiny BLAS calls (fractional memories, 3-vectors): a multithreaded
     # BLAS only adds wake-up latency there, and on a loaded machine it stalls badly (a 200 s PD^β run
     # took 40-110 s instead of 2.5 s).  One thread for the loop; restored on exit.
     blas = threadpool_limits(limits=1, user_api="blas")
     # Vehicles whose physics needs Python (e.g. aerodynamics in mjcb_passive) install it for the run
     # only, and always remove it again (also on errors): adapter.session(model, data) is a context manager.
-    session = adapter.session(m, d) if hasattr(adapter, "session") else contextlib.nullcontext()
-    session.__enter__()
-    wall0 = time.perf_counter()
-    qp, qv = d.qpos, d.qvel
-    ww = adapter.qvel_omega
-    read = adapter.read
-    max_rate = scenario.limits["max_rate"]
-    done = rows
-    try:
-        for k in range(rows):
-            t = times[k]
-            # ---- sample k: the adapter logs its signals and hands back the typed state
-            state = read(d, t, sig, k)
-            qpos[k] = qp
-            u = ctrl.compute(t, state)
-            demand[k] = u
-            if saturate:
-                u = limit(u)
-            cmd[k] = u
-            if ctrl.telemetry:
-                for name, value in ctrl.telemetry.items():
-                    buf = telemetry.get(name)
-                    if buf is None:
-                        buf = telemetry[name] = np.full((rows, np.size(value)), np.nan)
-                    buf[k] = value
-            if k == n:
-                break
-            # ---- zero-order hold over one control period, stepped in C
-            adapter.command(d, u)
-            if state_dist:
-                dist[k] += sum(sd.torque(t, state.quat) for sd in state_dist)
-            adapter.set_disturbance(d, dist[k])
-            mujoco.mj_step(m, d, steps)
-            # ---- divergence: NaN/Inf or exploding rate (NaN fails every comparison), or MuJoCo's
-            # own reset after a bad acceleration (time jumps back)
-            wx, wy, wz = qv[ww]
-            if not (abs(wx) <= max_rate and abs(wy) <= max_rate and abs(wz) <= max_rate) or d.time < t:
-                reason = _warning_text(d) or (
-                    "non-finite state" if not np.all(np.isfinite(qv)) else
-                    f"body rate {np.abs(qv[ww]).max():.3g} rad/s exceeds limits.max_rate = {max_rate:g}")
-                raise SimulationDiverged(times[k + 1], reason)
-            if (k + 1) % chunk == 0:
-                finish_rows(k + 1)
-                bar.update(times[k + 1])
-    except SimulationDiverged as e:
-        status, message, done = "diverged", str(e), k + 1
-    except BaseException as e:  # Ctrl-C or an error in a controller: close the file readable, re-raise
-        status = "interrupted" if isinstance(e, KeyboardInterrupt) else "error"
-        message = f"{status} at t = {times[k]:.3f} s" + ("" if status == "interrupted" else f": {e!r}")
-        finish_rows(k)
-        if recorder is not None:
-            recorder.close({}, {"status": status, "message": message, "end_time": float(times[max(k - 1, 0)])})
-        bar.close()
-        raise
-    finally:
-        session.__exit__(None, None, None)
-        blas.restore_original_limits()
-    finish_rows(done)
+    with contextlib.ExitStack() as sessions:
+        for v in vehicles:
+            if hasattr(v.adapter, "session"):
+                sessions.enter_context(v.adapter.session(m, d))
+        wall0 = time.perf_counter()
+        k = 0
+        try:
+            for k in range(rows):
+                t = times[k]
+                for v in vehicles:
+                    v.sample(d, k, t)
+                qpos[k] = d.qpos
+                if k == n:
+                    break
+                for v in vehicles:  # zero-order hold over one control period, stepped in C
+                    v.apply(d, k, t)
+                mujoco.mj_step(m, d, steps)
+                reason = "".join(f"{v.adapter.name}: {r}" if len(vehicles) > 1 else r
+                                 for v in vehicles if (r := v.diverged(d)))
+                if reason or d.time < t:  # MuJoCo resets the data after a bad acceleration
+                    raise SimulationDiverged(times[k + 1], _warning_text(d) or reason or "MuJoCo reset the state")
+                if (k + 1) % chunk == 0:
+                    flush(k + 1)
+                    bar.update(times[k + 1])
+        except SimulationDiverged as e:
+            status, message, done = "diverged", str(e), k + 1
+        except BaseException as e:  # Ctrl-C or an error in a controller: close the file readable, re-raise
+            status = "interrupted" if isinstance(e, KeyboardInterrupt) else "error"
+            message = f"{status} at t = {times[k]:.3f} s" + ("" if status == "interrupted" else f": {e!r}")
+            flush(k)
+            if recorder is not None:
+                recorder.close([{}] * len(vehicles), {"status": status, "message": message,
+                                                      "end_time": float(times[max(k - 1, 0)])})
+            bar.close()
+            raise
+        finally:
+            blas.restore_original_limits()
+        wall = time.perf_counter() - wall0
+    flush(done)
     bar.close()
-    wall = time.perf_counter() - wall0
-
-    t_out = times[:done]
-    signals = {k: v[:done] for k, v in _logged(sig, derived, telemetry, refs, dist, slice(0, done)).items()}
-    result_metrics = adapter.metrics(t_out, signals, scenario.metrics) if done >= 2 else {}
-    run_info = {"status": status, "message": message, "end_time": float(t_out[-1]) if done else 0.0}
-    path = None
-    if recorder is not None:
-        recorder.close(result_metrics, run_info)
-        path = Path(out)
-    return RunResult(scenario, t_out, signals, result_metrics, status, message, path, wall)
+    return status, message, done, wall
 
 
 def _logged(sig, derived, telemetry, refs, dist, s) -> dict[str, np.ndarray]:

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from controllers.quadrotor import QuadrotorState, quat_to_euler
-from mjatt.vehicles.satellite import DISTURBANCES, ModelError, _id
+from mjatt.vehicles.satellite import DISTURBANCES, ModelError, _id, free_joint_of
 
 __all__ = ["CrazyflieAdapter", "ROTORS", "QUAD_METRIC_DOCS", "quad_metrics"]
 
@@ -83,7 +83,6 @@ class CrazyflieAdapter:
     actuators ``rotor1..4`` with a first-order thrust lag, disturbance actuators ``disturbance_x/y/z``)."""
 
     name = "crazyflie"
-    root_body = "crazyflie"
     SIGNALS = {"pos": 3, "vel": 3, "quat": 4, "omega": 3, "thrust_applied": 4}
     COMMAND, COMMAND_WIDTH = "thrust", 4
     DERIVED = {"pos_error": 3, "euler": 3, "tilt": 1, "yaw_error": 1, "wrench_cmd": 4}
@@ -124,21 +123,24 @@ class CrazyflieAdapter:
     ]
     SIDE_PANELS = [("rate/omega", "body rate (p, q, r) [rad/s]", None)]
 
-    def __init__(self, model: mujoco.MjModel):
+    def __init__(self, model: mujoco.MjModel, prefix: str = "", name: str | None = None):
+        """``prefix``: the name prefix of a vehicle attached into a scene; ``name``: its name in recordings."""
         self.model = model
-        body = _id(model, mujoco.mjtObj.mjOBJ_BODY, "crazyflie")
-        free = model.body_jntadr[body]
-        if free < 0 or model.jnt_type[free] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ModelError("body 'crazyflie' needs a free joint")
+        self.prefix = prefix
+        if name is not None:
+            self.name = name
+        body = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + "crazyflie")
+        free, root = free_joint_of(model, body)
+        self.root_body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, root)
         self.body = body
         q0, v0 = model.jnt_qposadr[free], model.jnt_dofadr[free]
         self.qpos_pos, self.qpos_quat = slice(q0, q0 + 3), slice(q0 + 3, q0 + 7)
         self.qvel_vel, self.qvel_omega = slice(v0, v0 + 3), slice(v0 + 3, v0 + 6)
-        self.rotor_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, r) for r in ROTORS])
+        self.rotor_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + r) for r in ROTORS])
         self.act_adr = np.array([model.actuator_actadr[a] for a in self.rotor_act])
         if np.any(self.act_adr < 0):
             raise ModelError("rotor actuators need a first-order lag (dyntype='filter')")
-        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in DISTURBANCES])
+        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + n) for n in DISTURBANCES])
         self.thrust_range = model.actuator_ctrlrange[self.rotor_act].copy()
         self.mass = float(model.body_subtreemass[body])
         self.gravity = float(-model.opt.gravity[2])
@@ -172,8 +174,7 @@ class CrazyflieAdapter:
 
     # ---- state -----------------------------------------------------------------------------------
     def set_initial(self, data, initial: dict) -> None:
-        data.qpos[:] = 0.0
-        data.qvel[:] = 0.0
+        """Scenario [initial] (world-frame position) → this vehicle's entries of ``data`` only."""
         data.qpos[self.qpos_pos] = initial["pos"]
         q = np.asarray(initial["quat"], float)
         data.qpos[self.qpos_quat] = q / np.linalg.norm(q)
@@ -181,7 +182,7 @@ class CrazyflieAdapter:
         data.qvel[self.qvel_omega] = initial["omega"]
         thrust = initial.get("thrust")
         data.act[self.act_adr] = self.hover_thrust() if thrust is None else thrust
-        data.ctrl[:] = 0.0
+        data.ctrl[self.dist_act] = 0.0
         data.ctrl[self.rotor_act] = data.act[self.act_adr]
         mujoco.mj_forward(self.model, data)
 

@@ -43,6 +43,22 @@ def _mat(quat) -> np.ndarray:
     return R.reshape(3, 3)
 
 
+def free_joint_of(model, body: int) -> tuple[int, int]:
+    """(joint id, body id) of the free joint that moves ``body``: on the body itself or, for a vehicle
+    attached into a scene (dm_control.mjcf adds the free joint to the attachment frame), on the nearest
+    ancestor.  Raises ModelError if there is none or a non-free joint sits in between."""
+    b = body
+    while b > 0:
+        for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]):
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+                if b != body and not (np.allclose(model.body_pos[body], 0) and np.allclose(model.body_quat[body], [1, 0, 0, 0])):
+                    raise ModelError("the free joint's body must coincide with the vehicle body")
+                return j, b
+            raise ModelError(f"body {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)!r} needs a free joint")
+        b = model.body_parentid[b]
+    raise ModelError(f"body {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)!r} needs a free joint")
+
+
 def _id(model, kind, name):
     i = mujoco.mj_name2id(model, kind, name)
     if i < 0:
@@ -59,18 +75,22 @@ class SatelliteAdapter:
     """
 
     name = "satellite"
-    root_body = "bus"
 
-    def __init__(self, model: mujoco.MjModel):
+    def __init__(self, model: mujoco.MjModel, prefix: str = "", name: str | None = None):
+        """``prefix``: the name prefix of a vehicle attached into a scene (e.g. ``"sat3/"``);
+        ``name``: the vehicle's name in recordings (default ``"satellite"``)."""
         self.model = model
-        bus = _id(model, mujoco.mjtObj.mjOBJ_BODY, "bus")
-        free = model.body_jntadr[bus]
-        if free < 0 or model.jnt_type[free] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ModelError("body 'bus' needs a free joint")
+        self.prefix = prefix
+        if name is not None:
+            self.name = name
+        bus = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + "bus")
+        free, root = free_joint_of(model, bus)
+        #: the body that carries the free joint (its pose is /world/<name> in recordings)
+        self.root_body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, root)
         self.bus = bus
         self.qpos_quat = slice(model.jnt_qposadr[free] + 3, model.jnt_qposadr[free] + 7)
         self.qvel_omega = slice(model.jnt_dofadr[free] + 3, model.jnt_dofadr[free] + 6)
-        joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in WHEELS]
+        joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + w) for w in WHEELS]
         self.wheel_qpos = np.array([model.jnt_qposadr[j] for j in joints])
         self.wheel_qvel = np.array([model.jnt_dofadr[j] for j in joints])
         axes = np.array([model.jnt_axis[j] for j in joints])
@@ -82,13 +102,13 @@ class SatelliteAdapter:
                 raise ModelError("wheel bodies must be children of 'bus' with axis-aligned inertia")
         #: wheel spin inertia I_s per axis [kg m^2]
         self.spin_inertia = np.array([model.body_inertia[b][i] for i, b in enumerate(wheel_bodies)])
-        self.wheel_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, w) for w in WHEELS])
+        self.wheel_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + w) for w in WHEELS])
         lag_types = (mujoco.mjtDyn.mjDYN_FILTER, mujoco.mjtDyn.mjDYN_FILTEREXACT)
         if not np.all(np.isin(model.actuator_dyntype[self.wheel_act], lag_types)):
             raise ModelError("wheel actuators need a first-order lag: dyntype='filter' (exact to RK4 order "
                              "under integrator='RK4') or 'filterexact' (exact under Euler/implicit)")
         self.act_adr = np.array([model.actuator_actadr[a] for a in self.wheel_act])
-        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in DISTURBANCES])
+        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + n) for n in DISTURBANCES])
         self.wheel_tau = model.actuator_dynprm[self.wheel_act, 0].copy()
         self.torque_limit = model.actuator_ctrlrange[self.wheel_act].copy()
 
@@ -117,7 +137,7 @@ class SatelliteAdapter:
         return J
 
     def _wheel_joints(self):
-        return [_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in WHEELS]
+        return [_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, self.prefix + w) for w in WHEELS]
 
     def set_inertia(self, J) -> None:
         """Make the plant's J (:meth:`bus_inertia`) equal to ``J`` (3×3 symmetric, or 3 diagonal entries)
@@ -172,17 +192,21 @@ class SatelliteAdapter:
 
     # ---- state ------------------------------------------------------------------------------
     def set_state(self, data, quat, omega, h_w=(0.0, 0.0, 0.0), hdot_w=(0.0, 0.0, 0.0)) -> None:
-        """Place the bus at the origin with attitude ``quat`` (w-first), body rate ``omega``, absolute
-        wheel momentum ``h_w`` [N m s] and lag state ``ḣ_w`` [N m]; wheel angles zero."""
+        """Place the bus at its model position (the origin, or its place in a scene) at rest, with
+        attitude ``quat`` (w-first), body rate ``omega``, absolute wheel momentum ``h_w`` [N m s] and lag
+        state ``ḣ_w`` [N m]; wheel angles zero.  Touches only this vehicle's entries of ``data``."""
         quat = np.asarray(quat, float)
-        data.qpos[:] = 0.0
-        data.qvel[:] = 0.0
+        pos = slice(self.qpos_quat.start - 3, self.qpos_quat.start)
+        data.qpos[pos] = self.model.qpos0[pos]
+        data.qpos[self.wheel_qpos] = 0.0
+        data.qvel[self.qvel_omega.start - 3:self.qvel_omega.start] = 0.0
         data.qpos[self.qpos_quat] = quat / np.linalg.norm(quat)
         omega = np.asarray(omega, float)
         data.qvel[self.qvel_omega] = omega
         data.qvel[self.wheel_qvel] = np.asarray(h_w, float) / self.spin_inertia - omega
         data.act[self.act_adr] = np.asarray(hdot_w, float)
-        data.ctrl[:] = 0.0
+        data.ctrl[self.wheel_act] = 0.0
+        data.ctrl[self.dist_act] = 0.0
         mujoco.mj_forward(self.model, data)
 
     def quat(self, data) -> np.ndarray:

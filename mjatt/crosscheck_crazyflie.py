@@ -1,0 +1,244 @@
+"""MuJoCo versus the analytic model (paper 001 eq 1–6), for the Crazyflie 2.0.
+
+Three cases, each run in MuJoCo (:func:`mjatt.runner.simulate`, no recording) and in
+:func:`mjatt.analytic.quadrotor.simulate_quadrotor` (scipy DOP853, rtol 1e-12) with the same sample
+instants (``scenario.sample_times()``), initial state (``scenario.initial``; thrust lag state m g/4
+per rotor unless the scenario sets it), a fresh controller of the same law (``scenario.make_controller()``
+— the cascades keep backward differences of the desired angles, so each engine needs its own), the same
+moment-disturbance table (``sample_all(scenario.make_disturbances(), times, scenario.seed)``, exactly as
+the runner builds it) and the plant parameters read from the model the runner flies
+(:func:`mjatt.runner.prepare_plant`, :func:`model_params`):
+
+* ``open_loop``: the ``quad_open_loop`` rotor profile from hover (the amplitudes of
+  ``tests/test_crazyflie.py``: ±1.5e-3, ∓1.2e-3, 0.8e-3, 0.4e-3 N about m g/4), 1 s — the open loop is
+  unstable, so the horizon is short; in that second the vehicle travels ~1 m and tilts ~50°, so the
+  nonlinear terms (R(q) e₃ U1, ω × Iω) are really exercised;
+* ``closed_loop_pd_square``: the shipped ``crazyflie-pd-square`` (PD cascade, 1 m square, 30 s);
+* ``closed_loop_smc_square_noise``: the shipped ``crazyflie-smc-square-noise`` (SMC under the paper's
+  band-limited moment noise, seed of the scenario).
+
+Per case: max over the samples of ‖Δp‖ [m], ‖Δv‖ [m/s], the angle of q_mj⁻¹ ⊗ q_an [rad], ‖Δω‖ [rad/s]
+and max |Δf| of the actual (lagged) rotor thrusts [N].
+
+**Targets** (:data:`TARGETS`, the same for every case).  Both engines integrate the same equations
+(the MJCF reproduces eq 4 exactly and lags thrust with ``dyntype="filter"``, which RK4 integrates at
+4th order), so what is left is integration error: MuJoCo's fixed-step RK4 at h = 1 ms against DOP853
+at rtol 1e-12.  Measured (MuJoCo 4.0.1, this machine): open loop ≤ 6e-13 m, 6e-12 m/s, 1e-11 rad,
+2e-10 rad/s; PD square (30 s) ≤ 4e-13 m, 2e-12 m/s, 1.1e-12 rad, 5e-12 rad/s; SMC under noise (30 s)
+≤ 1.7e-10 m, 3.1e-10 m/s, 2.4e-10 rad, 4.7e-9 rad/s, 8e-11 N (the SMC uses second differences of
+the desired angles, ×1/h² = 1e6, and the noise drives rates of ~1 rad/s, so its difference is the
+largest).  The targets — 1e-8 m, 1e-7 m/s, 1e-8 rad, 1e-6 rad/s, 1e-8 N — sit at least 40× above the
+worst measured deviation (so a different libm or BLAS cannot fail them) and at least four orders below
+the smallest *modelling* error we tried on the open loop: inertia +0.01 % → 1e-4 m, mass +0.01 % →
+4e-4 m, T_rot +0.1 % → 1.7e-4 m, and the paper's Ω lag (eq 6) instead of the MJCF's thrust lag →
+6e-4 m.  The open-loop case re-runs that last one (``sensitivity_omega_lag``) every time, to show the
+targets would catch it.
+"""
+
+from __future__ import annotations
+
+import time
+
+import mujoco
+import numpy as np
+
+from controllers.quadrotor import mixer_matrix
+from mjatt.analytic.quadrotor import simulate_quadrotor
+from mjatt.disturbances import sample_all
+from mjatt.rotations import attitude_error, error_angle
+from mjatt.runner import prepare_plant, simulate
+from mjatt.scenario import load_scenario, scenario_from_dict
+
+__all__ = ["TARGETS", "OPEN_LOOP_AMPLITUDE", "open_loop_scenario", "model_params", "compare_crazyflie_engines",
+           "crosscheck_crazyflie", "format_crosscheck_crazyflie"]
+
+#: quantity → target on its max deviation over the samples (module docstring: why these)
+TARGETS = {
+    "pos": 1e-8,      # m, ‖p_mj − p_an‖
+    "vel": 1e-7,      # m/s, ‖v_mj − v_an‖
+    "angle": 1e-8,    # rad, angle of q_mj⁻¹ ⊗ q_an
+    "rate": 1e-6,     # rad/s, ‖ω_mj − ω_an‖
+    "thrust": 1e-8,   # N, max_i |f_mj − f_an| of the lagged rotor thrusts
+}
+UNITS = {"pos": "m", "vel": "m/s", "angle": "rad", "rate": "rad/s", "thrust": "N"}
+
+#: rotor sinusoid amplitudes of the open-loop case [N] (as in tests/test_crazyflie.py)
+OPEN_LOOP_AMPLITUDE = (1.5e-3, -1.2e-3, 0.8e-3, 0.4e-3)
+
+#: case → (shipped scenario or None for the open loop, description)
+CASES = {
+    "open_loop": (None, "quad_open_loop rotor sinusoids from hover"),
+    "closed_loop_pd_square": ("crazyflie-pd-square", "PD cascade, 1 m square"),
+    "closed_loop_smc_square_noise": ("crazyflie-smc-square-noise", "SMC, 1 m square, moment noise"),
+}
+
+
+def open_loop_scenario(duration: float = 1.0):
+    """Hover at (0, 0, 1) m, open-loop rotor sinusoids, thrust clip on, no disturbance."""
+    return scenario_from_dict({
+        "name": "crosscheck-crazyflie-open-loop", "vehicle": "crazyflie", "model": "crazyflie",
+        "duration": duration, "control_rate": 1000.0, "saturation": True,
+        "initial": {"pos": [0.0, 0.0, 1.0], "vel": [0.0, 0.0, 0.0], "quat": [1.0, 0.0, 0.0, 0.0],
+                    "omega": [0.0, 0.0, 0.0]},
+        "controller": {"name": "quad_open_loop", "amplitude": list(OPEN_LOOP_AMPLITUDE)},
+        "limits": {"max_rate": 50.0},
+    })
+
+
+def model_params(model: mujoco.MjModel, adapter, saturation: bool = True) -> dict:
+    """The analytic model's keyword arguments, read from a compiled (prepared) Crazyflie model.
+
+    mass = the body subtree's mass, inertia = the full 3×3 tensor about the CoM in the body frame
+    (``adapter.bus_inertia()``; diagonal for the shipped model), arm = |x| = |y| of the rotor sites,
+    κ = |gear[5]|, T_rot per rotor from ``dynprm[0]``, g = −gravity_z, thrust clip = the rotors'
+    ctrlrange (None without saturation).  Raises ValueError if the model is not the symmetric eq 4
+    layout the analytic mixer assumes (checked against the adapter's mixer built from sites and gears).
+    """
+    ids = adapter.rotor_act
+    xy = model.site_pos[model.actuator_trnid[ids, 0], :2]
+    arm = float(abs(xy[0, 0]))
+    kappa = float(abs(model.actuator_gear[ids[0], 5]))
+    dM = float(np.abs(adapter.mixer - mixer_matrix(arm, kappa)).max())
+    if dM > 1e-12:
+        raise ValueError(f"the model's rotor layout is not eq 4's (max |ΔM| = {dM:.3g}): the analytic "
+                         "model cannot represent it")
+    dyn = {mujoco.mjtDyn(int(model.actuator_dyntype[a])).name.removeprefix("mjDYN_").lower() for a in ids}
+    if dyn != {"filter"}:
+        raise ValueError(f"rotor lag dyntype {sorted(dyn)}: the analytic thrust lag matches 'filter' only")
+    rng = model.actuator_ctrlrange[ids]
+    if saturation and not np.allclose(rng, rng[0]):
+        raise ValueError("rotor ctrlranges differ: the analytic model takes one thrust clip")
+    return {"mass": float(adapter.mass), "inertia": adapter.bus_inertia(), "arm": arm, "kappa": kappa,
+            "t_rot": model.actuator_dynprm[ids, 0].copy(), "gravity": float(adapter.gravity),
+            "thrust_limit": (float(rng[0, 0]), float(rng[0, 1])) if saturation else None}
+
+
+def _deviations(s: dict, an) -> dict:
+    d = {
+        "pos": np.linalg.norm(s["pos"] - an.pos, axis=1),
+        "vel": np.linalg.norm(s["vel"] - an.vel, axis=1),
+        "angle": error_angle(attitude_error(s["quat"], an.quat)),
+        "rate": np.linalg.norm(s["omega"] - an.omega, axis=1),
+        "thrust": np.abs(s["thrust_applied"] - an.thrust).max(axis=1),
+    }
+    return d
+
+
+def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, lag: str = "thrust") -> dict:
+    """Run ``scenario`` in MuJoCo and in the analytic model; the maximum deviations and the setup.
+
+    ``model``: an already compiled model instead of ``scenario.model`` (parameters come from it after
+    the scenario's [plant] changes).  ``lag``: the analytic rotor lag ("omega" = the paper's eq 6, a
+    sensitivity check; MuJoCo always lags thrust).
+    """
+    if scenario.vehicle != "crazyflie":
+        raise ValueError(f"scenario {scenario.name!r} flies the {scenario.vehicle}, not the crazyflie")
+    prepared, adapter = prepare_plant(scenario, model)
+    params = model_params(prepared, adapter, scenario.saturation)
+    t0 = time.perf_counter()
+    mj = simulate(scenario, model=model, progress=False)
+    t1 = time.perf_counter()
+    if mj.status != "completed":
+        raise RuntimeError(f"MuJoCo run of {scenario.name!r} did not complete: {mj.message}")
+    _ns, times = scenario.sample_times()
+    dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
+    ini = scenario.initial
+    an = simulate_quadrotor(scenario.make_controller(), times, pos0=ini["pos"], vel0=ini["vel"], quat0=ini["quat"],
+                            omega0=ini["omega"], thrust0=ini.get("thrust"), moment_disturbance=dist, lag=lag,
+                            **params)
+    t2 = time.perf_counter()
+    s = mj.signals
+    if len(mj.times) != len(times) or np.any(mj.times != times):
+        raise RuntimeError("MuJoCo and analytic sample instants differ")
+    dev = _deviations(s, an)
+    k_pos = int(np.argmax(dev["pos"]))
+    row = {
+        "scenario": scenario.name, "controller": scenario.controller["name"], "duration": float(scenario.duration),
+        "samples": int(len(times)), "seed": int(scenario.seed), "lag": lag,
+        **{f"max_{k}_diff": float(v.max()) for k, v in dev.items()},
+        "t_max_pos_diff": float(times[k_pos]),
+        # the same table reached both engines: the runner logs what it applied
+        "disturbance_table_diff": float(np.abs(s["disturbance"] - dist).max()),
+        "peak_disturbance": float(np.abs(dist).max()),
+        "excursion": float(np.linalg.norm(s["pos"] - s["pos"][0], axis=1).max()),
+        "max_tilt_deg": float(np.degrees(np.max(s["tilt"]))),
+        "max_rate": float(np.linalg.norm(s["omega"], axis=1).max()),
+        "quat_norm_error_analytic": float(an.quat_norm_error),
+        "analytic_nfev": int(an.nfev),
+        "integrator": mujoco.mjtIntegrator(prepared.opt.integrator).name.removeprefix("mjINT_"),
+        "timestep": float(prepared.opt.timestep),
+        "control_rate": float(scenario.control_rate),
+        "rotor_dyntype": mujoco.mjtDyn(int(prepared.actuator_dyntype[adapter.rotor_act[0]])).name
+        .removeprefix("mjDYN_").lower(),
+        "params": {"mass": params["mass"], "inertia": np.asarray(params["inertia"]).tolist(), "arm": params["arm"],
+                   "kappa": params["kappa"], "t_rot": np.asarray(params["t_rot"]).tolist(),
+                   "gravity": params["gravity"],
+                   "thrust_limit": list(params["thrust_limit"]) if params["thrust_limit"] is not None else None},
+        "wall_mujoco_s": t1 - t0, "wall_analytic_s": t2 - t1,
+    }
+    return row
+
+
+def _judge(row: dict) -> None:
+    fails = [k for k, tgt in TARGETS.items() if not row[f"max_{k}_diff"] <= tgt]
+    row["targets"] = dict(TARGETS)
+    row["margins"] = {k: (tgt / row[f"max_{k}_diff"] if row[f"max_{k}_diff"] > 0 else None) for k, tgt in TARGETS.items()}
+    row["failures"] = fails
+    row["passed"] = not fails
+
+
+def crosscheck_crazyflie(open_loop_duration: float = 1.0, closed_loop_duration: float | None = None,
+                         sensitivity: bool = True) -> dict:
+    """All three cases; ``{"vehicle", "passed", "targets", "cases": {name: {...}}}`` (JSON-serialisable).
+
+    ``closed_loop_duration``: shorten both closed-loop scenarios [s] (None: as shipped, 30 s — about
+    45 s of analytic integration each).  ``sensitivity``: also run the open loop with the paper's Ω lag
+    in the analytic model (informational; expected to *exceed* the targets by orders of magnitude).
+    """
+    cases = {}
+    for name, (scn, desc) in CASES.items():
+        if scn is None:
+            sc = open_loop_scenario(open_loop_duration)
+        else:
+            sc = load_scenario(scn, overrides=[] if closed_loop_duration is None
+                               else [f"duration={float(closed_loop_duration)!r}"])
+        row = compare_crazyflie_engines(sc)
+        row["description"] = desc
+        _judge(row)
+        if name == "open_loop" and sensitivity:
+            om = compare_crazyflie_engines(sc, lag="omega")
+            row["sensitivity_omega_lag"] = {
+                **{f"max_{k}_diff": om[f"max_{k}_diff"] for k in TARGETS if k != "thrust"},
+                "detected": bool(any(om[f"max_{k}_diff"] > TARGETS[k] for k in ("pos", "vel", "angle", "rate"))),
+                "note": "analytic model with the paper's eq 6 (lag on Ω, f = K_F Ω²) against MuJoCo's thrust "
+                        "lag: a modelling difference the targets must detect",
+            }
+        cases[name] = row
+    return {"vehicle": "crazyflie", "passed": all(c["passed"] for c in cases.values()), "targets": dict(TARGETS),
+            "units": dict(UNITS), "cases": cases}
+
+
+def format_crosscheck_crazyflie(result: dict) -> str:
+    """A plain-text table of :func:`crosscheck_crazyflie`'s result."""
+    head = (f"{'case':<30}{'T [s]':>6}{'max|dp| m':>11}{'max|dv| m/s':>12}{'angle rad':>11}{'|dw| rad/s':>11}"
+            f"{'|df| N':>10}  result")
+    lines = ["cross-check crazyflie: MuJoCo vs analytic paper 001 eq 1-6 (scipy DOP853)", head, "-" * len(head)]
+    for name, c in result["cases"].items():
+        lines.append(f"{name:<30}{c['duration']:>6g}{c['max_pos_diff']:>11.2e}{c['max_vel_diff']:>12.2e}"
+                     f"{c['max_angle_diff']:>11.2e}{c['max_rate_diff']:>11.2e}{c['max_thrust_diff']:>10.2e}  "
+                     + ("pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"))
+    t = result["targets"]
+    lines.append(f"{'target (every case)':<30}{'':>6}{t['pos']:>11.0e}{t['vel']:>12.0e}{t['angle']:>11.0e}"
+                 f"{t['rate']:>11.0e}{t['thrust']:>10.0e}")
+    ol = result["cases"].get("open_loop", {})
+    sens = ol.get("sensitivity_omega_lag")
+    if sens:
+        lines.append(f"{'open loop, paper Omega lag':<30}{'':>6}{sens['max_pos_diff']:>11.2e}{sens['max_vel_diff']:>12.2e}"
+                     f"{sens['max_angle_diff']:>11.2e}{sens['max_rate_diff']:>11.2e}{'':>10}  "
+                     + ("detected (informational)" if sens["detected"] else "NOT detected"))
+    c = next(iter(result["cases"].values()))
+    lines.append(f"MuJoCo {c['integrator']}, h = {c['timestep']:g} s, control {c['control_rate']:g} Hz, rotor lag "
+                 f"dyntype {c['rotor_dyntype']}; open loop: excursion {ol.get('excursion', float('nan')):.2f} m, "
+                 f"max tilt {ol.get('max_tilt_deg', float('nan')):.0f} deg")
+    lines.append("overall: " + ("pass" if result["passed"] else "FAIL"))
+    return "\n".join(lines)
