@@ -2,6 +2,7 @@
 
     mjatt list [--json]
     mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd] [--json]
+    mjatt scene SCENE [--out FILE.rrd] [--json]
     mjatt inspect FILE.rrd [--json]
     mjatt crosscheck satellite|crazyflie [--json]
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
@@ -50,6 +51,11 @@ def _parser() -> argparse.ArgumentParser:
                      help="override a scenario value, e.g. --set controller.kp=[10,20,30] (repeatable)")
     run.add_argument("--out", metavar="FILE.rrd", help="recording path (default mjatt-runs/<name>.rrd)")
     run.add_argument("--json", action="store_true", help="print metrics and paths as JSON")
+
+    sc = sub.add_parser("scene", help="fly several vehicles in one world and record them together")
+    sc.add_argument("scene", help="shipped scene name (mjatt list) or a path to a scene .toml file")
+    sc.add_argument("--out", metavar="FILE.rrd", help="recording path (default mjatt-runs/<name>.rrd)")
+    sc.add_argument("--json", action="store_true", help="print per-vehicle metrics as JSON")
 
     ins = sub.add_parser("inspect", help="read a recording back and recompute its metrics")
     ins.add_argument("file", help="an .rrd written by mjatt run")
@@ -122,8 +128,12 @@ def _cmd_list(args) -> int:
                                                   "doc": p.doc} for k, p in cls.PARAMS.items()}}
              for n, (cls, d) in sorted(controllers.REGISTRY.items())}
     models = model_names()
+    from mjatt.resources import scenes_dir
+    from mjatt.scene import load_scene
+
+    scenes = {p.stem: load_scene(p.stem).description for p in sorted(scenes_dir().glob("*.toml"))}
     if args.json:
-        print(json.dumps({"scenarios": scen, "controllers": ctrls, "models": models}, indent=2))
+        print(json.dumps({"scenarios": scen, "controllers": ctrls, "models": models, "scenes": scenes}, indent=2))
         return 0
     print("scenarios (mjatt run NAME):")
     width = max(map(len, scen), default=0)
@@ -137,6 +147,9 @@ def _cmd_list(args) -> int:
     print("models (scenario key 'model'):")
     for n in models:
         print(f"  {n}")
+    print("scenes (mjatt scene NAME):")
+    for n, d in scenes.items():
+        print(f"  {n:<{width}}  {d}")
     return 0
 
 
@@ -153,15 +166,7 @@ def _cmd_run(args) -> int:
         model = load_model(scenario.model)
     except ModelLoadError as e:
         raise BadInput(f"{scenario.source}: model = {scenario.model!r}: {e}") from None
-    out = Path(args.out) if args.out else Path("mjatt-runs") / f"{scenario.name}.rrd"
-    if out.suffix != ".rrd":
-        raise BadInput(f"--out {str(out)!r}: the recording file must end in .rrd")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise BadInput(f"--out {str(out)!r}: cannot create its folder ({e.strerror})") from None
-    if out.is_dir() or not os.access(out.parent, os.W_OK):
-        raise BadInput(f"--out {str(out)!r}: not a writable file path")
+    out = _out_path(args.out, scenario.name)
     try:
         result = simulate(scenario, out=out, model=model)
     except ScenarioError as e:
@@ -180,6 +185,50 @@ def _cmd_run(args) -> int:
             print(_metrics_table(result.metrics))
         print(f"\nrecording: {out}")
         print(f"open it with:  rerun {out}        (viewer; or: mjatt inspect {out})")
+    if result.status == "diverged":
+        print(f"mjatt: {result.message}; partial recording kept: {out}", file=sys.stderr)
+        return EXIT_DIVERGED
+    return 0
+
+
+def _out_path(arg, name: str) -> Path:
+    out = Path(arg) if arg else Path("mjatt-runs") / f"{name}.rrd"
+    if out.suffix != ".rrd":
+        raise BadInput(f"--out {str(out)!r}: the recording file must end in .rrd")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"--out {str(out)!r}: cannot create its folder ({e.strerror})") from None
+    if out.is_dir() or not os.access(out.parent, os.W_OK):
+        raise BadInput(f"--out {str(out)!r}: not a writable file path")
+    return out
+
+
+def _cmd_scene(args) -> int:
+    from mjatt.models import ModelLoadError
+    from mjatt.scene import load_scene, simulate_scene
+    from mjatt.scenario import ScenarioError
+
+    try:
+        scene = load_scene(args.scene)
+        out = _out_path(args.out, scene.name)
+        result = simulate_scene(scene, out=out)
+    except (ScenarioError, ModelLoadError) as e:
+        raise BadInput(str(e)) from None
+    except KeyboardInterrupt:
+        print(f"mjatt: interrupted; partial recording kept: {out}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if args.json:
+        print(json.dumps(_jsonable({"scene": scene.name, "status": result.status, "message": result.message,
+                                    "recording": str(out), "wall_time": result.wall_time,
+                                    "vehicles": {n: r.metrics for n, r in result.runs.items()}}), indent=2))
+    else:
+        print(f"scene {scene.name}: {scene.description}")
+        print(f"{result.status}: {len(result.runs)} vehicles, {scene.duration:g} s simulated in {result.wall_time:.2f} s wall")
+        for name, run in result.runs.items():
+            print(f"\n{name} ({run.scenario.vehicle}, {run.scenario.controller['name']}):")
+            print(_metrics_table(run.metrics))
+        print(f"\nrecording: {out}\nopen it with:  rerun {out}")
     if result.status == "diverged":
         print(f"mjatt: {result.message}; partial recording kept: {out}", file=sys.stderr)
         return EXIT_DIVERGED
@@ -316,7 +365,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
         return {"list": _cmd_list, "run": _cmd_run, "inspect": _cmd_inspect, "crosscheck": _cmd_crosscheck,
-                "tune": _cmd_tune, "compare": _cmd_compare}[args.command](args)
+                "tune": _cmd_tune, "compare": _cmd_compare, "scene": _cmd_scene}[args.command](args)
     except BadInput as e:
         print(f"mjatt: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

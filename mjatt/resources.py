@@ -31,6 +31,10 @@ def scenarios_dir() -> Path:
     return _HERE / "scenarios"
 
 
+def scenes_dir() -> Path:
+    return _HERE / "scenes"
+
+
 def model_names() -> list[str]:
     return sorted(p.stem for p in models_dir().glob("*.xml"))
 

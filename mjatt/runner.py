@@ -82,6 +82,13 @@ def prepare_plant(scenario: Scenario, model: mujoco.MjModel | None = None):
     m = copy.copy(model) if model is not None else load_model(scenario.model)
     adapter = ADAPTERS[scenario.vehicle](m)
     adapter.set_saturation(scenario.saturation)
+    apply_plant(scenario, adapter)
+    return m, adapter
+
+
+def apply_plant(scenario: Scenario, adapter) -> None:
+    """The scenario's [plant] changes (inertia, inertia scale, wheel lag, torque limit) on the
+    adapter's vehicle — also one vehicle of a composed scene."""
     plant = scenario.plant
     try:
         if plant.get("inertia") is not None:
@@ -94,7 +101,9 @@ def prepare_plant(scenario: Scenario, model: mujoco.MjModel | None = None):
             adapter.set_torque_limit(plant["torque_limit"])
     except ValueError as e:
         raise ScenarioError(f"{scenario.source}: [plant]: {e}") from None
-    return m, adapter
+    except AttributeError:
+        raise ScenarioError(f"{scenario.source}: [plant]: these changes are not available for vehicle "
+                            f"{scenario.vehicle!r}") from None
 
 
 def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,

@@ -1,0 +1,220 @@
+"""Several vehicles in one MuJoCo world: scene files, composition with dm_control.mjcf, one run.
+
+A scene file (TOML)::
+
+    name = "constellation-8"
+    description = "..."
+    duration = 200.0            # s, for every vehicle
+    control_rate = 100.0        # Hz, for every vehicle
+    seed = 0                    # vehicle i's scenario seed is default_rng([seed, i]).integers(2**31)
+
+    [[vehicles]]
+    name = "sat1"               # entity prefix in the model ("sat1/bus") and in the recording
+    scenario = "satellite-pd"   # any scenario (name or path): model, law, initial state, reference,
+                                # disturbances, plant changes, saturation
+    set = ["initial.quat=[0.9, 0.1, 0.3, 0.3]"]   # overrides, as `mjatt run --set`
+    position = [0.0, 0.0, 0.0]  # m: where the vehicle's frame sits in the world (drawing, and the
+                                # satellite's position; a Crazyflie's position is its [initial] pos)
+
+Each vehicle's MJCF is attached under its own name prefix with ``mjcf.attach``; its own free joint is
+stripped and a free joint added on the attachment frame (``dm_control`` cannot compile a free joint
+inside an attached model), and its keyframes are dropped.  All vehicles must share one timestep and
+integrator, and one gravity vector: MuJoCo has a single gravity, so a scene that mixes vehicles needing
+different gravity (a satellite at 0 g with a Crazyflie at 9.81 m/s²) is refused with a clear message
+rather than silently flying one of them wrong.  Plant changes ([plant]) are applied per vehicle.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjatt.models import ModelLoadError
+from mjatt.resources import ResourceError, model_path, scenes_dir
+from mjatt.runner import RunResult, VehicleRun, apply_plant, control_steps, run_loop
+from mjatt.scenario import ScenarioError, _check, _suggest, load_scenario, to_toml
+from mjatt.vehicles import ADAPTERS
+
+__all__ = ["Scene", "SceneResult", "load_scene", "simulate_scene", "compose"]
+
+TOP = {"name": "str", "description": "str", "duration": "pos", "control_rate": "pos", "seed": "int"}
+VEHICLE = {"name": "str", "scenario": "str", "set": "list", "position": "vec3"}
+
+
+@dataclass
+class Scene:
+    name: str
+    description: str
+    duration: float
+    control_rate: float
+    seed: int
+    vehicles: list[dict]               # name, scenario (validated Scenario), position
+    source: str = "<dict>"
+    raw: dict = field(default_factory=dict, repr=False)
+
+
+@dataclass
+class SceneResult:
+    scene: Scene
+    runs: dict[str, RunResult]         # vehicle name → its samples and metrics
+    status: str
+    message: str
+    recording: Path | None
+    wall_time: float
+
+
+def scene_path(name_or_path) -> Path:
+    p = Path(name_or_path)
+    if p.is_file():
+        return p
+    shipped = scenes_dir() / f"{p.name}.toml" if p.suffix != ".toml" else scenes_dir() / p.name
+    if p.parent == Path(".") and shipped.is_file():
+        return shipped
+    names = sorted(f.stem for f in scenes_dir().glob("*.toml"))
+    raise ScenarioError(f"unknown scene {str(p)!r}{_suggest(str(p), names)}; shipped scenes: {', '.join(names)}, "
+                        "or give a path to a .toml file")
+
+
+def load_scene(name_or_path) -> Scene:
+    """Load and validate a scene file (one clear line per mistake, as for scenarios)."""
+    path = scene_path(name_or_path)
+    src = str(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(f"{src}: cannot read the file ({e})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{src}: not valid TOML: {e}") from None
+    for k in data:
+        if k not in TOP and k != "vehicles":
+            raise ScenarioError(f"{src}: unknown key {k!r}{_suggest(k, list(TOP) + ['vehicles'])}; allowed: "
+                                f"{', '.join(list(TOP) + ['vehicles'])}")
+    top = {"name": path.stem, "description": "", "duration": 10.0, "control_rate": 100.0, "seed": 0}
+    top.update({k: _check(kind, data[k], k, src) for k, kind in TOP.items() if k in data})
+    vehicles = data.get("vehicles")
+    if not isinstance(vehicles, list) or not vehicles or not all(isinstance(v, dict) for v in vehicles):
+        raise ScenarioError(f"{src}: a scene needs [[vehicles]] tables (at least one)")
+    out, names = [], set()
+    rng_seeds = [int(np.random.default_rng([top["seed"], i]).integers(2**31)) for i in range(len(vehicles))]
+    for i, v in enumerate(vehicles):
+        where = f"vehicles[{i}]"
+        for k in v:
+            if k not in VEHICLE:
+                raise ScenarioError(f"{src}: unknown key {where}.{k}{_suggest(k, VEHICLE)}; allowed: {', '.join(VEHICLE)}")
+        for k in ("name", "scenario"):
+            if k not in v:
+                raise ScenarioError(f"{src}: {where} needs {k!r}")
+        name = _check("str", v["name"], f"{where}.name", src)
+        if not name.replace("_", "").replace("-", "").isalnum() or name in names:
+            raise ScenarioError(f"{src}: {where}.name = {name!r} is not allowed: expected a unique name of letters, "
+                                "digits, '-' or '_'")
+        names.add(name)
+        sets = v.get("set", [])
+        if not isinstance(sets, list) or not all(isinstance(x, str) for x in sets):
+            raise ScenarioError(f"{src}: {where}.set = {sets!r} is not allowed: expected a list of \"KEY=VALUE\" strings")
+        base = v["scenario"]
+        if not Path(base).is_absolute() and (path.parent / base).is_file():
+            base = str(path.parent / base)
+        overrides = [f"duration={top['duration']!r}", f"control_rate={top['control_rate']!r}",
+                     f"seed={rng_seeds[i]}", f'name="{name}"'] + list(sets)
+        try:
+            sc = load_scenario(base, overrides=overrides)
+        except ScenarioError as e:
+            raise ScenarioError(f"{src}: {where} ({name}): {e}") from None
+        position = _check("vec3", v["position"], f"{where}.position", src) if "position" in v else [0.0, 0.0, 0.0]
+        out.append({"name": name, "scenario": sc, "position": position, "set": sets, "base": v["scenario"]})
+    raw = dict(top, vehicles=[{"name": v["name"], "scenario": v["base"], "set": v["set"], "position": v["position"]}
+                              for v in out])
+    return Scene(**top, vehicles=out, source=src, raw=raw)
+
+
+def compose(scene: Scene) -> mujoco.MjModel:
+    """One MjModel with every vehicle attached under ``<name>/`` (dm_control.mjcf)."""
+    if not os.environ.get("DISPLAY"):  # mjatt renders nothing; stop dm_control's GLFW probe warning
+        os.environ.setdefault("MUJOCO_GL", "disable")
+    from dm_control import mjcf
+
+    paths, options = [], []
+    for v in scene.vehicles:
+        try:
+            path = model_path(v["scenario"].model)
+        except ResourceError as e:
+            raise ModelLoadError(f"{scene.source}: {v['name']}: {e}") from None
+        m = mujoco.MjModel.from_xml_path(str(path))
+        paths.append(path)
+        options.append((v["name"], m.opt.timestep, int(m.opt.integrator), tuple(m.opt.gravity)))
+    first = options[0]
+    for name, dt, integ, grav in options[1:]:
+        if dt != first[1] or integ != first[2]:
+            raise ScenarioError(f"{scene.source}: vehicle {name!r} steps with timestep {dt:g} / integrator {integ}, "
+                                f"{first[0]!r} with {first[1]:g} / {first[2]}: one MuJoCo world has one of each")
+        if not np.allclose(grav, first[3]):
+            raise ScenarioError(f"{scene.source}: vehicle {name!r} needs gravity {list(grav)} and {first[0]!r} "
+                                f"{list(first[3])}: MuJoCo has one gravity vector per world, so mixed-gravity "
+                                "scenes are refused (fly them as separate runs)")
+    arena = mjcf.RootElement(model=scene.name.replace("/", "_"))
+    for v, path in zip(scene.vehicles, paths):
+        child = mjcf.from_path(str(path))
+        for key in child.find_all("key"):
+            key.remove()
+        for joint in child.find_all("joint"):
+            if joint.tag == "freejoint" or joint.type == "free":
+                joint.remove()
+        for body in child.worldbody.body:  # the attachment frame places the vehicle
+            body.pos, body.quat = None, None
+        child.model = v["name"]
+        frame = arena.attach(child)
+        frame.pos = v["position"]
+        frame.add("freejoint")
+    arena.option.timestep = first[1]
+    arena.option.integrator = mujoco.mjtIntegrator(first[2]).name.removeprefix("mjINT_")
+    arena.option.gravity = list(first[3])
+    arena.option.flag.contact = "disable"
+    return mjcf.Physics.from_mjcf_model(arena).model.ptr.__copy__()
+
+
+def simulate_scene(scene: Scene, out=None, progress: bool | None = None) -> SceneResult:
+    """Fly every vehicle of ``scene`` in one physics; one recording with all of them."""
+    model = compose(scene)
+    vehicles = []
+    for v in scene.vehicles:
+        sc = v["scenario"]
+        adapter = ADAPTERS[sc.vehicle](model, prefix=f"{v['name']}/", name=v["name"])
+        adapter.set_saturation(sc.saturation)
+        apply_plant(sc, adapter)
+        vehicles.append((sc, adapter))
+    steps = control_steps(vehicles[0][0], model)
+    d = mujoco.MjData(model)
+    runs = [VehicleRun(sc, adapter, sc.make_controller(), d) for sc, adapter in vehicles]
+    recorder = None
+    if out is not None:
+        from mjatt.recording import Recorder
+
+        recorder = Recorder(out, [r.recording_spec() for r in runs], scene_toml(scene), model)
+    # the scene's name/duration drive the loop and the progress bar
+    driver = vehicles[0][0]
+    driver_name = driver.name
+    driver.name = scene.name
+    try:
+        status, message, done, wall = run_loop(model, d, runs, driver, steps, recorder, progress)
+    finally:
+        driver.name = driver_name
+    results = {v["name"]: r.result(done, status, message, wall) for v, r in zip(scene.vehicles, runs)}
+    if recorder is not None:
+        recorder.close([res.metrics for res in results.values()],
+                       {"status": status, "message": message, "end_time": float(runs[0].times[done - 1])})
+    return SceneResult(scene, results, status, message, Path(out) if out is not None else None, wall)
+
+
+def scene_toml(scene: Scene) -> str:
+    """The scene file and each vehicle's resolved scenario, as one TOML text for the recording."""
+    parts = [to_toml(scene.raw)]
+    for v in scene.vehicles:
+        parts.append(f"# ---- vehicle {v['name']}: resolved scenario\n" + "\n".join(
+            f"# {line}" for line in v["scenario"].to_toml().splitlines()))
+    return "\n".join(parts) + "\n"
