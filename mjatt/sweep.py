@@ -77,16 +77,17 @@ import time
 import tomllib
 import zlib
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from mjatt.scenario import ScenarioError, load_scenario
 
-__all__ = ["SweepSpec", "Case", "Criterion", "load_sweep", "sweep_from_dict", "run_sweep", "run_case",
-           "rerun_command", "format_summary", "read_cases", "default_out_dir", "BACKENDS"]
+__all__ = ["BACKENDS", "Case", "Criterion", "SweepSpec", "default_out_dir", "format_summary", "load_sweep",
+           "read_cases", "rerun_command", "run_case", "run_sweep", "sweep_from_dict"]
 
 BACKENDS = ("serial", "local", "ray")
 FORMAT = 1  # of sweep.json / cases.jsonl
@@ -142,7 +143,7 @@ _TOKEN = re.compile(r"""\s*(?:(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|
                          |(?P<str>'[^']*'|"[^"]*")
                          |(?P<op><=|>=|==|!=|<|>)
                          |(?P<paren>[()])
-                         |(?P<name>[A-Za-z_][A-Za-z0-9_]*))""", re.X)
+                         |(?P<name>[A-Za-z_][A-Za-z0-9_]*))""", re.VERBOSE)
 _OPS = {"<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b: a > b,
         ">=": lambda a, b: a >= b, "==": lambda a, b: a == b, "!=": lambda a, b: a != b}
 STATUSES = ("completed", "diverged", "error")
@@ -338,8 +339,27 @@ class Dispersion:
         return {"name": self.name, "kind": self.kind, "target": self.target, "params": self.params}
 
 
+def _where(name: str) -> str:
+    """How the key is written in the sweep file (TOML quotes a dotted key)."""
+    return f"dispersions.{name}" if re.match(r"^[A-Za-z_][A-Za-z0-9_]*$", name) else f'dispersions."{name}"'
+
+
+_ENTRY_KEYS = {"low", "high", "values", "kind", "scale", "relative"}
+
+
+def _flatten(table: dict, prefix: str = ""):
+    """[dispersions] entries by name: an unquoted ``controller.kp = {...}`` (which TOML reads as nested
+    tables) counts as the key ``"controller.kp"``."""
+    for k, v in table.items():
+        name = f"{prefix}.{k}" if prefix else k
+        if isinstance(v, dict) and v and all(isinstance(x, dict) for x in v.values()) and not set(v) & _ENTRY_KEYS:
+            yield from _flatten(v, name)
+        else:
+            yield name, v
+
+
 def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersion:
-    where = f"dispersions.{name}" if _PLAIN_KEY.match(name) else f'dispersions."{name}"'
+    where = _where(name)
     if name == "disturbance_seed":
         if not isinstance(table, bool):
             raise ScenarioError(f"{source}: {where} = {table!r} is not allowed: expected true or false")
@@ -367,7 +387,7 @@ def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersio
     target = SPECIAL.get(name, name)
     m = _DIST_KEY.match(target)
     if m:
-        idx, key = int(m.group(1)), m.group(2)
+        idx = int(m.group(1))
         n = len(base_raw.get("disturbances", []))
         if idx >= n:
             raise ScenarioError(f"{source}: {where}: the base scenario has {n} disturbance(s) "
@@ -556,7 +576,7 @@ class SweepSpec:
                     base = np.asarray(_base_value(self.base_raw, d.target), float)
                     draw = base * (draw if vector else draw[0])
                     vector = np.ndim(draw) > 0
-                value = [float(x) for x in np.atleast_1d(draw)] if vector else float(draw[0])
+                value = [float(x) for x in np.atleast_1d(draw)] if vector else float(np.asarray(draw).reshape(-1)[0])
             if isinstance(value, list):
                 for j, x in enumerate(value):
                     inputs[f"{d.target}[{j}]"] = x
@@ -659,7 +679,7 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     disp_table = data.get("dispersions", {})
     if not isinstance(disp_table, dict):
         raise ScenarioError(f"{source}: [dispersions] must be a table, got {disp_table!r}")
-    disps = [_dispersion(k, v, source, base_raw) for k, v in disp_table.items()]
+    disps = [_dispersion(k, v, source, base_raw) for k, v in _flatten(disp_table)]
     seen: dict[str, str] = {}
     for d in disps:
         if d.kind == "seed" and not d.params["on"]:
@@ -725,7 +745,7 @@ def _check_ends(spec: SweepSpec, source: str) -> None:
             try:
                 load_scenario(spec.base_ref, overrides=spec.overrides + [ov])
             except ScenarioError as e:
-                where = f"dispersions.{d.name}" if _PLAIN_KEY.match(d.name) else f'dispersions."{d.name}"'
+                where = _where(d.name)
                 raise ScenarioError(f"{source}: {where}: the {which} {_toml(v)} gives an invalid scenario: "
                                     f"{str(e).split(': ', 1)[-1]}") from None
 
@@ -753,7 +773,7 @@ def _run_case(task: dict) -> dict:
         r = simulate(scenario, out=out, progress=False)
         return {"status": r.status, "message": r.message, "metrics": _clean_metrics(r.metrics),
                 "end_time": float(r.times[-1]) if len(r.times) else 0.0, "wall_time": time.perf_counter() - t0}
-    except Exception as e:  # the case failed; the sweep goes on
+    except Exception as e:  # noqa: BLE001  (the case failed; the sweep goes on)
         return {"status": "error", "message": _one_line(f"{type(e).__name__}: {e}"), "metrics": {},
                 "end_time": None, "wall_time": time.perf_counter() - t0}
 
@@ -805,9 +825,15 @@ def _run_serial(tasks: list[dict], emit: Callable) -> None:
         emit(t, _run_case(t))
 
 
-def _drain_pool(tasks: list[dict], workers: int, emit: Callable) -> tuple[list[dict], list[dict]]:
-    """Run ``tasks`` on a fresh process pool, at most 2·workers in flight.  If a worker dies (the pool
-    breaks) return (the tasks that were in flight, the tasks not yet submitted); else ([], [])."""
+def _ping() -> int:
+    return os.getpid()
+
+
+def _drain_pool(tasks: list[dict], workers: int, emit: Callable, probe: bool = False,
+                cap: int | None = None) -> tuple[list[dict], list[dict]]:
+    """Run ``tasks`` on a fresh process pool, at most ``cap`` (2·workers) in flight.  If a worker dies (the pool
+    breaks) return (the tasks that were in flight, the tasks not yet submitted); else ([], []).
+    ``probe``: first check that a worker starts at all (else raise: no case is to blame)."""
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
@@ -817,8 +843,16 @@ def _drain_pool(tasks: list[dict], workers: int, emit: Callable) -> tuple[list[d
     inflight: dict = {}
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
     try:
+        if probe:
+            try:
+                pool.submit(_ping).result()
+            except BrokenProcessPool:
+                raise RuntimeError(
+                    "the local sweep backend cannot start its worker processes (multiprocessing 'spawn'); "
+                    "a script that calls run_sweep must do so under `if __name__ == \"__main__\":` — "
+                    "or use backend 'serial'") from None
         while queue or inflight:
-            while queue and len(inflight) < 2 * workers:
+            while queue and len(inflight) < (cap or 2 * workers):
                 t = queue.popleft()
                 try:
                     inflight[pool.submit(_run_case, t)] = t
@@ -847,7 +881,7 @@ def _drain_pool(tasks: list[dict], workers: int, emit: Callable) -> tuple[list[d
             if not fut.cancelled():
                 try:
                     emit(t, fut.result(timeout=60))
-                except Exception:
+                except Exception:  # noqa: BLE001, S110  (it failed while stopping: recomputed on resume)
                     pass
         raise
     finally:
@@ -863,9 +897,9 @@ def _run_local(tasks: list[dict], workers: int, emit: Callable) -> None:
     todo = list(tasks)
     while todo:
         suspects, rest = _drain_pool(todo, workers, emit)
-        for t in suspects:  # each alone in a fresh worker: a case that kills it again is recorded as failed
-            again, _ = _drain_pool([t], 1, emit)
-            if again:
+        while suspects:  # one at a time in one fresh worker: the case in flight when it dies is the culprit
+            culprit, suspects = _drain_pool(suspects, 1, emit, probe=True, cap=1)
+            for t in culprit:
                 emit(t, _crash_result(t))
         todo = rest
 
@@ -909,7 +943,7 @@ def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: 
                     t = inflight.pop(ref)
                     try:
                         res = ray.get(ref)
-                    except Exception as e:  # worker crash, node lost: the case is recorded as failed
+                    except Exception as e:  # noqa: BLE001  (worker crash, node lost: recorded as failed)
                         res = {"status": "error", "message": _one_line(f"Ray task failed: {type(e).__name__}: {e}"),
                                "metrics": {}, "end_time": None, "wall_time": 0.0}
                     emit(t, res)
@@ -935,29 +969,22 @@ def read_cases(path: str | Path, repair: bool = False) -> dict[int, dict]:
     if not path.exists():
         return rows
     data = path.read_bytes()
-    good_end = 0
     lines = data.split(b"\n")
+    tail = lines.pop()  # after the last newline: empty, or a record cut short by a kill
+    offset = 0
     for n, line in enumerate(lines):
-        last = n == len(lines) - 1
-        if not line.strip():
-            if not last:
-                good_end += len(line) + 1
-            continue
-        try:
-            row = json.loads(line)
-            idx = int(row["case"])
-            if last:
-                raise ValueError("no newline: cut short")
-        except (ValueError, KeyError, TypeError):
-            if n >= len(lines) - 2 and (last or not any(x.strip() for x in lines[n + 1:])):
-                break  # the interrupted last write
-            raise ScenarioError(f"{path}: line {n + 1} is not a case record; the file was edited or damaged "
-                                "(delete the line or the output folder)") from None
-        rows.setdefault(idx, row)
-        good_end += len(line) + 1
-    if repair and good_end < len(data):
+        if line.strip():
+            try:
+                row = json.loads(line)
+                idx = int(row["case"])
+            except (ValueError, KeyError, TypeError):
+                raise ScenarioError(f"{path}: line {n + 1} is not a case record; the file was edited or damaged "
+                                    "(delete that line, or the output folder)") from None
+            rows.setdefault(idx, row)
+        offset += len(line) + 1
+    if tail.strip() and repair:
         with open(path, "r+b") as f:
-            f.truncate(good_end)
+            f.truncate(offset)
     return rows
 
 
@@ -1086,7 +1113,6 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         c = spec.case(i)
         tasks.append({"case": i, "base": spec.base_ref, "overrides": spec.all_overrides(c),
                       "record": str(rec_dir / f"case-{i:05d}.rrd") if record else None})
-    cases_by_index = {t["case"]: t for t in tasks}
 
     n_workers = workers if workers is not None else (_default_workers() if backend == "local" else None)
     if backend == "local" and n_workers is not None:
@@ -1094,7 +1120,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
     failed = sum(1 for i, r in rows.items() if i < spec.cases and r.get("status") != "completed")
     bar = _Bar(spec.cases, reused, progress)
     computed = 0
-    fh = open(cases_path, "a", encoding="utf-8")
+    fh = open(cases_path, "a", encoding="utf-8")  # noqa: SIM115  (closed in the finally below)
 
     def emit(task: dict, res: dict) -> None:
         nonlocal computed, failed
@@ -1125,7 +1151,6 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         fh.close()
         bar.close()
     wall = time.perf_counter() - t0
-    del cases_by_index
     run_info = {"backend": backend, "workers": n_workers, "address": address, "computed": computed, "reused": reused,
                 "wall_time": wall, "cases_per_min": 60.0 * computed / wall if computed and wall > 0 else None}
     return _finish(spec, out, rows, run_info, record)
@@ -1378,8 +1403,8 @@ def format_summary(summary: dict) -> str:
             vals = [str(e["n"]), str(e["nan"])] + [_fmt(e.get(k)) for k in ["min"] + [f"p{p}" for p in PERCENTILES] + ["max"]]
             L.append(f"  {m:<{w}}  " + "  ".join(f"{v:>10}" for v in vals))
     wst = s["worst"]
-    L += ["", f"worst cases (failures first, then {wst['metric']} {'largest' if wst['order'] == 'max' else 'smallest'}"
-              " first); re-run one alone with the command shown:"]
+    order = "largest" if wst["order"] == "max" else "smallest"
+    L += ["", f"worst cases (failures first, then {wst['metric']} {order} first); re-run one alone with the command shown:"]
     for c in wst["cases"]:
         L.append(f"  case {c['case']}: {c['status']}{'' if c['success'] else ', FAIL'}, {c['metric']} = {_fmt(c['value'])}"
                  + (f" — {c['message']}" if c["message"] else ""))
