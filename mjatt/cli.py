@@ -3,6 +3,8 @@
     mjatt list [--json]
     mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd] [--json]
     mjatt scene SCENE [--out FILE.rrd] [--json]
+    mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
+                           [--record] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json]
     mjatt crosscheck satellite|crazyflie [--json]
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
@@ -56,6 +58,16 @@ def _parser() -> argparse.ArgumentParser:
     sc.add_argument("scene", help="shipped scene name (mjatt list) or a path to a scene .toml file")
     sc.add_argument("--out", metavar="FILE.rrd", help="recording path (default mjatt-runs/<name>.rrd)")
     sc.add_argument("--json", action="store_true", help="print per-vehicle metrics as JSON")
+
+    sw = sub.add_parser("sweep", help="Monte Carlo sweep: a base scenario plus dispersions, N cases")
+    sw.add_argument("spec", help="sweep .toml file (see examples/sweep-satellite-pd.toml)")
+    sw.add_argument("--out", metavar="DIR", help="results folder (default mjatt-sweeps/<name>); re-run to resume")
+    sw.add_argument("--backend", choices=("serial", "local", "ray"), help="override the spec's backend")
+    sw.add_argument("--workers", type=int, help="processes (local) or Ray tasks in flight")
+    sw.add_argument("--address", help="Ray cluster address (default: a local Ray)")
+    sw.add_argument("--record", action="store_true", help="write one .rrd per case")
+    sw.add_argument("--limit", type=int, help="run at most N new cases this time")
+    sw.add_argument("--json", action="store_true")
 
     ins = sub.add_parser("inspect", help="read a recording back and recompute its metrics")
     ins.add_argument("file", help="an .rrd written by mjatt run")
@@ -235,6 +247,27 @@ def _cmd_scene(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from mjatt.scenario import ScenarioError
+    from mjatt.sweep import default_out_dir, format_summary, load_sweep, run_sweep
+
+    for flag in ("workers", "limit"):
+        if getattr(args, flag) is not None and getattr(args, flag) < 1:
+            raise BadInput(f"--{flag} {getattr(args, flag)}: expected an integer >= 1")
+    try:
+        spec = load_sweep(args.spec)
+        out = Path(args.out) if args.out else default_out_dir(args.spec)
+        summary = run_sweep(spec, out, backend=args.backend, workers=args.workers, address=args.address,
+                            record=True if args.record else None, limit=args.limit)
+    except ScenarioError as e:
+        raise BadInput(" ".join(str(e).split())) from None
+    except KeyboardInterrupt:
+        print("mjatt: sweep interrupted; finished cases are kept — run the same command to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(json.dumps(_jsonable(summary), indent=2) if args.json else format_summary(summary))
+    return 0
+
+
 def _cmd_inspect(args) -> int:
     from mjatt.inspect import RecordingError, read_recording
 
@@ -365,7 +398,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
         return {"list": _cmd_list, "run": _cmd_run, "inspect": _cmd_inspect, "crosscheck": _cmd_crosscheck,
-                "tune": _cmd_tune, "compare": _cmd_compare, "scene": _cmd_scene}[args.command](args)
+                "tune": _cmd_tune, "compare": _cmd_compare, "scene": _cmd_scene,
+                "sweep": _cmd_sweep}[args.command](args)
     except BadInput as e:
         print(f"mjatt: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

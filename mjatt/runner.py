@@ -255,6 +255,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
         flushed = upto
 
     qpos = np.zeros((rows, m.nq))
+    half_step = 0.5 * m.opt.timestep
     bar = Progress(scenario.duration, label=scenario.name, enabled=progress)
     status, message, done = "completed", "", rows
     # The loop makes thousands of tiny BLAS calls (fractional memories, 3-vectors): a multithreaded
@@ -282,7 +283,8 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 mujoco.mj_step(m, d, steps)
                 reason = "".join(f"{v.adapter.name}: {r}" if len(vehicles) > 1 else r
                                  for v in vehicles if (r := v.diverged(d)))
-                if reason or d.time < t:  # MuJoCo resets the data after a bad acceleration
+                # MuJoCo resets the data after a bad acceleration: the time then falls short of t_k+1
+                if reason or d.time < times[k + 1] - half_step:
                     raise SimulationDiverged(times[k + 1], _warning_text(d) or reason or "MuJoCo reset the state")
                 if (k + 1) % chunk == 0:
                     flush(k + 1)

@@ -59,6 +59,16 @@ never reached) fails every comparison except ``!=``.  Default: ``status == 'comp
     plots/          metrics_hist.png, success_vs_inputs.png (when matplotlib is importable)
     recordings/     case-00012.rrd ... (``record = true``)
 
+**Backends.**  ``serial`` runs the cases in this process; ``local`` on a process pool (``spawn``: each
+worker builds its own MuJoCo objects from the base name and the override list — nothing compiled
+crosses a process boundary; a script calling it needs ``if __name__ == "__main__":``); ``ray`` as Ray
+tasks (one CPU each) on a local Ray it starts (``workers`` CPUs) or on the cluster at ``address``,
+whose nodes need the same mjatt, numpy and mujoco versions for identical results.  Results are the
+same bit for bit on every backend, worker count and completion order (the table is sorted by case).
+A worker that dies (crash, OOM kill) costs nothing: the cases it held re-run, one at a time, and one
+that kills its worker again is recorded as failed.  Ctrl-C stops submitting, lets the running cases
+finish and keeps them.
+
 Every mistake in a sweep file raises :class:`mjatt.scenario.ScenarioError` with one line naming the
 file, the key, the value and what is allowed (the CLI turns it into exit status 2).
 """
@@ -870,7 +880,11 @@ def _drain_pool(tasks: list[dict], workers: int, emit: Callable, probe: bool = F
                     broken = True
                     continue
                 emit(t, res)
-            if broken:
+            if broken:  # keep what finished before the break; the rest are suspects
+                for fut, t in list(inflight.items()):
+                    if fut.done() and not fut.cancelled() and fut.exception() is None:
+                        emit(t, fut.result())
+                        del inflight[fut]
                 return list(inflight.values()), list(queue)
         return [], []
     except KeyboardInterrupt:
@@ -1115,8 +1129,8 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
                       "record": str(rec_dir / f"case-{i:05d}.rrd") if record else None})
 
     n_workers = workers if workers is not None else (_default_workers() if backend == "local" else None)
-    if backend == "local" and n_workers is not None:
-        n_workers = max(1, min(n_workers, len(tasks) or 1))
+    if backend == "serial":
+        n_workers = 1
     failed = sum(1 for i, r in rows.items() if i < spec.cases and r.get("status") != "completed")
     bar = _Bar(spec.cases, reused, progress)
     computed = 0
@@ -1144,7 +1158,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
             if backend == "serial":
                 _run_serial(tasks, emit)
             elif backend == "local":
-                _run_local(tasks, n_workers, emit)
+                _run_local(tasks, max(1, min(n_workers, len(tasks))), emit)
             else:
                 _run_ray(tasks, workers, address, emit, src)
     finally:
@@ -1385,7 +1399,7 @@ def format_summary(summary: dict) -> str:
          + ("" if s["complete"] else " (partial: run again to finish)")
          + f", base {s['base']}, master seed {s['seed']}",
          f"this run: {s['run']['computed']} computed, {s['run']['reused']} reused, backend {s['run']['backend']}"
-         + (f" ({s['run']['workers']} workers)" if s["run"]["workers"] else "")
+         + (f" ({s['run']['workers']} worker{'s' if s['run']['workers'] != 1 else ''})" if s["run"]["workers"] else "")
          + f", {s['run']['wall_time']:.1f} s wall"
          + (f", {s['run']['cases_per_min']:.1f} cases/min" if s["run"]["cases_per_min"] else ""),
          f"success: {s['success']['count']}/{s['success']['of']}"

@@ -89,3 +89,10 @@ def test_inertia_scale_changes_the_plant_only():
         assert r.signals["omega"][-1][axis] == pytest.approx(0.5 / j_scaled, rel=1e-9)
     assert np.array_equal(model.body_inertia, before)
     assert np.allclose(SatelliteAdapter(model).bus_inertia(), np.diag([50.0, 75.0, 100.0]))
+
+
+def test_mujoco_reset_in_the_first_period_is_a_divergence():
+    """A gain so large that MuJoCo resets the data during the first control period (BADQACC) must be
+    reported as diverged, not as a perfect run that 'reached' the reset state."""
+    r = simulate(load_scenario("satellite-pd", overrides=["controller.kp=1e7", "duration=5"]))
+    assert r.status == "diverged" and "BADQACC" in r.message
