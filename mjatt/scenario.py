@@ -233,6 +233,11 @@ def parse_override(item: str, source: str = "--set") -> tuple[str, Any]:
 
 
 def _set_path(data: dict, key: str, value: Any, source: str) -> None:
+    if key in ("reference.type", "controller.name"):  # another law / reference type: start its table afresh
+        table, tag = key.split(".")
+        if isinstance(data.get(table), dict) and data[table].get(tag) != value:
+            data[table] = {tag: value}
+            return
     parts = key.split(".")
     node = data
     for p in parts[:-1]:

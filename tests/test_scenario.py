@@ -79,6 +79,9 @@ def test_overrides_and_controller_switch():
     assert sc.controller["name"] == "open_loop" and "kp" not in sc.controller
     with pytest.raises(ScenarioError, match="KEY=VALUE"):
         load_scenario("satellite-pd", overrides=["duration"])
+    # another reference type (or law) through --set starts that table afresh
+    sc = load_scenario("crazyflie-pd-square", overrides=['reference.type="step"', "reference.t_step=2.0"])
+    assert sc.reference["type"] == "step" and sc.reference["t_step"] == 2.0 and "side" not in sc.reference
 
 
 def test_toml_round_trip():
