@@ -7,6 +7,7 @@
 from controllers.base import Controller, Param, ParamError
 from controllers.dual_loop import DualLoopISMC, EulerRatePD, EulerSMC
 from controllers.hinf import DalsmoEgeland, NonlinearHinf
+from controllers.hypersonic import DSC_NDO, IPPDSC_NDO, PPDSC_NDO, PPSMC
 from controllers.open_loop import OpenLoopTorque
 from controllers.pd import QuaternionPD
 from controllers.pdbeta import PDBeta
@@ -36,6 +37,11 @@ REGISTRY = {
     "quad_pd": (QuadPD, "PD cascade, eq 10–14, Table III (paper 001)"),
     "quad_smc": (QuadSMC, "sliding mode, eq 15–21 (I_z in eq 21 corrected), Table IV (paper 001)"),
     "quad_open_loop": (OpenLoopThrust, "open-loop sinusoidal rotor thrusts (cross-checks)"),
+    # paper 004, winged-cone hypersonic vehicle (surface deflections out)
+    "ippdsc_ndo": (IPPDSC_NDO, "prescribed-performance DSC, adaptive scaling (Alg. 1), NDOs, eq 13-39 (paper 004)"),
+    "ppdsc_ndo": (PPDSC_NDO, "prescribed-performance DSC with NDOs, no scaling (paper 004, Fig. 7 baseline)"),
+    "dsc_ndo": (DSC_NDO, "dynamic surface control with NDOs, no prescribed performance (paper 004 baseline)"),
+    "ppsmc": (PPSMC, "prescribed-performance sliding mode, no NDO (paper 004 baseline, reconstructed)"),
 }
 
 
@@ -46,7 +52,8 @@ def vehicle_of(name: str) -> str:
 
 __all__ = ["REGISTRY", "Controller", "Param", "ParamError", "QuaternionPD", "PDBeta", "PDSMC", "PDSMCPowerRate",
            "PDBetaSMC", "PDBetaSMCPowerRate", "DualLoopISMC", "EulerSMC", "EulerRatePD", "NonlinearHinf",
-           "DalsmoEgeland", "OpenLoopTorque", "QuadLQR", "QuadPD", "QuadSMC", "OpenLoopThrust", "make", "vehicle_of"]
+           "DalsmoEgeland", "OpenLoopTorque", "IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC", "QuadLQR", "QuadPD",
+           "QuadSMC", "OpenLoopThrust", "make", "vehicle_of"]
 
 
 def make(name: str, reference=None, sample_time: float | None = None, **params):

@@ -6,11 +6,11 @@
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
                            [--record] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json]
-    mjatt crosscheck satellite|crazyflie [--json]
+    mjatt crosscheck satellite|crazyflie|hypersonic [--json]
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
                          [--duration S] [--json]
-    mjatt compare satellite|dual-loop|hinf|crazyflie [--out DIR] [--no-record] [--json]
+    mjatt compare satellite|dual-loop|hinf|crazyflie|hypersonic [--out DIR] [--no-record] [--json]
 
 Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable);
 2 bad input (one line on stderr names what is wrong and what is allowed); 130 interrupted.
@@ -74,7 +74,7 @@ def _parser() -> argparse.ArgumentParser:
     ins.add_argument("--json", action="store_true")
 
     cc = sub.add_parser("crosscheck", help="compare the MuJoCo model with the analytic model")
-    cc.add_argument("vehicle", help="vehicle to check: satellite or crazyflie")
+    cc.add_argument("vehicle", help="vehicle to check: satellite, crazyflie or hypersonic")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -91,7 +91,7 @@ def _parser() -> argparse.ArgumentParser:
 
     co = sub.add_parser("compare", help="run a paper's laws over its cases and write the report")
     co.add_argument("study", help="satellite (paper 000), dual-loop (paper 002), hinf (paper 003), "
-                                  "crazyflie (paper 001)")
+                                  "crazyflie (paper 001), hypersonic (paper 004)")
     co.add_argument("--out", metavar="DIR", help="report folder (default mjatt-compare/<study>)")
     co.add_argument("--no-record", action="store_true", help="skip the per-run .rrd files")
     co.add_argument("--json", action="store_true")
@@ -306,14 +306,19 @@ def _same(a, b) -> bool:
 
 
 def _cmd_crosscheck(args) -> int:
-    if args.vehicle == "crazyflie":
-        from mjatt.crosscheck_crazyflie import crosscheck_crazyflie, format_crosscheck_crazyflie
+    others = {"crazyflie": ("mjatt.crosscheck_crazyflie", "crosscheck_crazyflie", "format_crosscheck_crazyflie"),
+              "hypersonic": ("mjatt.crosscheck_hypersonic", "crosscheck_hypersonic", "format_crosscheck_hypersonic")}
+    if args.vehicle in others:
+        import importlib
 
-        result = crosscheck_crazyflie()
-        print(json.dumps(_jsonable(result), indent=2) if args.json else format_crosscheck_crazyflie(result))
+        module, run_name, format_name = others[args.vehicle]
+        mod = importlib.import_module(module)
+        result = getattr(mod, run_name)()
+        print(json.dumps(_jsonable(result), indent=2) if args.json else getattr(mod, format_name)(result))
         return 0 if result.get("passed", True) else 1
     if args.vehicle != "satellite":
-        raise BadInput(f"crosscheck: vehicle {args.vehicle!r} is not available; allowed: satellite, crazyflie")
+        raise BadInput(f"crosscheck: vehicle {args.vehicle!r} is not available; allowed: satellite, crazyflie, "
+                       "hypersonic")
     from mjatt.crosscheck import crosscheck_satellite, format_crosscheck
 
     result = crosscheck_satellite()
@@ -369,6 +374,7 @@ COMPARISONS = {
     "dual-loop": ("mjatt.compare_dual_loop", "compare_dual_loop", "format_dual_loop"),
     "hinf": ("mjatt.compare_hinf", "compare_hinf", "format_hinf"),
     "crazyflie": ("mjatt.compare_crazyflie", "compare_crazyflie", "format_compare_crazyflie"),
+    "hypersonic": ("mjatt.compare_hypersonic", "compare_hypersonic", "format_compare_hypersonic"),
 }
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjatt.euler import DEFAULT_MARGIN, EulerSingularityError, body_rates, euler_to_quat
+from controllers.hypersonic import AttitudeCommand
 from controllers.trajectories import Hover, Square, Step
 from mjatt.state import ConstantAttitude
 
@@ -82,10 +83,14 @@ REFERENCES = {
     "square": (Square, {"side": ("pos", 1.0), "altitude": ("float", 1.0), "origin": ("vec2", [0.0, 0.0]),
                         "start": ("nonneg", 2.0), "leg_time": ("pos", 5.0), "hold": ("nonneg", 2.0),
                         "laps": ("int", 1), "profile": ("str", "min_jerk"), "yaw": ("float", 0.0)}, ()),
+    # paper 004, winged cone: (alpha, beta, mu) command, alpha along a quintic ramp (controllers/hypersonic.py)
+    "hypersonic_attitude": (AttitudeCommand, {"alpha_start": ("float", 0.10), "alpha_end": ("float", 0.12),
+                                              "t_start": ("nonneg", 10.0), "t_ramp": ("pos", 5.0),
+                                              "beta": ("float", 0.0), "mu": ("float", 0.0)}, ()),
 }
 #: reference type → the vehicle it is for
 REFERENCE_VEHICLE = {"constant": "satellite", "euler_cosine": "satellite", "hover": "crazyflie",
-                     "step": "crazyflie", "square": "crazyflie"}
+                     "step": "crazyflie", "square": "crazyflie", "hypersonic_attitude": "winged_cone"}
 
 
 def reference_signals(reference, times) -> dict:

@@ -42,6 +42,14 @@ def test_every_law_follows_the_protocol():
     for name, (cls, doc) in REGISTRY.items():
         c = controllers.make(name, sample_time=0.01)
         c.reset()
+        if controllers.vehicle_of(name) == "winged_cone":
+            from controllers.hypersonic import HypersonicState
+
+            hs = HypersonicState(0.0, np.array([0.14, 0.0, 0.0]), np.zeros(3), 2500.0, 0.0, 0.0, 33528.0,
+                                 np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]))
+            u = c.compute(0.0, hs)
+            assert np.shape(u) == (3,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
+            continue
         if controllers.vehicle_of(name) == "crazyflie":
             u = c.compute(0.0, quad)
             assert np.shape(u) == (4,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
