@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from controllers.quadrotor import (HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, LQR_Q, LQR_R, PUBLISHED_K, TORQUE_MAX,
-                                   U1_RANGE, hover_linearisation, inertia_matrix, lqr_gain, mixer_matrix)
+                                   hover_linearisation, inertia_matrix, lqr_gain, mixer_matrix)
 from mjatt.metrics import settling_time
 
 __all__ = ["LAWS", "CASES", "EXTRA_LAWS", "ACCEPT_RMS", "ACCEPT_MAX", "SETTLING_SPREAD", "compare_crazyflie",
@@ -916,7 +916,7 @@ def _report(runs, summary, claims, lqr, cc, seeds, duration, fig_paths, fig_note
                                                                        else "its lead is not consistent")))
       + ". Degradation (noisy / nominal RMS): " + ", ".join(f"{_label(k)} ×{_f(c2['degradation'][k], 3)}"
                                                              for k in LAWS)
-      + f". RMS tilt under the noise: " + ", ".join(f"{_label(k)} {_f(_stat(summary, k, 'square_noise', 'rms_tilt_deg'), 3)}°"
+      + ". RMS tilt under the noise: " + ", ".join(f"{_label(k)} {_f(_stat(summary, k, 'square_noise', 'rms_tilt_deg'), 3)}°"
                                                     for k in LAWS)
       + ". A linear reading (hover linearisation, ours) of SMC vs LQR: the SMC holds attitude tightly (near s = 0 "
       "its attitude loop is ë + (λ + k/ε) ė + λ k/ε e = d/I, stiffness 880 s⁻²), but its x, y loop is the Table III "
