@@ -232,7 +232,8 @@ class VehicleRun:
         return RunResult(self.scenario, t_out, signals, metrics, status, message, None, wall)
 
 
-def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, recorder, progress):
+def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, recorder, progress,
+             label: str | None = None):
     """Step ``vehicles`` (sharing ``m``, ``d``) to the end: returns (status, message, samples, wall).
 
     The recording (if any) gets a chunk every ``scenario.recording["chunk"]`` samples; on divergence
@@ -256,7 +257,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
 
     qpos = np.zeros((rows, m.nq))
     half_step = 0.5 * m.opt.timestep
-    bar = Progress(scenario.duration, label=scenario.name, enabled=progress)
+    bar = Progress(scenario.duration, label=label or scenario.name, enabled=progress)
     status, message, done = "completed", "", rows
     # The loop makes thousands of tiny BLAS calls (fractional memories, 3-vectors): a multithreaded
     # BLAS only adds wake-up latency there, and on a loaded machine it stalls badly (a 200 s PD^β run

@@ -196,14 +196,8 @@ def simulate_scene(scene: Scene, out=None, progress: bool | None = None) -> Scen
         from mjatt.recording import Recorder
 
         recorder = Recorder(out, [r.recording_spec() for r in runs], scene_toml(scene), model)
-    # the scene's name/duration drive the loop and the progress bar
-    driver = vehicles[0][0]
-    driver_name = driver.name
-    driver.name = scene.name
-    try:
-        status, message, done, wall = run_loop(model, d, runs, driver, steps, recorder, progress)
-    finally:
-        driver.name = driver_name
+    status, message, done, wall = run_loop(model, d, runs, vehicles[0][0], steps, recorder, progress,
+                                           label=scene.name)
     results = {v["name"]: r.result(done, status, message, wall) for v, r in zip(scene.vehicles, runs)}
     if recorder is not None:
         recorder.close([res.metrics for res in results.values()],

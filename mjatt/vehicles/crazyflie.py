@@ -221,4 +221,4 @@ class CrazyflieAdapter:
                 "tilt": np.arccos(np.clip(cos_tilt, -1.0, 1.0)), "yaw_error": yaw_err,
                 "wrench_cmd": sig["thrust_cmd"][s] @ self.mixer.T}
 
-    metrics = staticmethod(lambda t, signals, config: quad_metrics(t, signals, config))
+    metrics = staticmethod(quad_metrics)
