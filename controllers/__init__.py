@@ -1,18 +1,18 @@
 """Attitude-control laws of the mjatt papers: plain numpy/scipy, no simulator imports.
 
 ``REGISTRY`` maps the names used in scenario files to the law classes; see
-:mod:`controllers.base` for the protocol (``reset()``, ``compute(t, state)``, ``telemetry``).
+:mod:`mjatt.controllers.base` for the protocol (``reset()``, ``compute(t, state)``, ``telemetry``).
 """
 
-from controllers.base import Controller, Param, ParamError
-from controllers.dual_loop import DualLoopISMC, EulerRatePD, EulerSMC
-from controllers.hinf import DalsmoEgeland, NonlinearHinf
-from controllers.hypersonic import DSC_NDO, IPPDSC_NDO, PPDSC_NDO, PPSMC
-from controllers.open_loop import OpenLoopTorque
-from controllers.pd import QuaternionPD
-from controllers.pdbeta import PDBeta
-from controllers.quadrotor import OpenLoopThrust, QuadLQR, QuadPD, QuadSMC
-from controllers.smc import PDSMC, PDBetaSMC, PDBetaSMCPowerRate, PDSMCPowerRate
+from mjatt.controllers.base import Controller, Param, ParamError
+from mjatt.controllers.dual_loop import DualLoopISMC, EulerRatePD, EulerSMC
+from mjatt.controllers.hinf import DalsmoEgeland, NonlinearHinf
+from mjatt.controllers.hypersonic import DSC_NDO, IPPDSC_NDO, PPDSC_NDO, PPSMC
+from mjatt.controllers.open_loop import OpenLoopTorque
+from mjatt.controllers.pd import QuaternionPD
+from mjatt.controllers.pdbeta import PDBeta
+from mjatt.controllers.quadrotor import OpenLoopThrust, QuadLQR, QuadPD, QuadSMC
+from mjatt.controllers.smc import PDSMC, PDBetaSMC, PDBetaSMCPowerRate, PDSMCPowerRate
 
 #: scenario name → (class, one-line description with the paper reference).  A law flies the vehicle
 #: named by its class attribute ``VEHICLE`` (default "satellite").
@@ -45,6 +45,14 @@ REGISTRY = {
 }
 
 
+def register(name: str, cls: type, description: str) -> None:
+    """Add a law (e.g. one a plug-in vehicle brings) under ``name``; its class's ``VEHICLE`` says what it
+    flies.  A name that is taken by another class is refused."""
+    if name in REGISTRY and REGISTRY[name][0] is not cls:
+        raise ValueError(f"controller name {name!r} is already registered")
+    REGISTRY[name] = (cls, description)
+
+
 def vehicle_of(name: str) -> str:
     """The vehicle a registered law flies."""
     return getattr(REGISTRY[name][0], "VEHICLE", "satellite")
@@ -53,7 +61,7 @@ def vehicle_of(name: str) -> str:
 __all__ = ["REGISTRY", "Controller", "Param", "ParamError", "QuaternionPD", "PDBeta", "PDSMC", "PDSMCPowerRate",
            "PDBetaSMC", "PDBetaSMCPowerRate", "DualLoopISMC", "EulerSMC", "EulerRatePD", "NonlinearHinf",
            "DalsmoEgeland", "OpenLoopTorque", "IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC", "QuadLQR", "QuadPD",
-           "QuadSMC", "OpenLoopThrust", "make", "vehicle_of"]
+           "QuadSMC", "OpenLoopThrust", "make", "register", "vehicle_of"]
 
 
 def make(name: str, reference=None, sample_time: float | None = None, **params):

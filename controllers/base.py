@@ -4,7 +4,7 @@ A controller is a plain object with
 
 * ``reset()`` — forget all internal state (filters, memories) before a run;
 * ``compute(t, state) -> np.ndarray`` — the command at sample time ``t`` [s] from a typed state
-  (for attitude laws :class:`mjatt.state.AttitudeState`; the command is the desired body torque
+  (for attitude laws :class:`mjatt.vehicles.satellite.state.AttitudeState`; the command is the desired body torque
   T [N m], body frame — the vehicle adapter turns it into actuator commands);
 * ``telemetry`` — a dict of extra signals from the last ``compute`` (e.g. ``"sliding"`` for the sliding
   variable S), logged by the runner and used for reaching times.  Empty when there are none.
@@ -22,6 +22,8 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
+from mjatt.errors import ParamError
+
 __all__ = ["Controller", "Param", "ParamError", "DeclaredParams"]
 
 
@@ -34,8 +36,6 @@ class Controller(Protocol):
     def compute(self, t: float, state: Any) -> np.ndarray: ...
 
 
-class ParamError(ValueError):
-    """A parameter value that the law does not accept; the message names it and what is allowed."""
 
 
 @dataclass(frozen=True)

@@ -80,9 +80,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from controllers.base import DeclaredParams, Param
+from mjatt.controllers.base import DeclaredParams, Param
 from mjatt.rotations import attitude_error
-from mjatt.state import AttitudeState, ConstantAttitude
+from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
 
 __all__ = [
     "NonlinearHinf", "DalsmoEgeland", "check_design", "DesignReport", "Condition", "storage_constants",

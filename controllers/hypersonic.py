@@ -13,7 +13,7 @@ to ±20° (|δ| ≤ 20°, ``sat_range`` telemetry).  The reference is an :class:
 g_s is eq 6; f_f is eq 8 (α-, β- and rate-polynomials only: CLa, CDa, Cma, Cmq, CYb, Cnb, Cnp, Cnr,
 Clb, Clp, Clr; the zero-deflection parts of the surface polynomials are left to Δ_f, as eq 12 does);
 g_fδ is eq 11 with the **per-degree linear coefficients** of the deflection polynomials at δ = 0
-(:func:`mjatt.hypersonic.aero.control_jacobian`, × 180/π for radians).  The nominal model evaluates
+(:func:`mjatt.vehicles.winged_cone.aero.control_jacobian`, × 180/π for radians).  The nominal model evaluates
 the polynomials with the law's own ``alpha_scale`` and ``transfer`` (it knows the airframe's
 configuration — by default the airframe's, handed over in the state — never the plant's
 uncertainty).  The transfer terms follow the configuration: ``site``
@@ -83,39 +83,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import DeclaredParams, Param, ParamError
-from mjatt.hypersonic import aero
+from mjatt.controllers.base import DeclaredParams, Param, ParamError
+from mjatt.vehicles.winged_cone import aero
+from mjatt.vehicles.winged_cone.state import HypersonicState
 
 __all__ = ["HypersonicState", "AttitudeCommand", "NominalModel", "PrescribedPerformance", "NDO",
            "IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC", "ndo_test", "NdoTestResult", "g_s_matrix"]
-
-
-@dataclass(slots=True)
-class HypersonicState:
-    """What a winged-cone law may read at a sample instant.
-
-    Attributes:
-        t: simulation time [s].
-        attitude: θ = (α, β, μ) [rad].
-        rates: ω = (q, r, p) [rad/s] (the paper's order; FRD body axes).
-        V: airspeed [m/s];  gamma: flight-path angle [rad];  chi: heading [rad];  H: altitude [m].
-        deflection: the actual surface deflections (δe, δa, δr) [rad] (actuator states).
-        quat: MuJoCo body (FLU) → world attitude, w-first (for state-dependent disturbances).
-        airframe: the airframe's nominal configuration (α scale, transfer mode) — what the designer
-            knows; never the plant's uncertainty.  Laws whose ``alpha_scale`` is 0 / ``transfer`` is
-            "airframe" take theirs from here (None: physical degrees, "site").
-    """
-
-    t: float
-    attitude: np.ndarray
-    rates: np.ndarray
-    V: float
-    gamma: float
-    chi: float
-    H: float
-    deflection: np.ndarray
-    quat: np.ndarray
-    airframe: aero.AeroConfig | None = None
 
 
 # ---- the attitude command ----------------------------------------------------------------------------------

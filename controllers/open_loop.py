@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import DeclaredParams, Param
+from mjatt.controllers.base import DeclaredParams, Param
 
 __all__ = ["OpenLoopTorque"]
 

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import DeclaredParams, Param
+from mjatt.controllers.base import DeclaredParams, Param
 from mjatt.rotations import attitude_error
-from mjatt.state import AttitudeState, ConstantAttitude
+from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
 
 __all__ = ["QuaternionPD", "THESIS_KP", "THESIS_KD"]
 

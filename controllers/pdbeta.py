@@ -23,11 +23,11 @@ import math
 
 import numpy as np
 
-from controllers.base import DeclaredParams, Param
-from controllers.fractional import GrunwaldLetnikov, Oustaloup
-from controllers.pd import THESIS_KD, THESIS_KP
+from mjatt.controllers.base import DeclaredParams, Param
+from mjatt.controllers.fractional import GrunwaldLetnikov, Oustaloup
+from mjatt.controllers.pd import THESIS_KD, THESIS_KP
 from mjatt.rotations import attitude_error
-from mjatt.state import AttitudeState, ConstantAttitude
+from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
 
 __all__ = ["PDBeta", "THESIS_BETA"]
 

@@ -6,7 +6,7 @@ Pure numpy/scipy; never imports mujoco.  Every law is called as ``compute(t, sta
 :mod:`controllers.trajectories` (``ref(t)`` → position, velocity, acceleration, yaw and its rates).
 
 **Plant (paper eq 1–5, J = 0).**  World z up; body → world rotation
-R = R_z(ψ) R_y(θ) R_x(φ) (eq 13, the ZYX roll-pitch-yaw convention; :func:`quat_to_euler`)::
+R = R_z(ψ) R_y(θ) R_x(φ) (eq 13, the ZYX roll-pitch-yaw convention; :func:`quat_to_euler_zyx`)::
 
     m [ẍ ÿ z̈]ᵀ = R e₃ U1 − m g e₃ + d_xyz                                     (eq 1)
     I_x ṗ = U2 + (I_y − I_z) q r + d_φ,  I_y q̇ = U3 + (I_z − I_x) p r + d_θ,
@@ -89,8 +89,9 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from controllers.base import DeclaredParams, Param, ParamError
-from controllers.trajectories import Hover
+from mjatt.controllers.base import DeclaredParams, Param, ParamError
+from mjatt.controllers.trajectories import Hover
+from mjatt.vehicles.crazyflie.state import QuadrotorState
 
 __all__ = [
     "QuadrotorState", "QuadLQR", "QuadPD", "QuadSMC", "OpenLoopThrust", "VecParam",
@@ -98,7 +99,7 @@ __all__ = [
     "U1_RANGE", "TORQUE_MAX", "ANGLE_MAX", "GRAVITY", "HOVER_THRUST", "THRUST_MAX",
     "PUBLISHED_K", "PUBLISHED_POLES", "LQR_Q", "LQR_R",
     "mixer_matrix", "mix", "unmix", "eq11_matrix", "allocate", "inertia_matrix",
-    "quat_to_euler", "euler_to_quat", "euler_rates", "rotation_zyx", "wrap_angle", "state_vector",
+    "quat_to_euler_zyx", "euler_zyx_to_quat", "euler_rates", "rotation_zyx", "wrap_angle", "state_vector",
     "hover_linearisation", "lqr_gain",
 ]
 
@@ -134,25 +135,6 @@ PUBLISHED_POLES = (-10.37 + 7.92j, -10.37 - 7.92j, -9.78 + 8.68j, -9.78 - 8.68j,
 #: the weights that reproduce PUBLISHED_K (ours, shared/spec/crazyflie.md)
 LQR_Q = (1.0, 1.0, 2.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 0.0, 0.0, 0.0)
 LQR_R = 1000.0
-
-
-@dataclass(slots=True)
-class QuadrotorState:
-    """What a quadrotor law may read at a sample instant (MuJoCo free joint: qpos, qvel).
-
-    Attributes:
-        t: simulation time [s].
-        pos: CoM position (3,) [m], world frame (qpos[0:3]).
-        vel: CoM velocity (3,) [m/s], world frame (qvel[0:3]).
-        quat: attitude (4,) w-first, body → world (qpos[3:7]).
-        omega: body rate (p, q, r) (3,) [rad/s], body frame (qvel[3:6]).
-    """
-
-    t: float
-    pos: np.ndarray
-    vel: np.ndarray
-    quat: np.ndarray
-    omega: np.ndarray
 
 
 # ---- parameters with more than three components -------------------------------------------------------
@@ -196,7 +178,7 @@ def wrap_angle(a):
     return (np.asarray(a, float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def quat_to_euler(q) -> np.ndarray:
+def quat_to_euler_zyx(q) -> np.ndarray:
     """(φ, θ, ψ) [rad] of a w-first body → world quaternion, R = R_z(ψ) R_y(θ) R_x(φ) (eq 13).
 
     Works on (..., 4) arrays.  θ ∈ [−π/2, π/2] (asin, argument clipped); φ, ψ ∈ (−π, π].
@@ -214,7 +196,7 @@ def quat_to_euler(q) -> np.ndarray:
     return np.stack([phi, theta, psi], axis=-1)
 
 
-def euler_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:
+def euler_zyx_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:
     """w-first quaternion of R_z(ψ) R_y(θ) R_x(φ)."""
     cr, sr = math.cos(phi / 2), math.sin(phi / 2)
     cp, sp = math.cos(theta / 2), math.sin(theta / 2)
@@ -242,7 +224,7 @@ def euler_rates(euler, omega) -> np.ndarray:
 
 def state_vector(state: QuadrotorState) -> np.ndarray:
     """The 12-state x of eq 8: [x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇] (Euler rates by eq 3)."""
-    eul = quat_to_euler(state.quat)
+    eul = quat_to_euler_zyx(state.quat)
     return np.concatenate([state.pos, state.vel, eul, euler_rates(eul, state.omega)])
 
 
@@ -452,7 +434,7 @@ class _Cascade(_QuadLaw):
 
     def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
         ref = self.reference(t)
-        eul = quat_to_euler(state.quat)
+        eul = quat_to_euler_zyx(state.quat)
         eul_rate = euler_rates(eul, state.omega)
         a = self._position_accel(ref, state)
         ang_d, F, sat_angle = self._desired_angles(a, float(eul[2]))

@@ -56,10 +56,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import DeclaredParams, Param
-from controllers.fractional import GrunwaldLetnikov
+from mjatt.controllers.base import DeclaredParams, Param
+from mjatt.controllers.fractional import GrunwaldLetnikov
 from mjatt.rotations import attitude_error, error_kinematics
-from mjatt.state import AttitudeState, ConstantAttitude
+from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
 
 __all__ = ["PDSMC", "PDSMCPowerRate", "PDBetaSMC", "PDBetaSMCPowerRate", "THESIS_INERTIA", "switch"]
 

@@ -8,11 +8,11 @@ writes a Rerun recording (open it with ``rerun OUT.rrd``).
 
 import sys
 
-import controllers
+from mjatt import controllers
 from mjatt.models import load_model
 from mjatt.runner import simulate
 from mjatt.scenario import scenario_from_dict
-from mjatt.state import ConstantAttitude
+from mjatt.vehicles.satellite.state import ConstantAttitude
 
 
 def main(out: str = "mjatt-runs/example-satellite-pd.rrd") -> dict:

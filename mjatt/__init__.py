@@ -20,7 +20,7 @@ _LAZY = {
     "SimulationDiverged": ("mjatt.runner", "SimulationDiverged"),
     "load_model": ("mjatt.models", "load_model"),
     "read_recording": ("mjatt.inspect", "read_recording"),
-    "crosscheck": ("mjatt.crosscheck", "crosscheck_satellite"),
+    "crosscheck": ("mjatt.vehicles.satellite.crosscheck", "crosscheck_satellite"),
 }
 
 __all__ = sorted(_LAZY) + ["__version__"]

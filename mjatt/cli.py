@@ -6,7 +6,7 @@
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
                            [--record] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json]
-    mjatt crosscheck satellite|crazyflie|hypersonic [--json]
+    mjatt crosscheck VEHICLE [--json]          (every vehicle with an analytic model: mjatt list)
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
                          [--duration S] [--json]
@@ -74,7 +74,7 @@ def _parser() -> argparse.ArgumentParser:
     ins.add_argument("--json", action="store_true")
 
     cc = sub.add_parser("crosscheck", help="compare the MuJoCo model with the analytic model")
-    cc.add_argument("vehicle", help="vehicle to check: satellite, crazyflie or hypersonic")
+    cc.add_argument("vehicle", help="vehicle to check (every vehicle with an analytic model; mjatt list)")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -105,13 +105,12 @@ def _num(v) -> str:
     return f"{v:.6g}"
 
 
-def _metrics_table(metrics: dict) -> str:
-    from mjatt.metrics import METRIC_DOCS as SATELLITE_DOCS
-    from mjatt.vehicles.crazyflie import QUAD_METRIC_DOCS
+def _metrics_table(metrics: dict, vehicle: str) -> str:
+    """Metric, value, unit and definition (the vehicle's ``metric_docs``)."""
+    from mjatt import vehicles
 
-    METRIC_DOCS = {**SATELLITE_DOCS, **QUAD_METRIC_DOCS}
-
-    rows = [(k, _num(v), METRIC_DOCS.get(k, ("", ""))[1], METRIC_DOCS.get(k, ("", ""))[0]) for k, v in metrics.items()]
+    docs = vehicles.get(vehicle).get("metric_docs")
+    rows = [(k, _num(v), docs.get(k, ("", ""))[1], docs.get(k, ("", ""))[0]) for k, v in metrics.items()]
     w = [max(len(r[i]) for r in rows + [("metric", "value", "unit", "definition")]) for i in range(4)]
     lines = [f"{'metric':<{w[0]}}  {'value':>{w[1]}}  {'unit':<{w[2]}}  definition",
              f"{'-' * w[0]}  {'-' * w[1]}  {'-' * w[2]}  {'-' * 10}"]
@@ -131,31 +130,41 @@ def _jsonable(d):
 
 # ---------------------------------------------------------------------------- commands
 def _cmd_list(args) -> int:
-    import controllers
-    from mjatt.resources import model_names, scenario_names
+    from mjatt import controllers, vehicles
+    from mjatt.resources import model_names, scenario_names, scenes_dir
     from mjatt.scenario import load_scenario
-
-    scen = {n: load_scenario(n).description for n in scenario_names()}
-    ctrls = {n: {"description": d, "params": {k: {"default": (list(p.default) if isinstance(p.default, tuple) else p.default),
-                                                  "doc": p.doc} for k, p in cls.PARAMS.items()}}
-             for n, (cls, d) in sorted(controllers.REGISTRY.items())}
-    models = model_names()
-    from mjatt.resources import scenes_dir
     from mjatt.scene import load_scene
 
+    fleet = {n: {"title": v.title, "aliases": list(v.aliases), "model": v.model, "default_controller": v.controller,
+                 "crosscheck": v.crosscheck is not None, "environment": v.env is not None}
+             for n, v in vehicles.registry().items()}
+    scen = {n: load_scenario(n).description for n in scenario_names()}
+    ctrls = {n: {"vehicle": controllers.vehicle_of(n), "description": d,
+                 "params": {k: {"default": (list(p.default) if isinstance(p.default, tuple) else p.default),
+                                "doc": p.doc} for k, p in cls.PARAMS.items()}}
+             for n, (cls, d) in sorted(controllers.REGISTRY.items())}
+    models = model_names()
     scenes = {p.stem: load_scene(p.stem).description for p in sorted(scenes_dir().glob("*.toml"))}
     if args.json:
-        print(json.dumps({"scenarios": scen, "controllers": ctrls, "models": models, "scenes": scenes}, indent=2))
+        print(json.dumps({"vehicles": fleet, "scenarios": scen, "controllers": ctrls, "models": models,
+                          "scenes": scenes}, indent=2))
         return 0
+    print("vehicles (scenario key 'vehicle'; also: mjatt crosscheck VEHICLE):")
+    vw = max(map(len, fleet), default=0)
+    for n, v in fleet.items():
+        also = f" (also: {', '.join(v['aliases'])})" if v["aliases"] else ""
+        print(f"  {n:<{vw}}  {v['title']}{also}")
     print("scenarios (mjatt run NAME):")
     width = max(map(len, scen), default=0)
     for n, d in scen.items():
         print(f"  {n:<{width}}  {d}")
     print("controllers (--controller NAME, parameters for --set controller.KEY=VALUE):")
+    cw = max(map(len, ctrls), default=0)
     for n, c in ctrls.items():
-        print(f"  {n:<24} {c['description']}")
+        print(f"  {n:<{cw}}  [{c['vehicle']}] {c['description']}")
+        kw = max(map(len, c["params"]), default=0)
         for k, p in c["params"].items():
-            print(f"      {k:<12} default {p['default']!s:<34} {p['doc']}")
+            print(f"      {k:<{kw}}  default {p['default']!s:<34} {p['doc']}")
     print("models (scenario key 'model'):")
     for n in models:
         print(f"  {n}")
@@ -194,7 +203,7 @@ def _cmd_run(args) -> int:
         print(f"scenario {scenario.name}: {scenario.description}")
         print(f"{result.status}: {result.times[-1]:g} s simulated in {result.wall_time:.2f} s wall")
         if result.metrics:
-            print(_metrics_table(result.metrics))
+            print(_metrics_table(result.metrics, scenario.vehicle))
         print(f"\nrecording: {out}")
         print(f"open it with:  rerun {out}        (viewer; or: mjatt inspect {out})")
     if result.status == "diverged":
@@ -239,7 +248,7 @@ def _cmd_scene(args) -> int:
         print(f"{result.status}: {len(result.runs)} vehicles, {scene.duration:g} s simulated in {result.wall_time:.2f} s wall")
         for name, run in result.runs.items():
             print(f"\n{name} ({run.scenario.vehicle}, {run.scenario.controller['name']}):")
-            print(_metrics_table(run.metrics))
+            print(_metrics_table(run.metrics, run.scenario.vehicle))
         print(f"\nrecording: {out}\nopen it with:  rerun {out}")
     if result.status == "diverged":
         print(f"mjatt: {result.message}; partial recording kept: {out}", file=sys.stderr)
@@ -275,27 +284,38 @@ def _cmd_inspect(args) -> int:
         rec = read_recording(args.file)
     except RecordingError as e:
         raise BadInput(str(e)) from None
-    recomputed = rec.recompute_metrics()
-    same = all(_same(rec.stored_metrics.get(k), v) for k, v in recomputed.items()) and bool(rec.stored_metrics)
+    tracks = []
+    for tr in rec.tracks:
+        recomputed = tr.recompute_metrics()
+        same = bool(tr.stored_metrics) and all(_same(tr.stored_metrics.get(k), v) for k, v in recomputed.items())
+        tracks.append((tr, recomputed, same))
     if args.json:
-        print(json.dumps(_jsonable({"file": str(rec.path), "scenario": rec.scenario, "vehicle": rec.vehicle,
-                                    "entities": rec.entities, "samples": len(rec.times), "duration": rec.duration,
-                                    "run": rec.run_info, "metrics_stored": rec.stored_metrics,
-                                    "metrics_recomputed": recomputed, "metrics_match": same}), indent=2))
+        per = {tr.name: {"vehicle": tr.vehicle, "samples": len(tr.times), "metrics_stored": tr.stored_metrics,
+                         "metrics_recomputed": rc, "metrics_match": same} for tr, rc, same in tracks}
+        out = {"file": str(rec.path), "scenario": rec.scenario, "vehicle": rec.vehicle, "entities": rec.entities,
+               "samples": len(rec.times), "duration": rec.duration, "run": rec.run_info}
+        if rec.is_scene:
+            out["vehicles"] = per
+        else:
+            out.update({k: v for k, v in per[tracks[0][0].name].items() if k.startswith("metrics")})
+        print(json.dumps(_jsonable(out), indent=2))
         return 0
     print(f"recording {rec.path}")
     print(f"run: {rec.run_info.get('status', 'unknown (file not closed: the writer stopped early)')}"
           + (f" — {rec.run_info['message']}" if rec.run_info.get("message") else ""))
-    print(f"duration {rec.duration:g} s, {len(rec.times)} samples, vehicle {rec.vehicle}")
+    kind = f"scene of {len(tracks)} vehicles" if rec.is_scene else f"vehicle {rec.vehicle}"
+    print(f"duration {rec.duration:g} s, {len(rec.times)} samples, {kind}")
     print("\nscenario:")
     print("  " + rec.scenario_toml.strip().replace("\n", "\n  "))
     print("\nentities:")
     for e in rec.entities:
         print(f"  {e}")
-    print("\nmetrics recomputed from the logged signals:")
-    print(_metrics_table(recomputed) if recomputed else "  (fewer than two samples)")
-    if rec.stored_metrics:
-        print("\nequal to the run's stored metrics: " + ("yes" if same else "NO"))
+    for tr, recomputed, same in tracks:
+        head = f" of {tr.name} ({tr.vehicle})" if rec.is_scene else ""
+        print(f"\nmetrics{head} recomputed from the logged signals:")
+        print(_metrics_table(recomputed, tr.vehicle) if recomputed else "  (fewer than two samples)")
+        if tr.stored_metrics:
+            print("\nequal to the run's stored metrics: " + ("yes" if same else "NO"))
     return 0
 
 
@@ -306,23 +326,17 @@ def _same(a, b) -> bool:
 
 
 def _cmd_crosscheck(args) -> int:
-    others = {"crazyflie": ("mjatt.crosscheck_crazyflie", "crosscheck_crazyflie", "format_crosscheck_crazyflie"),
-              "hypersonic": ("mjatt.crosscheck_hypersonic", "crosscheck_hypersonic", "format_crosscheck_hypersonic")}
-    if args.vehicle in others:
-        import importlib
+    from mjatt import vehicles
 
-        module, run_name, format_name = others[args.vehicle]
-        mod = importlib.import_module(module)
-        result = getattr(mod, run_name)()
-        print(json.dumps(_jsonable(result), indent=2) if args.json else getattr(mod, format_name)(result))
-        return 0 if result.get("passed", True) else 1
-    if args.vehicle != "satellite":
-        raise BadInput(f"crosscheck: vehicle {args.vehicle!r} is not available; allowed: satellite, crazyflie, "
-                       "hypersonic")
-    from mjatt.crosscheck import crosscheck_satellite, format_crosscheck
-
-    result = crosscheck_satellite()
-    print(json.dumps(_jsonable(result), indent=2) if args.json else format_crosscheck(result))
+    checkable = [n for n, v in vehicles.registry().items() if v.crosscheck is not None]
+    try:
+        vehicle = vehicles.get(args.vehicle)
+    except vehicles.UnknownVehicle as e:
+        raise BadInput(f"crosscheck: {e}") from None
+    if vehicle.crosscheck is None:
+        raise BadInput(f"crosscheck: vehicle {vehicle.name!r} has no analytic model; allowed: {', '.join(checkable)}")
+    result = vehicle.get("crosscheck")()
+    print(json.dumps(_jsonable(result), indent=2) if args.json else vehicle.get("crosscheck_format")(result))
     return 0 if result.get("passed", True) else 1
 
 
@@ -341,7 +355,7 @@ def _cmd_tune(args) -> int:
         result = design_satellite(kd=args.kd)
         print(json.dumps(_jsonable(result), indent=2) if args.json else format_design(result))
         return 0
-    import controllers
+    from mjatt import controllers
     from mjatt.tuning_cost import format_tuning, tune_cost
 
     if args.controller is None:

@@ -323,7 +323,7 @@ def _m(runs, rid, key):
 def _analyse(runs, laws, dur) -> dict:
     from mjatt.models import load_model
     from mjatt.scenario import load_scenario
-    from mjatt.vehicles import ADAPTERS
+    from mjatt import vehicles
 
     table3 = {}
     for law in laws:
@@ -442,8 +442,8 @@ def _analyse(runs, laws, dur) -> dict:
     if "pd" in laws:
         sc = load_scenario("satellite-pd")
         c = sc.make_controller()
-        adapter = ADAPTERS["satellite"](load_model(sc.model))
-        J = np.diag(adapter.bus_inertia())
+        adapter = vehicles.adapter("satellite")(load_model(sc.model))
+        J = np.diag(adapter.inertia())
         poles = {"axes": pd_linear_poles(c.kp, c.kd, J, adapter.wheel_tau, sc.metrics["settling_band"])}
         slowest = max(poles["axes"], key=lambda a: a["slowest"])
         poles["slowest_axis"] = slowest["axis"]

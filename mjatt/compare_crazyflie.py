@@ -7,7 +7,7 @@ the 1 m square without and with the paper's band-limited moment noise (the noise
 * ``report.md`` — every reconstruction labelled, every metric defined, the per-law/per-case tables
   (noise cases as mean ± standard deviation over the seeds), the paper's claims tested against the
   numbers, the LQR reproduction (published K against K from (Q, R)), the yaw-step decoupling check and
-  the MuJoCo-vs-analytic cross-check (:mod:`mjatt.crosscheck_crazyflie`);
+  the MuJoCo-vs-analytic cross-check (:mod:`mjatt.vehicles.crazyflie.crosscheck`);
 * ``runs.csv`` (one row of metrics per run), ``summary.csv`` (per law and case: mean, std, min, max
   and n over the seeds), ``claims.csv``, ``lqr_gain.csv`` (published K, K from (Q, R), ΔK, entry by
   entry), ``crosscheck.csv``;
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.quadrotor import (HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, LQR_Q, LQR_R, PUBLISHED_K, TORQUE_MAX,
+from mjatt.controllers.quadrotor import (HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, LQR_Q, LQR_R, PUBLISHED_K, TORQUE_MAX,
                                    hover_linearisation, inertia_matrix, lqr_gain, mixer_matrix)
 from mjatt.metrics import settling_time
 
@@ -90,7 +90,7 @@ def run_metrics(t: np.ndarray, signals: dict, scenario) -> dict:
     in the report): max tilt / yaw error / roll / pitch, thrust effort about hover, peak thrust and
     torque, time with any saturation flag, final error, and for the hover and step cases the settling
     times and overshoot."""
-    from mjatt.vehicles.crazyflie import quad_metrics
+    from mjatt.vehicles.crazyflie.metrics import quad_metrics
 
     t = np.asarray(t, float)
     out = quad_metrics(t, signals, scenario.metrics)
@@ -222,7 +222,7 @@ def compare_crazyflie(out_dir, record: bool = True, progress: bool | None = None
         duration: override every run's duration [s] (fast tests; the squares are 30 s, hover/step 10 s).
         seeds: the noise seeds (the square-noise case runs once per seed).
         figures: draw the PNG figures (if matplotlib is importable).
-        crosscheck: run :func:`mjatt.crosscheck_crazyflie.crosscheck_crazyflie` for the report.
+        crosscheck: run :func:`mjatt.vehicles.crazyflie.crosscheck.crosscheck_crazyflie` for the report.
         crosscheck_duration: closed-loop cross-check length [s] (None: ``duration``, or the shipped 30 s).
     """
     from mjatt.scenario import load_scenario
@@ -258,7 +258,7 @@ def compare_crazyflie(out_dir, record: bool = True, progress: bool | None = None
 
     cc = None
     if crosscheck:
-        from mjatt.crosscheck_crazyflie import crosscheck_crazyflie
+        from mjatt.vehicles.crazyflie.crosscheck import crosscheck_crazyflie
 
         cc_dur = crosscheck_duration if crosscheck_duration is not None else duration
         try:
@@ -789,7 +789,7 @@ def _report(runs, summary, claims, lqr, cc, seeds, duration, fig_paths, fig_note
       "0.23 m/s²), 2 s stop at every corner, 30 s in all; ψ_d = 0 (paper).\n"
       "- **Noise sample time T_s = 0.01 s**: the paper's disturbance is band-limited white noise of power "
       "1e-9 on d_φ, d_θ, d_ψ (paper); with Simulink's semantics (variance P/T_s) and our T_s the moment noise "
-      "has σ = 3.162e-4 N m per axis, held 10 ms, independent per axis, seeded (`mjatt/quad_disturbance.py`). "
+      "has σ = 3.162e-4 N m per axis, held 10 ms, independent per axis, seeded (`mjatt/disturbances/band_limited.py`). "
       "A smaller T_s would give a larger σ of shorter blocks (same PSD).\n"
       "- **Control rate 1000 Hz** (zero-order hold) on 1 ms RK4 physics: the paper gives no sample rate.\n"
       "- **Rotor lag on thrust, not on rotor speed**: eq 6 lags Ω; the MJCF lags f = K_F Ω² with the same "
@@ -1007,9 +1007,9 @@ def _report(runs, summary, claims, lqr, cc, seeds, duration, fig_paths, fig_note
     elif "error" in cc:
         w(f"The cross-check failed to run: {cc['error']}\n")
     else:
-        from mjatt.crosscheck_crazyflie import TARGETS
+        from mjatt.vehicles.crazyflie.crosscheck import TARGETS
 
-        w("`mjatt.crosscheck_crazyflie`: same sample instants, initial state, a fresh controller per engine, the "
+        w("`mjatt.vehicles.crazyflie.crosscheck`: same sample instants, initial state, a fresh controller per engine, the "
           "same disturbance table (`sample_all`), parameters read from the prepared MJCF. Targets (every case): "
           + ", ".join(f"{k} {v:g}" for k, v in TARGETS.items())
           + " (m, m/s, rad, rad/s, N) — both engines integrate the same equations, so only integration error is "

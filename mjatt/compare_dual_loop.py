@@ -191,7 +191,7 @@ def _execute(rid, law, case, name, overrides, desc, duration, rec_path) -> dict:
 
 
 def _crosscheck(duration, crosscheck_duration, show) -> dict:
-    from mjatt.crosscheck import compare_satellite
+    from mjatt.vehicles.satellite.crosscheck import compare_satellite
     from mjatt.scenario import load_scenario
 
     out = {}
@@ -609,7 +609,7 @@ def _report(runs, cross, claims, recon, lag, dur, fig_paths, fig_note, record) -
           "axis.  The comparison therefore uses the rate-space PD, which maps the errors through R⁻¹.\n")
 
     w("## MuJoCo vs the analytic model\n")
-    w("Each main scenario run in MuJoCo and in the independent analytic model (`mjatt.crosscheck."
+    w("Each main scenario run in MuJoCo and in the independent analytic model (`mjatt.vehicles.satellite.crosscheck."
       "compare_satellite`: eq 11 with the wheel lag, DOP853, the same samples, law, disturbance and limit).\n")
     rows = []
     for law, c in cross.items():

@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.hinf import DECODED, RECONSTRUCTED_INERTIA, check_design, hamiltonian
+from mjatt.controllers.hinf import DECODED, RECONSTRUCTED_INERTIA, check_design, hamiltonian
 from mjatt.metrics import settling_time
 
 __all__ = ["SCENARIOS", "compare_hinf", "format_hinf", "hinf_metrics", "linear_hinf_norm", "hjb_sample",
@@ -233,7 +233,7 @@ def compare_hinf(out_dir, record: bool = True, progress: bool | None = None, dur
             duration; None: the whole run — the analytic model takes ~20 s per 150 s run).
         figures: draw the PNG figures (if matplotlib is importable).
     """
-    from mjatt.crosscheck import compare_satellite
+    from mjatt.vehicles.satellite.crosscheck import compare_satellite
     from mjatt.scenario import load_scenario
 
     out = Path(out_dir)
@@ -683,7 +683,7 @@ def _report(runs, a, crosschecks, cc_dur, dur, fig_paths, fig_note, record) -> s
 
     # ---- cross-check
     w("## Cross-check: MuJoCo vs the analytic model (eq 11 of the thesis, scipy DOP853)\n")
-    w(f"Each shipped scenario over its first {cc_dur:g} s (`mjatt.crosscheck.compare_satellite`: same sampling, "
+    w(f"Each shipped scenario over its first {cc_dur:g} s (`mjatt.vehicles.satellite.crosscheck.compare_satellite`: same sampling, "
       "hold, limit, gravity gradient; J and τ_w from the compiled model):\n")
     rows = []
     for law, c in crosschecks.items():

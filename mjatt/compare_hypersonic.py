@@ -27,7 +27,7 @@ A configuration in which IPPDSC-NDO cannot even hold the command before the unce
 physical one) gets "n/a" for every claim, with the reason.
 
 Everything the paper does not give is a labelled reconstruction: Table 4 (the uncertainty cases,
-:mod:`mjatt.hypersonic.aero`), the α command (:class:`controllers.hypersonic.AttitudeCommand`), the PPSMC
+:mod:`mjatt.vehicles.winged_cone.aero`), the α command (:class:`controllers.hypersonic.AttitudeCommand`), the PPSMC
 law and Algorithm 1's Step 3 (:mod:`controllers.hypersonic`).
 """
 
@@ -120,12 +120,12 @@ def compare_hypersonic(out_dir, record: bool = True, progress: bool | None = Non
         progress: one line per run on stderr (None: only when stderr is a terminal).
         duration: override every run's duration [s] (tests; the shipped runs are 40 s).
         workers: runs in parallel processes (1: in this process, in order).
-        crosscheck_duration: also run :func:`mjatt.crosscheck_hypersonic.crosscheck_hypersonic` over this
+        crosscheck_duration: also run :func:`mjatt.vehicles.winged_cone.crosscheck.crosscheck_hypersonic` over this
             manoeuvre length [s] and summarise it (None: skip).
         figures: draw the PNG figures (if matplotlib is importable).
     Returns a JSON-serialisable dict (metrics per run, claims, events, files, the cross-check).
     """
-    from controllers.hypersonic import ndo_test
+    from mjatt.controllers.hypersonic import ndo_test
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -162,7 +162,7 @@ def compare_hypersonic(out_dir, record: bool = True, progress: bool | None = Non
     claims = {cfg: _claims(runs, cfg) for cfg in CONFIGS}
     cc = None
     if crosscheck_duration:
-        from mjatt.crosscheck_hypersonic import crosscheck_hypersonic
+        from mjatt.vehicles.winged_cone.crosscheck import crosscheck_hypersonic
 
         try:
             cc = crosscheck_hypersonic(duration=float(crosscheck_duration), sensitivity=True)
@@ -471,7 +471,7 @@ def _md_table(header, rows) -> str:
 
 
 def _report(runs, claims, ndo, cc, dur, fig_paths, fig_note, record) -> str:
-    from mjatt.hypersonic import aero
+    from mjatt.vehicles.winged_cone import aero
 
     L = ["# Paper 004 — winged-cone hypersonic vehicle: IPPDSC-NDO and its comparison laws", ""]
     L += ["Simulated in MuJoCo 4.0.1 (free rigid body, RK4 at 1 ms, aerodynamics from the Keshmiri polynomials "
@@ -543,7 +543,7 @@ def _report(runs, claims, ndo, cc, dur, fig_paths, fig_note, record) -> str:
         if cc.get("error"):
             L += [f"cross-check failed to run: {cc['error']}", ""]
         else:
-            from mjatt.crosscheck_hypersonic import format_crosscheck_hypersonic
+            from mjatt.vehicles.winged_cone.crosscheck import format_crosscheck_hypersonic
 
             L += ["```", format_crosscheck_hypersonic(cc), "```", ""]
     L += ["## Figures", "", fig_note, ""] + [f"![{p.name}]({p.name})" for p in fig_paths] + [""]

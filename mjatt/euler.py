@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from mjatt.errors import EulerSingularityError
 from mjatt.rotations import qmul
 
 __all__ = [
@@ -57,8 +58,6 @@ __all__ = [
 DEFAULT_MARGIN = math.radians(1.0)
 
 
-class EulerSingularityError(ValueError):
-    """The yaw angle ψ is within the margin of ±90°, where the paper's Euler angles are singular."""
 
 
 def check_yaw(psi, margin: float = DEFAULT_MARGIN) -> None:

@@ -6,13 +6,12 @@ from pathlib import Path
 
 import mujoco
 
-from mjatt.resources import ResourceError, model_path
+from mjatt.errors import ModelLoadError, ResourceError
+from mjatt.resources import model_path
 
 __all__ = ["ModelLoadError", "load_model"]
 
 
-class ModelLoadError(ValueError):
-    """The model cannot be found or compiled; the message names the file and MuJoCo's reason."""
 
 
 def load_model(name_or_path: str | Path) -> mujoco.MjModel:

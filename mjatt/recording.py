@@ -196,13 +196,15 @@ class Recorder:
             ``SIDE_PANELS``) and the free-jointed ``root_body`` whose pose is ``/world/<name>``;
             ``widths`` maps signal → components (for the series names); ``reference_path`` (N, 3) world
             positions of a trajectory reference (drawn once as a line) or None.
-        scenario_toml: the resolved scenario (or scene), stored as a text document.
+        scenario_toml: the resolved scenario (or scene), stored as a text document at ``/scenario``.
         model: the MjModel, whose bodies and geoms become the static 3-D visual.
         recording_id: a stable id (defaults to the file stem).
+        vehicle_scenarios: a scene's per-vehicle resolved scenarios (name → TOML), stored at
+            ``/<name>/scenario`` so that inspect can recompute each vehicle's metrics.
     """
 
     def __init__(self, path, vehicles: list, scenario_toml: str, model: mujoco.MjModel,
-                 recording_id: str | None = None):
+                 recording_id: str | None = None, vehicle_scenarios: dict[str, str] | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         adapters = [v[0] for v in vehicles]
@@ -210,6 +212,8 @@ class Recorder:
         self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
         self.rec.save(str(self.path), default_blueprint=_blueprint(adapters, telemetry))
         self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
+        for name, text in (vehicle_scenarios or {}).items():  # a scene: each vehicle's resolved scenario
+            self.rec.log(f"/{name}/scenario", rr.TextDocument(text, media_type="text/plain"), static=True)
         self.channels = [_Channel(self.rec, model, a, w, ref) for a, w, ref in vehicles]
         self.rec.flush()
 

@@ -1,96 +1,30 @@
-"""Attitude references: what the controller tracks and what the errors are measured against.
+"""References, vehicle-independent part: the registry of every vehicle's reference types and the
+signals a reference logs.
 
-A reference is an object with ``__call__(t) -> (q_r, ω_r)`` (w-first quaternion, body-frame rate of the
-reference frame [rad/s]) and ``sample(times) -> (Q_r (N, 4), W_r (N, 3))``.  Laws that track something
-else as well (e.g. Euler angles) may read extra methods of their reference.
-
-``REFERENCES`` maps a scenario's ``[reference] type`` to (class, parameter schema, required keys); the
-schema kinds are those of :mod:`mjatt.scenario`.
+Each vehicle declares its reference types in its folder (``Vehicle.references``:
+``{type: (class, {key: (kind, default)}, required keys)}``, kinds of :mod:`mjatt.schema`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import numpy as np
-
-from mjatt.euler import DEFAULT_MARGIN, EulerSingularityError, body_rates, euler_to_quat
-from controllers.hypersonic import AttitudeCommand
-from controllers.trajectories import Hover, Square, Step
-from mjatt.state import ConstantAttitude
-
-__all__ = ["REFERENCES", "REFERENCE_VEHICLE", "ConstantAttitude", "EulerCosine", "reference_signals"]
+__all__ = ["references", "reference_vehicle", "reference_signals"]
 
 
-@dataclass(frozen=True)
-class EulerCosine:
-    """Cosine Euler-angle command of paper 002 (Fang & Wen 2025, section 4):
-    Θ_d(t) = offset + amplitude ⊙ cos(frequency ⊙ t + phase), Θ = (φ roll, ψ yaw, θ pitch) [rad]
-    (:mod:`mjatt.euler`: rotation order pitch → yaw → roll), frequency in rad/s.
+def references() -> dict:
+    """type → (class, schema, required keys) over every registered vehicle."""
+    from mjatt import vehicles
 
-    :meth:`euler` gives (Θ_d, Θ̇_d, Θ̈_d) for the Euler-angle laws; ``__call__``/``sample`` give the
-    quaternion q_r = q(Θ_d) (w-first, body → world) and the reference frame's body-frame rate
-    ω_r = R(Θ_d)⁻¹ Θ̇_d for the quaternion metrics and the recording.  Refuses (EulerSingularityError)
-    a command whose yaw |offset_ψ| + |amplitude_ψ| comes within ``margin`` of ±90°.
-    """
-
-    amplitude: tuple[float, float, float] = (0.5, 0.5, 0.5)
-    frequency: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    phase: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    margin: float = DEFAULT_MARGIN
-
-    def __post_init__(self):
-        worst = abs(self.offset[1]) + abs(self.amplitude[1])
-        if worst >= 0.5 * np.pi - self.margin:
-            raise EulerSingularityError(
-                f"euler_cosine reference: yaw command reaches |psi| = {np.degrees(worst):.3f} deg, within "
-                f"{np.degrees(self.margin):g} deg of the +-90 deg singularity of the roll/yaw/pitch angles")
-
-    def euler(self, t):
-        """(Θ_d, Θ̇_d, Θ̈_d) at ``t`` (a number → three (3,) arrays; (N,) times → three (N, 3) arrays)."""
-        a, w = np.asarray(self.amplitude, float), np.asarray(self.frequency, float)
-        if np.ndim(t) == 0:
-            arg = w * float(t) + np.asarray(self.phase, float)
-            c = np.cos(arg)
-            return np.asarray(self.offset, float) + a * c, -a * w * np.sin(arg), -a * w * w * c
-        t = np.asarray(t, dtype=float)
-        arg = w * t[..., None] + np.asarray(self.phase, float)
-        c, s = np.cos(arg), np.sin(arg)
-        return np.asarray(self.offset, float) + a * c, -a * w * s, -a * w * w * c
-
-    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(q_r, ω_r) at time ``t``."""
-        th, th_dot, _ = self.euler(t)
-        return euler_to_quat(th), body_rates(th, th_dot)
-
-    def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q_r, ω_r) at every time in ``times``: arrays (N, 4) and (N, 3)."""
-        th, th_dot, _ = self.euler(np.asarray(times, dtype=float))
-        return euler_to_quat(th), body_rates(th, th_dot)
+    out = {}
+    for v in vehicles.registry().values():
+        out.update(v.get("references"))
+    return out
 
 
-#: type → (class, {key: (kind, default)}, required keys)
-REFERENCES = {
-    "constant": (ConstantAttitude, {"quat": ("quat", [1.0, 0.0, 0.0, 0.0]), "omega": ("vec3", [0.0, 0.0, 0.0])}, ()),
-    "euler_cosine": (EulerCosine, {"amplitude": ("vec3", None), "frequency": ("vec3nonneg", [1.0, 1.0, 1.0]),
-                                   "phase": ("vec3", [0.0, 0.0, 0.0]), "offset": ("vec3", [0.0, 0.0, 0.0])},
-                     ("amplitude",)),
-    # paper 001 trajectories (controllers/trajectories.py), for the Crazyflie
-    "hover": (Hover, {"pos": ("vec3", [0.0, 0.0, 1.0]), "yaw": ("float", 0.0)}, ()),
-    "step": (Step, {"start": ("vec3", [0.0, 0.0, 1.0]), "stop": ("vec3", [0.5, 0.5, 1.5]), "t_step": ("nonneg", 1.0),
-                    "yaw_start": ("float", 0.0), "yaw_stop": ("float", 0.0)}, ()),
-    "square": (Square, {"side": ("pos", 1.0), "altitude": ("float", 1.0), "origin": ("vec2", [0.0, 0.0]),
-                        "start": ("nonneg", 2.0), "leg_time": ("pos", 5.0), "hold": ("nonneg", 2.0),
-                        "laps": ("int", 1), "profile": ("str", "min_jerk"), "yaw": ("float", 0.0)}, ()),
-    # paper 004, winged cone: (alpha, beta, mu) command, alpha along a quintic ramp (controllers/hypersonic.py)
-    "hypersonic_attitude": (AttitudeCommand, {"alpha_start": ("float", 0.10), "alpha_end": ("float", 0.12),
-                                              "t_start": ("nonneg", 10.0), "t_ramp": ("pos", 5.0),
-                                              "beta": ("float", 0.0), "mu": ("float", 0.0)}, ()),
-}
-#: reference type → the vehicle it is for
-REFERENCE_VEHICLE = {"constant": "satellite", "euler_cosine": "satellite", "hover": "crazyflie",
-                     "step": "crazyflie", "square": "crazyflie", "hypersonic_attitude": "winged_cone"}
+def reference_vehicle() -> dict[str, str]:
+    """reference type → the vehicle it is for."""
+    from mjatt import vehicles
+
+    return {kind: v.name for v in vehicles.registry().values() for kind in v.get("references")}
 
 
 def reference_signals(reference, times) -> dict:

@@ -1,7 +1,8 @@
 """Where the shipped MJCF models and scenario files are, in a checkout and in an installed wheel.
 
 The MJCF files live in the repository's top-level ``models_xml/``; the build maps that folder to the
-package folder ``mjatt/models_xml`` (see pyproject.toml); a checkout's own folder wins.
+package folder ``mjatt/models_xml`` (see pyproject.toml); a checkout's own folder wins.  Plug-in
+vehicles (:mod:`mjatt.vehicles`) add the model file and ``scenarios/`` of their own folder.
 """
 
 from __future__ import annotations
@@ -12,8 +13,7 @@ from pathlib import Path
 __all__ = ["ResourceError", "model_names", "model_path", "scenario_names", "scenario_path"]
 
 
-class ResourceError(ValueError):
-    """A model or scenario that does not exist; the message names it and what is available."""
+from mjatt.errors import ResourceError
 
 
 _HERE = Path(__file__).resolve().parent
@@ -35,12 +35,35 @@ def scenes_dir() -> Path:
     return _HERE / "scenes"
 
 
+def _plugin_files(kind: str) -> dict[str, Path]:
+    """name → file of the models (``kind="model"``) or scenarios plug-in vehicles bring in their folders."""
+    from mjatt import vehicles
+
+    out = {}
+    for v in vehicles.registry().values():
+        if v.folder is None:
+            continue
+        if kind == "model":
+            f = Path(v.model) if Path(v.model).is_absolute() else v.folder / v.model
+            if f.suffix == ".xml" and f.is_file():
+                out[f.stem] = f
+        elif v.scenarios_dir() is not None:
+            out.update({f.stem: f for f in sorted(v.scenarios_dir().glob("*.toml"))})
+    return out
+
+
+def _files(kind: str) -> dict[str, Path]:
+    folder, suffix = (models_dir(), ".xml") if kind == "model" else (scenarios_dir(), ".toml")
+    shipped = {f.stem: f for f in sorted(folder.glob(f"*{suffix}"))}
+    return {**_plugin_files(kind), **shipped}
+
+
 def model_names() -> list[str]:
-    return sorted(p.stem for p in models_dir().glob("*.xml"))
+    return sorted(_files("model"))
 
 
 def scenario_names() -> list[str]:
-    return sorted(p.stem for p in scenarios_dir().glob("*.toml"))
+    return sorted(_files("scenario"))
 
 
 def _suggest(name: str, names: list[str]) -> str:
@@ -48,18 +71,19 @@ def _suggest(name: str, names: list[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def _resolve(name_or_path: str | Path, kind: str, folder: Path, suffix: str) -> Path:
-    """An existing file path as given, else the shipped ``folder/<name><suffix>``.
+def _resolve(name_or_path: str | Path, kind: str, suffix: str) -> Path:
+    """An existing file path as given, else the shipped (or plug-in) ``<name><suffix>``.
 
     A bare file name with the suffix (``satellite.xml``) also finds the shipped file.
     """
     p = Path(name_or_path)
     if p.is_file():
         return p
-    names = sorted(f.stem for f in folder.glob(f"*{suffix}"))
-    shipped = folder / (p.name if p.suffix == suffix else f"{p.name}{suffix}")
-    if p.parent == Path(".") and shipped.is_file():
-        return shipped
+    files = _files(kind)
+    names = sorted(files)
+    stem = p.stem if p.suffix == suffix else p.name
+    if p.parent == Path(".") and stem in files:
+        return files[stem]
     if p.suffix == suffix or p.parent != Path("."):
         raise ResourceError(f"{kind} file {str(p)!r} does not exist; shipped {kind}s: {', '.join(names)}")
     raise ResourceError(f"unknown {kind} {str(p)!r}{_suggest(str(p), names)}; shipped {kind}s: "
@@ -68,9 +92,9 @@ def _resolve(name_or_path: str | Path, kind: str, folder: Path, suffix: str) -> 
 
 def model_path(name_or_path: str | Path) -> Path:
     """A shipped model's file by name (``"satellite"``), or an existing MJCF path."""
-    return _resolve(name_or_path, "model", models_dir(), ".xml")
+    return _resolve(name_or_path, "model", ".xml")
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
     """A shipped scenario by name (``"satellite-pd"``), or an existing TOML path."""
-    return _resolve(name_or_path, "scenario", scenarios_dir(), ".toml")
+    return _resolve(name_or_path, "scenario", ".toml")

@@ -8,11 +8,12 @@ One control period is::
     mj_step(model, data, nstep = control_period / timestep)              in C, no Python per step
     divergence check (non-finite or exploding rate, MuJoCo's reset on instability)
 
-The vehicle adapter (:mod:`mjatt.vehicles`) owns everything vehicle-specific: what it logs
-(``SIGNALS``), the command (``COMMAND``, ``COMMAND_WIDTH``, ``limit``), the initial state
-(``set_initial``), the derived error signals (``DERIVED``, ``derived``) and the metrics (``metrics``);
-optionally ``session(model, data)``, a context manager held around the stepping (e.g. to install a
-MuJoCo callback for the run and remove it afterwards).
+The vehicle (:mod:`mjatt.vehicles`: its descriptor and adapter, contract
+:class:`mjatt.vehicles.base.VehicleAdapter`) owns everything vehicle-specific: what it logs
+(``SIGNALS``), the command (``COMMAND``, ``COMMAND_WIDTH``, ``limit``), the plant changes
+(``apply_plant``), the initial state (``set_initial``), the derived error signals (``DERIVED``,
+``derived``), the metrics (the descriptor's ``metrics``) and ``session(model, data)``, a context manager
+held around the stepping (e.g. to install a MuJoCo callback for the run and remove it afterwards).
 Samples are buffered in preallocated arrays and handed to the recorder in chunks.  The run logs
 N + 1 samples (both ends); the command computed at the last sample is logged but never applied.
 
@@ -32,23 +33,15 @@ import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from mjatt import vehicles
 from mjatt.disturbances import sample_all, split
+from mjatt.errors import ScenarioError, SimulationDiverged
 from mjatt.models import load_model
 from mjatt.progress import Progress
 from mjatt.references import reference_signals
-from mjatt.scenario import Scenario, ScenarioError
-from mjatt.vehicles import ADAPTERS
+from mjatt.scenario import Scenario
 
 __all__ = ["RunResult", "SimulationDiverged", "prepare_plant", "simulate"]
-
-
-class SimulationDiverged(RuntimeError):
-    """The simulation blew up; ``time`` is the simulation time [s] of the failed control period."""
-
-    def __init__(self, time: float, reason: str):
-        super().__init__(f"simulation diverged at t = {time:.3f} s: {reason}")
-        self.time = time
-        self.reason = reason
 
 
 @dataclass
@@ -80,30 +73,19 @@ def prepare_plant(scenario: Scenario, model: mujoco.MjModel | None = None):
     engine (the MuJoCo runner, the analytic cross-check) builds its plant here.
     """
     m = copy.copy(model) if model is not None else load_model(scenario.model)
-    adapter = ADAPTERS[scenario.vehicle](m)
+    adapter = vehicles.adapter(scenario.vehicle)(m)
     adapter.set_saturation(scenario.saturation)
     apply_plant(scenario, adapter)
     return m, adapter
 
 
 def apply_plant(scenario: Scenario, adapter) -> None:
-    """The scenario's [plant] changes (inertia, inertia scale, wheel lag, torque limit) on the
-    adapter's vehicle — also one vehicle of a composed scene."""
-    plant = scenario.plant
+    """The scenario's [plant] table on the adapter's vehicle (also one vehicle of a composed scene);
+    a value the vehicle cannot take is an input error."""
     try:
-        if plant.get("inertia") is not None:
-            adapter.set_inertia(plant["inertia"])
-        if plant["inertia_scale"] != [1.0, 1.0, 1.0]:
-            adapter.scale_inertia(plant["inertia_scale"])
-        if plant.get("wheel_tau") is not None:
-            adapter.set_wheel_tau(plant["wheel_tau"])
-        if plant.get("torque_limit") is not None:
-            adapter.set_torque_limit(plant["torque_limit"])
+        adapter.apply_plant(scenario.plant)
     except ValueError as e:
         raise ScenarioError(f"{scenario.source}: [plant]: {e}") from None
-    except AttributeError:
-        raise ScenarioError(f"{scenario.source}: [plant]: these changes are not available for vehicle "
-                            f"{scenario.vehicle!r}") from None
 
 
 def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
@@ -165,7 +147,7 @@ class VehicleRun:
         self.dist = sample_all(disturbances, self.times, scenario.seed)  # time-only part, tabulated
         _, self.state_dist = split(disturbances)
         for sd in self.state_dist:
-            sd.bind(adapter.bus_inertia())  # the plant's J, after the scenario's changes
+            sd.bind(adapter.inertia())  # the plant's J, after the scenario's changes
         self.refs = reference_signals(scenario.make_reference(), self.times)  # e.g. ref_quat, ref_omega
         rows = n + 1
         self.demand_name, self.cmd_name = f"{adapter.COMMAND}_demand", f"{adapter.COMMAND}_cmd"
@@ -228,7 +210,7 @@ class VehicleRun:
     def result(self, done: int, status: str, message: str, wall: float) -> "RunResult":
         t_out = self.times[:done]
         signals = self.finish(slice(0, done))
-        metrics = self.adapter.metrics(t_out, signals, self.scenario.metrics) if done >= 2 else {}
+        metrics = vehicle_metrics(self.scenario.vehicle, t_out, signals, self.scenario.raw) if done >= 2 else {}
         return RunResult(self.scenario, t_out, signals, metrics, status, message, None, wall)
 
 
@@ -267,8 +249,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
     # only, and always remove it again (also on errors): adapter.session(model, data) is a context manager.
     with contextlib.ExitStack() as sessions:
         for v in vehicles:
-            if hasattr(v.adapter, "session"):
-                sessions.enter_context(v.adapter.session(m, d))
+            sessions.enter_context(v.adapter.session(m, d))
         wall0 = time.perf_counter()
         k = 0
         try:
@@ -307,6 +288,12 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
     flush(done)
     bar.close()
     return status, message, done, wall
+
+
+def vehicle_metrics(vehicle: str, times: np.ndarray, signals: dict, scenario: dict) -> dict[str, float]:
+    """The metrics of ``vehicle`` (its descriptor's function) from logged samples and the resolved
+    scenario table — what a run reports and what ``mjatt inspect`` recomputes from a recording."""
+    return vehicles.get(vehicle).get("metrics")(times, signals, scenario)
 
 
 def _logged(sig, derived, telemetry, refs, dist, s) -> dict[str, np.ndarray]:

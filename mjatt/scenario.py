@@ -4,19 +4,20 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
 
     name = "satellite-pd"          # free text id, used for the recording's file name
     description = "..."
-    vehicle = "satellite"          # adapter (mjatt.vehicles.ADAPTERS)
+    vehicle = "satellite"          # a registered vehicle (mjatt.vehicles; `mjatt list`), or an alias
     model = "satellite"            # shipped model name or a path to an MJCF file
     duration = 200.0               # s
     control_rate = 100.0           # Hz; must divide the model's physics rate
     seed = 0                       # master seed for every random input
-    saturation = false             # enforce the model's ±1 N m wheel torque limit
+    saturation = false             # enforce the vehicle's actuator limits (satellite: ±1 N m wheels)
 
     extends = "satellite-pd"       # optional: start from another scenario (name or path), then
                                    # override; a [controller] with another name replaces the law
-    [plant]     inertia_scale = [sx, sy, sz]: the simulated J is diag(s) J_model; the law keeps its own
+    [plant]     the vehicle's plant keys (its descriptor's ``plant``; satellite: inertia_scale = [sx, sy, sz]
+                makes the simulated J diag(s) J_model, while the law keeps its own nominal values)
     [initial]   the vehicle's INITIAL keys (satellite: quat = [w, x, y, z], omega = [rad/s], h_w = [N m s])
-    [reference] type = "constant" (default; quat = [w, x, y, z], omega = [rad/s]) or another type of
-                mjatt.references.REFERENCES with its own keys
+    [reference] type = one of the vehicle's reference types (satellite: "constant", the default, with
+                quat = [w, x, y, z], omega = [rad/s]) with its own keys
     [controller] name = "pd", then the law's own parameters (``mjatt list`` shows them)
     [[disturbances]] type = "constant" | "noise", ... (mjatt.disturbances)
     [metrics]   settling_band, settling_mode, settling_signal, reach_tol
@@ -39,16 +40,15 @@ from typing import Any
 
 import numpy as np
 
-import controllers
-from controllers.base import ParamError
+from mjatt import controllers
 from mjatt import disturbances as dist_mod
-from mjatt.resources import ResourceError, scenario_path
+from mjatt import vehicles
+from mjatt.errors import ParamError, ResourceError, ScenarioError
+from mjatt.resources import scenario_path
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_from_dict", "to_toml", "parse_override"]
 
 
-class ScenarioError(ValueError):
-    """Bad scenario input; ``str()`` is the one line the user sees."""
 
 
 # ------------------------------------------------------------------ the schema
@@ -61,15 +61,9 @@ TOP = {
     "duration": ("pos", 200.0, "simulated time [s]"),
     "control_rate": ("pos", 100.0, "controller sample rate [Hz]"),
     "seed": ("int", 0, "master seed"),
-    "saturation": ("bool", False, "enforce the wheel torque limit"),
+    "saturation": ("bool", False, "enforce the vehicle's actuator limits"),
 }
 TABLES = {
-    "plant": {
-        "inertia": ("inertia", None, "plant J [kg m²]: 3 diagonal entries or a symmetric 3×3 (default: the model's)"),
-        "inertia_scale": ("vec3pos", [1.0, 1.0, 1.0], "factor on each diagonal entry of the plant's J"),
-        "wheel_tau": ("pos", None, "wheel lag time constant [s] (default: the model's)"),
-        "torque_limit": ("pos", None, "wheel torque limit [N m] when saturation is on (default: the model's)"),
-    },
     "metrics": {
         "settling_band": ("pos", 0.02, "settling band (fraction of the initial value, or rad)"),
         "settling_mode": ("str", "relative", "'relative' (band × initial value) or 'absolute'"),
@@ -137,9 +131,7 @@ class Scenario:
         return ns, ns / 1e9
 
     def make_reference(self):
-        from mjatt.references import REFERENCES
-
-        cls = REFERENCES[self.reference["type"]][0]
+        cls = vehicles.get(self.vehicle).get("references")[self.reference["type"]][0]
         return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in self.reference.items() if k != "type"})
 
     def make_controller(self):
@@ -328,7 +320,7 @@ def _table(data: dict, name: str, schema: dict, source: str) -> dict:
 def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     """Validate a scenario table (as parsed from TOML) and fill in defaults."""
     data = copy.deepcopy(data)
-    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference", "initial"}
+    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference", "initial", "plant"}
     for k in data:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key {k!r}{_suggest(k, allowed)}; "
@@ -343,18 +335,17 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
             top[k] = None  # filled in per vehicle below
         else:
             top[k] = default
-    from mjatt.vehicles import ADAPTERS
-
-    if top["vehicle"] not in ADAPTERS:
-        raise ScenarioError(f"{source}: vehicle = {top['vehicle']!r} is not allowed"
-                            f"{_suggest(top['vehicle'], ADAPTERS)}; expected one of: {', '.join(ADAPTERS)}")
+    try:
+        vehicle = vehicles.get(top["vehicle"])
+    except vehicles.UnknownVehicle as e:
+        raise ScenarioError(f"{source}: {e}") from None
+    top["vehicle"] = vehicle.name  # one name everywhere (an alias resolves here)
+    _move_keys(data, vehicle.get("moved_keys"))
     tables = {name: _table(data, name, schema, source) for name, schema in TABLES.items()}
-    tables["initial"] = _table(data, "initial", ADAPTERS[top["vehicle"]].INITIAL, source)  # per vehicle
-    from mjatt.vehicles import DEFAULTS
-
-    defaults = DEFAULTS[top["vehicle"]]
+    tables["plant"] = _table(data, "plant", vehicle.get("plant"), source)
+    tables["initial"] = _table(data, "initial", vehicle.adapter_cls.INITIAL, source)
     if top["model"] is None:
-        top["model"] = defaults["model"]
+        top["model"] = vehicle.model
     if tables["recording"]["chunk"] < 1:
         raise ScenarioError(f"{source}: recording.chunk = 0 is not allowed: expected an integer >= 1")
 
@@ -365,8 +356,8 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
                             f"non-zero number of control periods ({period:g} s at control_rate "
                             f"{top['control_rate']:g} Hz)")
 
-    ctrl = _controller(data.get("controller", {"name": defaults["controller"]}), source, top["vehicle"])
-    ref = _reference(data.get("reference", {}), source, top["vehicle"], defaults["reference"])
+    ctrl = _controller(data.get("controller", {"name": vehicle.controller}), source, vehicle)
+    ref = _reference(data.get("reference", {}), source, vehicle)
     dists = [_disturbance(i, d, period, source) for i, d in enumerate(_list(data, "disturbances", source))]
 
     raw = dict(top)
@@ -377,17 +368,27 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     return Scenario(**top, **tables, reference=ref, controller=ctrl, disturbances=dists, source=source, raw=raw)
 
 
-def _reference(table: Any, source: str, vehicle: str, default: str) -> dict:
-    from mjatt.references import REFERENCE_VEHICLE, REFERENCES
+def _move_keys(data: dict, moved: dict) -> None:
+    """Older spellings of keys (``{"initial.k": "plant.k"}``) move to their table (the old place wins:
+    it is what the file or ``--set`` said last)."""
+    for old, new in moved.items():
+        (t0, k0), (t1, k1) = old.split("."), new.split(".")
+        if isinstance(data.get(t0), dict) and k0 in data[t0]:
+            target = data.setdefault(t1, {})
+            if isinstance(target, dict):
+                target[k1] = data[t0].pop(k0)
 
+
+def _reference(table: Any, source: str, vehicle) -> dict:
     if not isinstance(table, dict):
         raise ScenarioError(f"{source}: [reference] must be a table, got {table!r}")
-    kind = table.get("type", default)
-    fits = [k for k in REFERENCES if REFERENCE_VEHICLE[k] == vehicle]
+    kind = table.get("type", vehicle.reference)
+    table_of_vehicle = vehicle.get("references")
+    fits = list(table_of_vehicle)
     if kind not in fits:
-        raise ScenarioError(f"{source}: reference.type = {kind!r} is not allowed for vehicle {vehicle!r}"
+        raise ScenarioError(f"{source}: reference.type = {kind!r} is not allowed for vehicle {vehicle.name!r}"
                             f"{_suggest(str(kind), fits)}; expected one of: {', '.join(fits)}")
-    _cls, schema, required = REFERENCES[kind]
+    _cls, schema, required = table_of_vehicle[kind]
     for k in table:
         if k != "type" and k not in schema:
             raise ScenarioError(f"{source}: unknown key reference.{k}{_suggest(k, schema)} for a {kind!r} "
@@ -398,7 +399,7 @@ def _reference(table: Any, source: str, vehicle: str, default: str) -> dict:
     out = {"type": kind}
     for k, (key_kind, default) in schema.items():
         out[k] = _check(key_kind, table[k], f"reference.{k}", source) if k in table else copy.deepcopy(default)
-    cls = REFERENCES[kind][0]
+    cls = table_of_vehicle[kind][0]
     try:  # the reference's own checks (e.g. a command through the Euler singularity) are input errors too
         cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in out.items() if k != "type"})
     except (ValueError, TypeError) as e:
@@ -413,12 +414,11 @@ def _list(data, key, source):
     return v
 
 
-def _controller(table: Any, source: str, vehicle: str = "satellite") -> dict:
-    from mjatt.vehicles import DEFAULTS
-
+def _controller(table: Any, source: str, vehicle) -> dict:
     if not isinstance(table, dict):
         raise ScenarioError(f"{source}: [controller] must be a table, got {table!r}")
-    name = table.get("name", DEFAULTS[vehicle]["controller"])
+    name = table.get("name", vehicle.controller)
+    vehicle = vehicle.name
     if not isinstance(name, str):
         raise ScenarioError(f"{source}: controller.name = {name!r} is not allowed: expected a string")
     if name not in controllers.REGISTRY:

@@ -19,9 +19,11 @@ A scene file (TOML)::
 Each vehicle's MJCF is attached under its own name prefix with ``mjcf.attach``; its own free joint is
 stripped and a free joint added on the attachment frame (``dm_control`` cannot compile a free joint
 inside an attached model), and its keyframes are dropped.  All vehicles must share one timestep and
-integrator, and one gravity vector: MuJoCo has a single gravity, so a scene that mixes vehicles needing
-different gravity (a satellite at 0 g with a Crazyflie at 9.81 m/s²) is refused with a clear message
-rather than silently flying one of them wrong.  Plant changes ([plant]) are applied per vehicle.
+integrator.  **Gravity**: MuJoCo has one gravity vector per world.  The world takes the gravity of the
+vehicles whose models have one (they must agree); a vehicle whose own model has none (the satellite in
+space; the winged cone, which applies its own g(H) in its callback) gets ``gravcomp = 1`` on every one of
+its bodies, so that MuJoCo's gravity compensation cancels the world's gravity on it body by body and it
+flies as it flies alone.  Plant changes ([plant]) are applied per vehicle.
 """
 
 from __future__ import annotations
@@ -34,11 +36,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mjatt.models import ModelLoadError
-from mjatt.resources import ResourceError, model_path, scenes_dir
+from mjatt import vehicles
+from mjatt.errors import ModelLoadError, ResourceError, ScenarioError
+from mjatt.resources import model_path, scenes_dir
 from mjatt.runner import RunResult, VehicleRun, apply_plant, control_steps, run_loop
-from mjatt.scenario import ScenarioError, _check, _suggest, load_scenario, to_toml
-from mjatt.vehicles import ADAPTERS
+from mjatt.scenario import _check, _suggest, load_scenario, to_toml
 
 __all__ = ["Scene", "SceneResult", "load_scene", "simulate_scene", "compose"]
 
@@ -153,12 +155,9 @@ def compose(scene: Scene) -> mujoco.MjModel:
         if dt != first[1] or integ != first[2]:
             raise ScenarioError(f"{scene.source}: vehicle {name!r} steps with timestep {dt:g} / integrator {integ}, "
                                 f"{first[0]!r} with {first[1]:g} / {first[2]}: one MuJoCo world has one of each")
-        if not np.allclose(grav, first[3]):
-            raise ScenarioError(f"{scene.source}: vehicle {name!r} needs gravity {list(grav)} and {first[0]!r} "
-                                f"{list(first[3])}: MuJoCo has one gravity vector per world, so mixed-gravity "
-                                "scenes are refused (fly them as separate runs)")
+    world_gravity = world_gravity_of(scene, options)
     arena = mjcf.RootElement(model=scene.name.replace("/", "_"))
-    for v, path in zip(scene.vehicles, paths):
+    for v, path, (_name, _dt, _integ, own_gravity) in zip(scene.vehicles, paths, options):
         child = mjcf.from_path(str(path))
         for key in child.find_all("key"):
             key.remove()
@@ -167,36 +166,51 @@ def compose(scene: Scene) -> mujoco.MjModel:
                 joint.remove()
         for body in child.worldbody.body:  # the attachment frame places the vehicle
             body.pos, body.quat = None, None
+        if np.any(world_gravity != 0) and not np.any(np.asarray(own_gravity) != 0):
+            for body in child.worldbody.find_all("body"):  # the world's gravity must not act on this vehicle
+                body.gravcomp = 1.0
+        child.option.gravity = None  # the world's (set below); dm_control refuses differing values
         child.model = v["name"]
         frame = arena.attach(child)
         frame.pos = v["position"]
         frame.add("freejoint")
     arena.option.timestep = first[1]
     arena.option.integrator = mujoco.mjtIntegrator(first[2]).name.removeprefix("mjINT_")
-    arena.option.gravity = list(first[3])
+    arena.option.gravity = list(world_gravity)
     arena.option.flag.contact = "disable"
     return mjcf.Physics.from_mjcf_model(arena).model.ptr.__copy__()
+
+
+def world_gravity_of(scene: Scene, options) -> np.ndarray:
+    """The scene's gravity: that of the vehicles whose models have one (they must agree), else zero."""
+    felt = [(name, np.asarray(grav)) for name, _dt, _integ, grav in options if np.any(np.asarray(grav) != 0)]
+    for name, grav in felt[1:]:
+        if not np.allclose(grav, felt[0][1]):
+            raise ScenarioError(f"{scene.source}: vehicle {name!r} needs gravity {grav.tolist()} and {felt[0][0]!r} "
+                                f"{felt[0][1].tolist()}: one MuJoCo world has one gravity vector")
+    return felt[0][1] if felt else np.zeros(3)
 
 
 def simulate_scene(scene: Scene, out=None, progress: bool | None = None) -> SceneResult:
     """Fly every vehicle of ``scene`` in one physics; one recording with all of them."""
     model = compose(scene)
-    vehicles = []
+    members = []
     for v in scene.vehicles:
         sc = v["scenario"]
-        adapter = ADAPTERS[sc.vehicle](model, prefix=f"{v['name']}/", name=v["name"])
+        adapter = vehicles.adapter(sc.vehicle)(model, prefix=f"{v['name']}/", name=v["name"])
         adapter.set_saturation(sc.saturation)
         apply_plant(sc, adapter)
-        vehicles.append((sc, adapter))
-    steps = control_steps(vehicles[0][0], model)
+        members.append((sc, adapter))
+    steps = control_steps(members[0][0], model)
     d = mujoco.MjData(model)
-    runs = [VehicleRun(sc, adapter, sc.make_controller(), d) for sc, adapter in vehicles]
+    runs = [VehicleRun(sc, adapter, sc.make_controller(), d) for sc, adapter in members]
     recorder = None
     if out is not None:
         from mjatt.recording import Recorder
 
-        recorder = Recorder(out, [r.recording_spec() for r in runs], scene_toml(scene), model)
-    status, message, done, wall = run_loop(model, d, runs, vehicles[0][0], steps, recorder, progress,
+        recorder = Recorder(out, [r.recording_spec() for r in runs], scene_toml(scene), model,
+                            vehicle_scenarios={v["name"]: v["scenario"].to_toml() for v in scene.vehicles})
+    status, message, done, wall = run_loop(model, d, runs, members[0][0], steps, recorder, progress,
                                            label=scene.name)
     results = {v["name"]: r.result(done, status, message, wall) for v, r in zip(scene.vehicles, runs)}
     if recorder is not None:

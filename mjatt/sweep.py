@@ -159,11 +159,12 @@ _OPS = {"<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b: a 
 STATUSES = ("completed", "diverged", "error")
 
 
-def _known_metrics() -> list[str]:
-    from mjatt.metrics import METRIC_DOCS
-    from mjatt.vehicles.crazyflie import QUAD_METRIC_DOCS
+def _known_metrics(vehicle: str | None = None) -> list[str]:
+    """The metric names of ``vehicle`` (its descriptor's ``metric_docs``), or of every registered vehicle."""
+    from mjatt import vehicles
 
-    return list(METRIC_DOCS) + [k for k in QUAD_METRIC_DOCS if k not in METRIC_DOCS]
+    chosen = [vehicles.get(vehicle)] if vehicle is not None else list(vehicles.registry().values())
+    return list(dict.fromkeys(k for v in chosen for k in v.get("metric_docs")))
 
 
 @dataclass(frozen=True)
@@ -210,8 +211,9 @@ class Criterion:
         return out
 
 
-def parse_criterion(text: str, where: str = "success") -> Criterion:
-    """Parse the criterion language (see the module docstring); ScenarioError on any mistake."""
+def parse_criterion(text: str, where: str = "success", vehicle: str | None = None) -> Criterion:
+    """Parse the criterion language (see the module docstring); ScenarioError on any mistake.  Metric
+    names are those of ``vehicle`` (default: any registered vehicle's)."""
     def bad(msg):
         return ScenarioError(f"{where} = {text!r} is not allowed: {msg}")
 
@@ -229,7 +231,7 @@ def parse_criterion(text: str, where: str = "success") -> Criterion:
         pos = m.end()
     tokens.append(("end", ""))
     i = 0
-    known = _known_metrics()
+    known = _known_metrics(vehicle)
 
     def peek():
         return tokens[i][0]
@@ -298,12 +300,12 @@ def parse_criterion(text: str, where: str = "success") -> Criterion:
     return Criterion(text.strip(), tree)
 
 
-def _criterion(value: Any, source: str) -> Criterion:
+def _criterion(value: Any, source: str, vehicle: str | None = None) -> Criterion:
     if value is None:
         return parse_criterion("status == 'completed'")
     if isinstance(value, str):
         try:
-            return parse_criterion(value)
+            return parse_criterion(value, vehicle=vehicle)
         except ScenarioError as e:
             raise ScenarioError(f"{source}: {e}") from None
     if isinstance(value, list) and value and all(isinstance(x, dict) for x in value):
@@ -327,7 +329,7 @@ def _criterion(value: Any, source: str) -> Criterion:
                                     "(or a quoted status)")
             parts.append(f"{item['metric']} {item['op']} {lit}")
         try:
-            return parse_criterion(" and ".join(parts))
+            return parse_criterion(" and ".join(parts), vehicle=vehicle)
         except ScenarioError as e:
             raise ScenarioError(f"{source}: {e}") from None
     raise ScenarioError(f"{source}: success = {value!r} is not allowed: expected a criterion string, e.g. "
@@ -676,15 +678,14 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     results = data.get("results", "parquet")
     if results not in ("parquet", "csv"):
         raise ScenarioError(f"{source}: results = {results!r} is not allowed: expected 'parquet' or 'csv'")
-    success = _criterion(data.get("success"), source)
-    worst = _worst(data.get("worst", {}), source)
-
     base_ref = _resolve_base(base, Path(base_dir) if base_dir is not None else None)
     try:
         base_sc = load_scenario(base_ref, overrides=overrides)
     except ScenarioError as e:
         raise ScenarioError(f"{source}: base = {base!r} with overrides {overrides!r}: {e}") from None
     base_raw = base_sc.raw
+    success = _criterion(data.get("success"), source, base_sc.vehicle)
+    worst = _worst(data.get("worst", {}), source, base_sc.vehicle)
 
     disp_table = data.get("dispersions", {})
     if not isinstance(disp_table, dict):
@@ -706,7 +707,7 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     return spec
 
 
-def _worst(table: Any, source: str) -> dict:
+def _worst(table: Any, source: str, vehicle: str | None = None) -> dict:
     if not isinstance(table, dict):
         raise ScenarioError(f"{source}: worst = {table!r} is not allowed: expected a table "
                             "{metric = NAME, order = 'max', count = 5}")
@@ -715,7 +716,7 @@ def _worst(table: Any, source: str) -> dict:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key worst.{k}{_suggest(k, allowed)}; allowed: {', '.join(allowed)}")
     out = {"metric": table.get("metric"), "order": table.get("order"), "count": table.get("count", 5)}
-    known = _known_metrics()
+    known = _known_metrics(vehicle)
     if out["metric"] is not None and out["metric"] not in known:
         raise ScenarioError(f"{source}: worst.metric = {out['metric']!r} is not a metric"
                             f"{_suggest(str(out['metric']), known)}; known: {', '.join(known)}")

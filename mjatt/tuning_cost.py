@@ -135,7 +135,7 @@ def default_params(controller: str) -> tuple[str, ...]:
 
 # ------------------------------------------------------------------ helpers
 def _check_law(controller: str) -> None:
-    import controllers
+    from mjatt import controllers
 
     if controller not in DEFAULT_PARAMS:
         if controller in controllers.REGISTRY:
@@ -362,7 +362,7 @@ def tune_cost(controller: str, scenario=None, params: Sequence[str] | None = Non
     ``diverged_evaluations``, ``wall_time_s``, ``optimizer``, ``seed``, ``history`` (best per generation /
     iteration), ``evaluated`` (every simulated point in order: ``scalars``, ``cost``, ``status``), ``notes``.
     """
-    import controllers
+    from mjatt import controllers
     from mjatt.models import load_model
     from mjatt.runner import simulate
 

@@ -12,7 +12,7 @@
         fullinertia="16.571710e-6 16.655602e-6 29.261652e-6 0.830806e-6 0.718277e-6 1.800197e-6"
     (order Ixx Iyy Izz Ixy Ixz Iyz).  MuJoCo then diagonalises it and stores a rotated inertial frame
     (body_iquat); qpos/qvel still refer to the body frame, so nothing else changes.  The analytic model
-    (mjatt/analytic/quadrotor.py) takes the same 3x3 tensor.  (A diagonal-inertia LQR reproduces the
+    (mjatt/vehicles/crazyflie/analytic.py) takes the same 3x3 tensor.  (A diagonal-inertia LQR reproduces the
     published K to 6.8 % of max|K|, the full tensor to 4.5 %: the paper's K evidently used it.)
     The geoms below are drawing only: inertiafromgeom="false", the <inertial> is the whole story.
 
@@ -31,7 +31,7 @@
       force is linear in its activation (gain * act), so f = K_F Omega^2 with a lagged Omega would need a
       user callback.  Linearised about hover both lags are the same first-order lag with T_rot
       (delta f = 2 K_F Omega_h delta Omega); they differ only at large thrust changes.
-      mjatt/analytic/quadrotor.py implements both (lag="thrust" matches this file, lag="omega" is eq 6).
+      mjatt/vehicles/crazyflie/analytic.py implements both (lag="thrust" matches this file, lag="omega" is eq 6).
     * T_rot = 0.05 s (Table II) as dyntype="filter", not "filterexact": under the RK4 integrator MuJoCo
       4.0.1 integrates a "filter" activation with RK4 itself (4th order), while "filterexact" is fed the
       RK4-averaged act_dot and applies the exponential decay again, making the lag first-order accurate

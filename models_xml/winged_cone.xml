@@ -7,13 +7,13 @@
   World: x north (the initial flight direction), y west, z up; the altitude H is world z.
   Body frame (FLU): x forward through the nose, y out of the LEFT wing, z up; the body origin is the
   centre of mass.  The paper's aerospace axes (FRD: x forward, y right, z down) are diag(1, -1, -1) of
-  these; mjatt/hypersonic/aero.py is the one place for the frames and signs (p = w_x, q = -w_y, r = -w_z).
+  these; mjatt/vehicles/winged_cone/aero.py is the one place for the frames and signs (p = w_x, q = -w_y, r = -w_z).
 
   Mass and inertia (Table 1): m0 = 63 500 kg, J_x = 637 234, J_y = J_z = 6 101 181 kg m^2 (principal
   about the body axes; diag(1, -1, -1) leaves a diagonal tensor unchanged).  inertiafromgeom="false":
   the geoms below are drawing only (primitives, so the Rerun 3-D view shows them), no mass, no contacts.
 
-  Aerodynamics: NOT in MuJoCo.  mjatt/hypersonic/callback.py computes the polynomial aerodynamics at
+  Aerodynamics: NOT in MuJoCo.  mjatt/vehicles/winged_cone/callback.py computes the polynomial aerodynamics at
   every RK4 stage in mjcb_passive (installed per run by the adapter's session) and adds the wrench to
   qfrc_passive with mj_applyFT.  The force acts at the site "aero_centre", x_cg = 4.467 m AHEAD of the
   CoM: r x F = (x_cg, 0, 0) x F gives the pitch transfer term +x_cg (D sin(alpha) + L cos(alpha)) of

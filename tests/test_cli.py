@@ -56,7 +56,7 @@ BAD = [
     (["run", "satellite-pd", "--out", "x.txt"], "must end in .rrd"),
     (["run", "satellite-pd", "--set", "nokeyvalue"], "KEY=VALUE"),
     (["inspect", "/nonexistent.rrd"], "does not exist"),
-    (["crosscheck", "rocket"], "allowed: satellite, crazyflie, hypersonic"),
+    (["crosscheck", "rocket"], "allowed: crazyflie, satellite, winged_cone"),
     (["frobnicate"], "invalid choice"),
     (["tune", "satellite", "--method", "cost"], "needs --controller"),
     (["tune", "satellite", "--method", "cost", "--controller", "pdsmc"], "did you mean 'pd_smc'"),

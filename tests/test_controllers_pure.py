@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers import REGISTRY
-from controllers.pd import QuaternionPD
+from mjatt.controllers import REGISTRY
+from mjatt.controllers.pd import QuaternionPD
 from mjatt.euler import EulerSingularityError
-from mjatt.state import AttitudeState
+from mjatt.vehicles.satellite.state import AttitudeState
 
 CONTROLLERS = Path(__file__).resolve().parent.parent / "controllers"
 
@@ -24,7 +24,7 @@ def test_no_mujoco_import_in_source():
 
 
 def test_importing_and_computing_loads_no_simulator():
-    code = ("import sys, numpy as np, controllers; from mjatt.state import AttitudeState;"
+    code = ("import sys, numpy as np; from mjatt import controllers; from mjatt.vehicles.satellite.state import AttitudeState;"
             "c = controllers.make('pd'); c.compute(0.0, AttitudeState(0.0, np.array([1.,0,0,0]), np.zeros(3), np.zeros(3)));"
             "assert 'mujoco' not in sys.modules and 'rerun' not in sys.modules, sorted(sys.modules)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
@@ -32,35 +32,22 @@ def test_importing_and_computing_loads_no_simulator():
 
 
 def test_every_law_follows_the_protocol():
-    """Every registered law: reset(), compute(t, state) → a finite command of its vehicle's width."""
-    import controllers
-    from controllers.quadrotor import QuadrotorState
+    """Every registered law: reset(), compute(t, state) → a finite command of its vehicle's width, on the
+    typed state its vehicle declares (``Vehicle.sample_state``)."""
+    from mjatt import controllers, vehicles
 
-    state = AttitudeState(0.0, np.array([0.5, 0.5, 0.5, 0.5]), np.array([0.02, -0.07, 0.05]), np.zeros(3))
-    quad = QuadrotorState(0.0, np.array([0.1, -0.1, 0.9]), np.zeros(3), np.array([0.99, 0.05, -0.05, 0.1]),
-                          np.array([0.1, -0.2, 0.05]))
     for name, (cls, doc) in REGISTRY.items():
+        vehicle = vehicles.get(controllers.vehicle_of(name))
+        state = vehicle.get("sample_state")()
         c = controllers.make(name, sample_time=0.01)
         c.reset()
-        if controllers.vehicle_of(name) == "winged_cone":
-            from controllers.hypersonic import HypersonicState
-
-            hs = HypersonicState(0.0, np.array([0.14, 0.0, 0.0]), np.zeros(3), 2500.0, 0.0, 0.0, 33528.0,
-                                 np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]))
-            u = c.compute(0.0, hs)
-            assert np.shape(u) == (3,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
-            continue
-        if controllers.vehicle_of(name) == "crazyflie":
-            u = c.compute(0.0, quad)
-            assert np.shape(u) == (4,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
-            continue
         try:
             u = c.compute(0.0, state)
-        except EulerSingularityError:  # Euler-angle laws (paper 002): this state is exactly ψ = 90°
+        except EulerSingularityError:  # Euler-angle laws (paper 002): the sample state is exactly ψ = 90°
             c.reset()
-            u = c.compute(0.0, AttitudeState(0.0, np.array([0.9, 0.1, 0.3, 0.3]), state.omega,
-                                             state.h_w))
-        assert np.shape(u) == (3,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
+            u = c.compute(0.0, AttitudeState(0.0, np.array([0.9, 0.1, 0.3, 0.3]), state.omega, state.h_w))
+        width = vehicle.adapter_cls.COMMAND_WIDTH
+        assert np.shape(u) == (width,) and np.all(np.isfinite(u)) and isinstance(c.telemetry, dict), name
         assert doc and cls.__doc__
 
 

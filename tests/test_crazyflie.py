@@ -10,16 +10,16 @@ import numpy as np
 import pytest
 
 import mjatt.rotations as rot
-from controllers.base import ParamError
-from controllers.quadrotor import (ARM, ARM_LENGTH, GRAVITY, HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, KAPPA, KF,
+from mjatt.controllers.base import ParamError
+from mjatt.controllers.quadrotor import (ARM, ARM_LENGTH, GRAVITY, HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, KAPPA, KF,
                                    LQR_Q, LQR_R, MASS, OMEGA_MAX, PUBLISHED_K, PUBLISHED_POLES, T_ROT, THRUST_MAX,
                                    OpenLoopThrust, QuadLQR, QuadPD, QuadrotorState, QuadSMC, allocate,
-                                   eq11_matrix, euler_rates, euler_to_quat, hover_linearisation, inertia_matrix,
-                                   lqr_gain, mix, mixer_matrix, quat_to_euler, rotation_zyx, unmix)
-from controllers.trajectories import Hover, Square, Step
-from mjatt.analytic.quadrotor import quad_rhs, simulate_quadrotor
+                                   eq11_matrix, euler_rates, euler_zyx_to_quat, hover_linearisation, inertia_matrix,
+                                   lqr_gain, mix, mixer_matrix, quat_to_euler_zyx, rotation_zyx, unmix)
+from mjatt.controllers.trajectories import Hover, Square, Step
+from mjatt.vehicles.crazyflie.analytic import quad_rhs, simulate_quadrotor
 from mjatt.disturbances import NoiseTorque
-from mjatt.quad_disturbance import BandLimitedWhiteNoise, simulink_sigma
+from mjatt.disturbances.band_limited import BandLimitedWhiteNoise, simulink_sigma
 from mjatt.resources import models_dir
 
 ROTORS = ("rotor1", "rotor2", "rotor3", "rotor4")
@@ -124,7 +124,7 @@ def test_qfrc_actuator_is_the_eq4_mixer(model, attitude):
     """Unit thrust on rotor i: qfrc_actuator = (R e₃, M[1:, i]) — world force, body torque about the CoM."""
     m = model
     d = mujoco.MjData(m)
-    q = euler_to_quat(*attitude)
+    q = euler_zyx_to_quat(*attitude)
     M = mixer_matrix()
     ids = _rotor_ids(m)
     for i in range(4):
@@ -210,15 +210,15 @@ def test_euler_convention_is_eq13():
     rng = np.random.default_rng(2)
     for _ in range(20):
         e = rng.uniform([-3, -1.4, -3], [3, 1.4, 3])
-        q = euler_to_quat(*e)
+        q = euler_zyx_to_quat(*e)
         np.testing.assert_allclose(rotation_zyx(*e), rot.to_matrix(q), atol=1e-14)
-        np.testing.assert_allclose(quat_to_euler(q), e, atol=1e-12)
-        np.testing.assert_allclose(quat_to_euler(q[None, :])[0], e, atol=1e-12)  # array path
+        np.testing.assert_allclose(quat_to_euler_zyx(q), e, atol=1e-12)
+        np.testing.assert_allclose(quat_to_euler_zyx(q[None, :])[0], e, atol=1e-12)  # array path
         # eq 3 against a finite difference of the angles under q̇ = ½ q ⊗ (0, ω)
         w = rng.normal(size=3)
         h = 1e-6
         dq = 0.5 * rot.qmul(q, np.concatenate([[0.0], w]))
-        fd = (quat_to_euler(rot.normalize(q + h * dq)) - quat_to_euler(rot.normalize(q - h * dq))) / (2 * h)
+        fd = (quat_to_euler_zyx(rot.normalize(q + h * dq)) - quat_to_euler_zyx(rot.normalize(q - h * dq))) / (2 * h)
         np.testing.assert_allclose(euler_rates(e, w), fd, atol=1e-6)
 
 
@@ -280,7 +280,7 @@ def test_hover_linearisation_against_the_analytic_rhs():
     eps = 1e-7
     for idx, angle in ((7, "theta"), (6, "phi")):
         e = [eps, 0, 0] if angle == "phi" else [0, eps, 0]
-        y = np.concatenate([[0, 0, 1], [0, 0, 0], euler_to_quat(*e), [0, 0, 0], np.full(4, HOVER_THRUST)])
+        y = np.concatenate([[0, 0, 1], [0, 0, 0], euler_zyx_to_quat(*e), [0, 0, 0], np.full(4, HOVER_THRUST)])
         acc = f(0.0, y, np.full(4, HOVER_THRUST), np.zeros(3))[3:6]
         np.testing.assert_allclose(acc[:2] / eps, A[3:5, idx], rtol=1e-6, atol=1e-9)
     for i in range(4):
@@ -331,7 +331,7 @@ def test_saturations_are_reported():
 def test_smc_eq21_uses_iz():
     """A pure yaw error at rest: U4 = I_z k_ψ s/(|s| + ε), s = λ e (eq 21 with the corrected I_z)."""
     e = 0.02
-    st = QuadrotorState(0.0, np.array([0.0, 0.0, 1.0]), np.zeros(3), euler_to_quat(0, 0, -e), np.zeros(3))
+    st = QuadrotorState(0.0, np.array([0.0, 0.0, 1.0]), np.zeros(3), euler_zyx_to_quat(0, 0, -e), np.zeros(3))
     smc = QuadSMC(Hover(), limits=False)
     smc.compute(0.0, st)
     s = 4.0 * e
@@ -411,7 +411,7 @@ def test_analytic_matches_mujoco_open_loop(model):
     dang = rot.error_angle(rot.attitude_error(mj["quat"], an.quat)).max()
     dw = np.abs(mj["omega"] - an.omega).max()
     dact = np.abs(mj["act"] - an.thrust).max()
-    tilt = np.degrees(np.abs(quat_to_euler(mj["quat"][-1])).max())
+    tilt = np.degrees(np.abs(quat_to_euler_zyx(mj["quat"][-1])).max())
     print(f"\nopen loop 1 s (excursion {np.abs(mj['pos'] - mj['pos'][0]).max():.3f} m, {tilt:.1f}° max angle): "
           f"max |Δpos| = {dpos:.1e} m, attitude {dang:.1e} rad, |Δω| = {dw:.1e} rad/s, |Δf| = {dact:.1e} N")
     assert np.abs(mj["pos"] - mj["pos"][0]).max() > 0.05 and tilt > 5  # it really moved
@@ -449,7 +449,7 @@ def test_closed_loop_step_converges(model, law):
     out = _mujoco_run(m, law(ref), times)
     target = np.array(ref.stop)
     err = np.linalg.norm(out["pos"] - target, axis=1)
-    yaw_err = abs(quat_to_euler(out["quat"][-1])[2] - 0.2)
+    yaw_err = abs(quat_to_euler_zyx(out["quat"][-1])[2] - 0.2)
     overshoot = max(0.0, (out["pos"][:, 0].max() - 0.3) / 0.3)
     print(f"\n{law.__name__} step: |e| at 3 s = {err[3000]:.2e} m, at 8 s = {err[-1]:.2e} m, "
           f"yaw error {yaw_err:.1e} rad, x overshoot {overshoot:.1%}")

@@ -13,7 +13,7 @@ import pytest
 
 from mjatt.compare_crazyflie import (ACCEPT_MAX, ACCEPT_RMS, SETTLING_SPREAD, compare_crazyflie,
                                      format_compare_crazyflie, lqr_reproduction, run_metrics)
-from mjatt.crosscheck_crazyflie import (TARGETS, compare_crazyflie_engines, format_crosscheck_crazyflie,
+from mjatt.vehicles.crazyflie.crosscheck import (TARGETS, compare_crazyflie_engines, format_crosscheck_crazyflie,
                                         open_loop_scenario)
 from mjatt.inspect import read_recording
 from mjatt.runner import simulate

@@ -10,8 +10,8 @@ import json
 import numpy as np
 import pytest
 
-from mjatt.analytic.satellite import simulate_analytic
-from mjatt.crosscheck import TARGETS, compare_satellite, crosscheck_satellite, format_crosscheck
+from mjatt.vehicles.satellite.analytic import simulate_analytic
+from mjatt.vehicles.satellite.crosscheck import TARGETS, compare_satellite, crosscheck_satellite, format_crosscheck
 from mjatt.rotations import rotate
 from mjatt.scenario import load_scenario, scenario_from_dict
 

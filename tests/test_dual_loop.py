@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 
-import controllers
-from controllers.dual_loop import DualLoopISMC, EulerRatePD, EulerSMC, outer_loop, switch
+from mjatt import controllers
+from mjatt.controllers.dual_loop import DualLoopISMC, EulerRatePD, EulerSMC, outer_loop, switch
 from mjatt.euler import (EulerSingularityError, body_rates, body_rates_matrix, body_rates_matrix_dot, euler_rates,
                          euler_rates_matrix, euler_to_matrix, euler_to_quat, quat_to_euler, wrap_angle)
-from mjatt.references import EulerCosine
+from mjatt.vehicles.satellite.references import EulerCosine
 from mjatt.rotations import from_axis_angle, qconj, qmul, to_matrix
-from mjatt.state import AttitudeState
+from mjatt.vehicles.satellite.state import AttitudeState
 
 RNG = np.random.default_rng(20250002)
 J_PAPER = np.diag([20.0, 17.0, 15.0])
@@ -250,7 +250,7 @@ SCENARIOS = ("dual-loop-ismc", "dual-loop-smc", "dual-loop-pd")
 
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_scenario_crosschecks_mujoco_vs_analytic(name):
-    from mjatt.crosscheck import compare_satellite
+    from mjatt.vehicles.satellite.crosscheck import compare_satellite
     from mjatt.scenario import load_scenario
 
     r = compare_satellite(load_scenario(name, overrides=["duration=2.0"]))

@@ -38,5 +38,5 @@ def test_satellite_action_is_the_wheel_command():
 
 
 def test_unknown_environment():
-    with pytest.raises(ValueError, match="allowed: satellite, crazyflie"):
+    with pytest.raises(ValueError, match="allowed: crazyflie, satellite"):
         envs.load("rocket")

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from controllers.fractional import GrunwaldLetnikov, Oustaloup, gl_weights
+from mjatt.controllers.fractional import GrunwaldLetnikov, Oustaloup, gl_weights
 
 
 def run_scalar(op, f, h, t_end=1.0):

@@ -13,7 +13,11 @@ forms, the papers' tables); here only "nothing moved" is asserted, to the last b
 The digests hold for one machine's floating point (MuJoCo's C and numpy's kernels); CI runs on the
 developers' machine.  Regenerate only when a change of numbers is intended and explained in its commit::
 
-    python tests/test_golden.py --write
+    python tests/test_golden.py --write      # every entry anew
+    python tests/test_golden.py --add        # only scenarios and scenes that have no entry yet
+
+An entry added with ``--add`` pins a *new* scenario or scene from the day it was added (its numbers are
+checked independently elsewhere, e.g. the mixed scene against each vehicle's single run).
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: shortened horizons per vehicle [s]; winged-cone runs move their uncertainty window and α ramp into it
 DURATION = {"satellite": 5.0, "crazyflie": 3.0, "winged_cone": 3.0}
-WINGED_CONE_SHORT = ["initial.uncertainty_start=1.0", "initial.uncertainty_stop=2.0",
+WINGED_CONE_SHORT = ["plant.uncertainty_start=1.0", "plant.uncertainty_stop=2.0",
                      "reference.t_start=0.5", "reference.t_ramp=1.0"]
 SCENE_DURATION = 3.0
 
@@ -64,19 +68,20 @@ def _summary(result) -> dict:
             "signals": {k: _digest(v) for k, v in sorted(result.signals.items())}}
 
 
-def scenario_case(name: str) -> dict:
+def scenario_case(name: str, out: Path | None = None) -> dict:
+    """The golden summary of shipped scenario ``name`` (shortened); a recording at ``out`` if given."""
     from mjatt.runner import simulate
     from mjatt.scenario import load_scenario
 
     vehicle = load_scenario(name).vehicle
-    vehicle = {"hypersonic": "winged_cone"}.get(vehicle, vehicle)
     overrides = [f"duration={DURATION[vehicle]!r}"]
     if vehicle == "winged_cone":
         overrides += WINGED_CONE_SHORT
-    return _summary(simulate(load_scenario(name, overrides=overrides), progress=False))
+    result = simulate(load_scenario(name, overrides=overrides), progress=False, out=out)
+    return _summary(result) | {"_metrics": result.metrics}
 
 
-def scene_case(name: str) -> dict:
+def scene_case(name: str, out: Path | None = None) -> dict:
     from mjatt.scene import load_scene, simulate_scene
 
     text = (ROOT / "mjatt" / "scenes" / f"{name}.toml").read_text(encoding="utf-8")
@@ -85,8 +90,27 @@ def scene_case(name: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / f"{name}.toml"
         path.write_text(text, encoding="utf-8")
-        result = simulate_scene(load_scene(path), progress=False)
-    return {"status": result.status, "vehicles": {v: _summary(r) for v, r in sorted(result.runs.items())}}
+        result = simulate_scene(load_scene(path), progress=False, out=out)
+    return {"status": result.status,
+            "vehicles": {v: _summary(r) | {"_metrics": r.metrics} for v, r in sorted(result.runs.items())}}
+
+
+def _same_metrics(a: dict, b: dict) -> bool:
+    return a.keys() == b.keys() and all(_num(a[k]) == _num(b[k]) for k in a)
+
+
+def _check_recording(path: Path, runs: dict) -> None:
+    """``mjatt inspect``'s reading of the run's recording: every vehicle's stored metrics and the metrics
+    recomputed from its logged signals equal the run's own, bit for bit."""
+    from mjatt.inspect import read_recording
+
+    rec = read_recording(path)
+    assert rec.run_info.get("status") in ("completed", "diverged")
+    assert {tr.name for tr in rec.tracks} == set(runs) or len(runs) == 1
+    for tr in rec.tracks:
+        want = runs[tr.name] if tr.name in runs else next(iter(runs.values()))
+        assert _same_metrics(tr.stored_metrics, want), f"{path.name}/{tr.name}: stored metrics"
+        assert _same_metrics(tr.recompute_metrics(), want), f"{path.name}/{tr.name}: recomputed metrics"
 
 
 def _load() -> dict:
@@ -109,37 +133,45 @@ def test_golden_covers_every_shipped_scenario_and_scene():
 
 
 @pytest.mark.parametrize("name", _scenario_names())
-def test_scenario_bit_identical(name):
+def test_scenario_bit_identical_and_inspectable(name, tmp_path):
+    """Golden numbers, and ``mjatt inspect`` of the run's recording recomputes the run's metrics."""
     want = _load()["scenarios"].get(name)
-    assert want is not None, f"no golden entry for scenario {name!r} (python tests/test_golden.py --write)"
-    _compare(scenario_case(name), want, name)
+    assert want is not None, f"no golden entry for scenario {name!r} (python tests/test_golden.py --add)"
+    got = scenario_case(name, out=tmp_path / "run.rrd")
+    _compare(got, want, name)
+    _check_recording(tmp_path / "run.rrd", {"_": got["_metrics"]})
 
 
 @pytest.mark.parametrize("name", _scene_names())
-def test_scene_bit_identical(name):
+def test_scene_bit_identical_and_inspectable(name, tmp_path):
     want = _load()["scenes"].get(name)
-    assert want is not None, f"no golden entry for scene {name!r} (python tests/test_golden.py --write)"
-    got = scene_case(name)
+    assert want is not None, f"no golden entry for scene {name!r} (python tests/test_golden.py --add)"
+    got = scene_case(name, out=tmp_path / "scene.rrd")
     assert got["status"] == want["status"]
     assert sorted(got["vehicles"]) == sorted(want["vehicles"])
     for v in want["vehicles"]:
         _compare(got["vehicles"][v], want["vehicles"][v], f"{name}/{v}")
+    _check_recording(tmp_path / "scene.rrd", {v: r["_metrics"] for v, r in got["vehicles"].items()})
 
 
-def _write() -> None:
-    out = {"scenarios": {}, "scenes": {}}
+def _write(only_missing: bool = False) -> None:
+    out = _load() if only_missing and GOLDEN.is_file() else {"scenarios": {}, "scenes": {}}
     for name in _scenario_names():
-        print("scenario", name, flush=True)
-        out["scenarios"][name] = scenario_case(name)
+        if name not in out["scenarios"]:
+            print("scenario", name, flush=True)
+            out["scenarios"][name] = {k: v for k, v in scenario_case(name).items() if k != "_metrics"}
     for name in _scene_names():
-        print("scene", name, flush=True)
-        out["scenes"][name] = scene_case(name)
+        if name not in out["scenes"]:
+            print("scene", name, flush=True)
+            case = scene_case(name)
+            out["scenes"][name] = {"status": case["status"], "vehicles": {
+                v: {k: x for k, x in r.items() if k != "_metrics"} for v, r in case["vehicles"].items()}}
     GOLDEN.parent.mkdir(exist_ok=True)
     GOLDEN.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n", encoding="utf-8")
     print(f"wrote {GOLDEN}")
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] != ["--write"]:
-        sys.exit("usage: python tests/test_golden.py --write")
-    _write()
+    if sys.argv[1:] not in (["--write"], ["--add"]):
+        sys.exit("usage: python tests/test_golden.py --write | --add")
+    _write(only_missing=sys.argv[1:] == ["--add"])

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import controllers
-from controllers.hinf import (
+from mjatt import controllers
+from mjatt.controllers.hinf import (
     DECODED,
     DalsmoEgeland,
     NonlinearHinf,
@@ -32,12 +32,12 @@ from mjatt.compare_hinf import (
     hinf_metrics,
     linear_hinf_norm,
 )
-from mjatt.crosscheck import compare_satellite
+from mjatt.vehicles.satellite.crosscheck import compare_satellite
 from mjatt.resources import scenario_path
 from mjatt.rotations import from_axis_angle, normalize, qmul
 from mjatt.runner import simulate
 from mjatt.scenario import load_scenario
-from mjatt.state import AttitudeState
+from mjatt.vehicles.satellite.state import AttitudeState
 
 J = np.array([4.0, 4.0, 7.0])
 JM = np.diag(J)

@@ -12,12 +12,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from controllers.hypersonic import (DSC_NDO, IPPDSC_NDO, NDO, PPDSC_NDO, PPSMC, AttitudeCommand, HypersonicState,
+from mjatt.controllers.hypersonic import (DSC_NDO, IPPDSC_NDO, NDO, PPDSC_NDO, PPSMC, AttitudeCommand, HypersonicState,
                                     NominalModel, PrescribedPerformance, g_s_matrix, ndo_test)
-from mjatt.hypersonic import aero
-from mjatt.hypersonic import callback as cb
+from mjatt.vehicles.winged_cone import aero
+from mjatt.vehicles.winged_cone import callback as cb
 from mjatt.models import load_model
-from mjatt.vehicles.winged_cone import WingedConeAdapter, pose_from_flight
+from mjatt.vehicles.winged_cone.adapter import WingedConeAdapter, pose_from_flight
 
 # ---- an independent transcription of shared/spec/hypersonic.md: monomials (coefficient, A, M, deflection)
 # (A = alpha in degrees, M = Mach, deflection in degrees; (A*M)^2 -> A^2 M^2 etc.)
@@ -428,7 +428,7 @@ def test_scenarios_load_and_fly():
     assert len(names) >= 19
     for n in names:
         sc = load_scenario(n)
-        assert sc.vehicle == "winged_cone" and sc.initial["uncertainty"] in ("none", "small", "large")
+        assert sc.vehicle == "winged_cone" and sc.plant["uncertainty"] in ("none", "small", "large")
     res = simulate(load_scenario("hypersonic-ippdsc-platform", overrides=["duration=1.0"]), progress=False)
     assert res.status == "completed"
     s = res.signals
@@ -459,7 +459,7 @@ def test_adapter_rejects_bad_configuration():
 
 # ---- cross-check targets --------------------------------------------------------------------------------------------
 def test_crosscheck_targets():
-    from mjatt.crosscheck_hypersonic import crosscheck_hypersonic, format_crosscheck_hypersonic
+    from mjatt.vehicles.winged_cone.crosscheck import crosscheck_hypersonic, format_crosscheck_hypersonic
 
     r = crosscheck_hypersonic(duration=1.5, sensitivity=True, cases=("free", "frozen"))
     text = format_crosscheck_hypersonic(r)

@@ -156,7 +156,7 @@ def test_reaching_time_nan_when_never_reached():
     assert math.isnan(metrics.reaching_time(t, s, tol=0.02))
 
 
-# ---- compute_all -----------------------------------------------------------------------------------
+# ---- the satellite's metric set -----------------------------------------------------------------------------------
 
 def test_compute_all_matches_the_single_indices():
     """compute_all reports exactly what the single functions give, with the configured band."""
@@ -171,7 +171,9 @@ def test_compute_all_matches_the_single_indices():
     }
     config = {"settling_signal": "error_angle", "settling_band": 0.02, "settling_mode": "relative",
               "reach_tol": 0.02}
-    out = metrics.compute_all(t, signals, config)
+    from mjatt.vehicles.satellite import metrics as satellite
+
+    out = satellite.compute_all(t, signals, config)
     assert out["itae_omega"] == metrics.itae(t, signals["omega_error"])
     assert out["itae_q"] == metrics.itae(t, signals["q_e"])
     assert out["ise_omega"] == metrics.ise(t, signals["omega_error"])
@@ -180,4 +182,5 @@ def test_compute_all_matches_the_single_indices():
     assert out["settling_time"] == metrics.settling_time(t, signals["error_angle"], 0.02)
     assert out["final_error_angle"] == pytest.approx(math.degrees(signals["error_angle"][-1]))
     assert out["reaching_time"] == metrics.reaching_time(t, signals["sliding"], 0.02)
-    assert set(out) <= set(metrics.METRIC_DOCS)
+    assert set(out) <= set(satellite.METRIC_DOCS)
+    assert satellite.satellite_metrics(t, signals, {"metrics": config}) == out

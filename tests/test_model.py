@@ -8,7 +8,7 @@ import pytest
 
 from mjatt.models import load_model
 from mjatt.resources import models_dir
-from mjatt.vehicles.satellite import DISTURBANCES, WHEELS, SatelliteAdapter
+from mjatt.vehicles.satellite.adapter import DISTURBANCES, WHEELS, SatelliteAdapter
 
 I_S = 0.7259e-4  # wheel spin inertia, thesis Table 1 [kg m^2]
 J_THESIS = np.diag([50.0, 75.0, 100.0])  # thesis Table 1 [kg m^2]
@@ -94,9 +94,9 @@ def test_adapter_spin_inertia(model):
     np.testing.assert_allclose(SatelliteAdapter(model).spin_inertia, np.full(3, I_S), rtol=1e-12)
 
 
-def test_bus_inertia_is_thesis_J(model):
+def test_inertia_is_thesis_J(model):
     """J (bus + wheel transverse inertia, without spin inertia) = diag(50, 75, 100) to 1e-9."""
-    J = SatelliteAdapter(model).bus_inertia()
+    J = SatelliteAdapter(model).inertia()
     np.testing.assert_allclose(J, J_THESIS, rtol=0, atol=1e-9)
 
 

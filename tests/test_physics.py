@@ -20,7 +20,7 @@ import pytest
 
 from mjatt import rotations as rot
 from mjatt.models import load_model
-from mjatt.vehicles.satellite import SatelliteAdapter, wheel_command
+from mjatt.vehicles.satellite.adapter import SatelliteAdapter, wheel_command
 
 J_DIAG = np.array([50.0, 75.0, 100.0])
 TAU_W = 0.1

@@ -42,7 +42,7 @@ def test_crash_mid_run_keeps_flushed_chunks(tmp_path):
     out = tmp_path / "crash.rrd"
     script = textwrap.dedent(f"""
         import os
-        from controllers.pd import QuaternionPD
+        from mjatt.controllers.pd import QuaternionPD
         from mjatt.runner import simulate
         from mjatt.scenario import load_scenario
 
@@ -69,7 +69,7 @@ def test_controller_exception_closes_recording(tmp_path):
     """An error inside a controller re-raises, and the file is closed with status 'error'."""
     import pytest
 
-    from controllers.pd import QuaternionPD
+    from mjatt.controllers.pd import QuaternionPD
 
     class Breaks(QuaternionPD):
         def compute(self, t, state):

@@ -73,7 +73,7 @@ def test_divergence_stops_with_time_and_keeps_recording(tmp_path):
 def test_inertia_scale_changes_the_plant_only():
     """[plant] inertia_scale: ω̇ = T_d / (s J) on the plant, and the caller's model is left as it was."""
     from mjatt.models import load_model
-    from mjatt.vehicles.satellite import SatelliteAdapter
+    from mjatt.vehicles.satellite.adapter import SatelliteAdapter
 
     model = load_model("satellite")
     before = model.body_inertia.copy()
@@ -88,7 +88,7 @@ def test_inertia_scale_changes_the_plant_only():
         r = simulate(sc, model=model)
         assert r.signals["omega"][-1][axis] == pytest.approx(0.5 / j_scaled, rel=1e-9)
     assert np.array_equal(model.body_inertia, before)
-    assert np.allclose(SatelliteAdapter(model).bus_inertia(), np.diag([50.0, 75.0, 100.0]))
+    assert np.allclose(SatelliteAdapter(model).inertia(), np.diag([50.0, 75.0, 100.0]))
 
 
 def test_mujoco_reset_in_the_first_period_is_a_divergence():

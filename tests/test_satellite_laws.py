@@ -4,11 +4,11 @@ disturbance rejection, robustness to inertia and the ±1 N m limit (issue 3's te
 import numpy as np
 import pytest
 
-import controllers
+from mjatt import controllers
 from mjatt.rotations import error_kinematics, from_axis_angle, normalize
 from mjatt.runner import simulate
 from mjatt.scenario import load_scenario
-from mjatt.state import AttitudeState
+from mjatt.vehicles.satellite.state import AttitudeState
 
 J = np.array([50.0, 75.0, 100.0])
 LAWS = ["pd", "pd-beta", "pd-smc", "pd-smc-rl", "pd-beta-smc", "pd-beta-smc-rl"]

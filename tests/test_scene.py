@@ -68,15 +68,65 @@ def test_four_crazyflies_fly_their_offset_squares():
     assert len({tuple(o) for o in origins}) == 4
 
 
-def test_mixed_gravity_is_refused(tmp_path):
-    """A satellite (0 g) and a Crazyflie (9.81 m/s²) cannot share MuJoCo's one gravity vector."""
-    scene = load_scene(_write(tmp_path, '''
+def _short_scene(tmp_path, name, duration):
+    import re
+    from mjatt.resources import scenes_dir
+
+    text = (scenes_dir() / f"{name}.toml").read_text(encoding="utf-8")
+    return load_scene(_write(tmp_path, re.sub(r"(?m)^duration\s*=.*$", f"duration = {duration!r}", text),
+                             f"{name}.toml"))
+
+
+def test_mixed_scene_each_vehicle_flies_as_alone(tmp_path):
+    """Satellite (model without gravity), Crazyflie (9.81 m/s²) and winged cone (its own g(H) in its
+    callback) in one world: the world has the Crazyflie's gravity, the other two are compensated body by
+    body (gravcomp = 1), and every logged state signal equals the vehicle's own single run to 1e-12
+    (relative to the signal's magnitude, at least 1)."""
+    import mujoco
+
+    scene = _short_scene(tmp_path, "mixed-fleet", 3.0)
+    model = compose(scene)
+    assert np.allclose(model.opt.gravity, [0.0, 0.0, -9.81])
+    for b in range(1, model.nbody):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b)
+        if model.body_mass[b] == 0.0:  # an attachment frame: gravity has nothing to act on
+            continue
+        if name.startswith(("satellite/", "winged_cone/")):
+            assert model.body_gravcomp[b] == 1.0, name
+        if name.startswith("crazyflie/"):
+            assert model.body_gravcomp[b] == 0.0, name
+    result = simulate_scene(scene)
+    assert result.status == "completed"
+    from mjatt import vehicles
+
+    for v in scene.vehicles:
+        alone = simulate(v["scenario"])
+        together = result.runs[v["name"]]
+        assert alone.status == together.status == "completed"
+        for sig in vehicles.adapter(v["scenario"].vehicle).SIGNALS:
+            a, b = alone.signals[sig], together.signals[sig]
+            # the winged cone's aerodynamic outputs (forces ~5e5 N, moments ~2e6 N m, q̄) are not state:
+            # polynomials of the state, they magnify its last-bit differences (measured 1.3e-12 relative)
+            tol = 1e-11 if sig in ("aero_force", "aero_moment", "mach_qbar") else 1e-12
+            assert np.abs(a - b).max() <= tol * max(1.0, np.abs(a).max()), (v["name"], sig)
+        assert alone.metrics.keys() == together.metrics.keys()
+
+
+def test_conflicting_gravity_is_refused(tmp_path):
+    """Two vehicles whose models have different non-zero gravity cannot share MuJoCo's one vector."""
+    from mjatt.resources import model_path
+
+    moon = tmp_path / "crazyflie_moon.xml"
+    moon.write_text(model_path("crazyflie").read_text().replace('gravity="0 0 -9.81"', 'gravity="0 0 -1.62"'))
+    assert "-1.62" in moon.read_text()
+    scene = load_scene(_write(tmp_path, f'''
 [[vehicles]]
-name = "sat"
-scenario = "satellite-pd"
-[[vehicles]]
-name = "cf"
+name = "earth"
 scenario = "crazyflie-pd-hover"
+[[vehicles]]
+name = "moon"
+scenario = "crazyflie-pd-hover"
+set = ['model="{moon}"']
 '''))
     with pytest.raises(ScenarioError, match="one gravity vector"):
         compose(scene)

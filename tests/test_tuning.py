@@ -36,8 +36,8 @@ def design():
 
 
 def test_thesis_constants_match_the_pd_law():
-    from controllers.pd import THESIS_KD as PD_KD
-    from controllers.pd import THESIS_KP as PD_KP
+    from mjatt.controllers.pd import THESIS_KD as PD_KD
+    from mjatt.controllers.pd import THESIS_KP as PD_KP
 
     assert THESIS_KP == PD_KP and THESIS_K_D == PD_KD
     pdbeta = pytest.importorskip("controllers.pdbeta")

@@ -1,7 +1,7 @@
 """MuJoCo versus the analytic model (paper 001 eq 1–6), for the Crazyflie 2.0.
 
 Three cases, each run in MuJoCo (:func:`mjatt.runner.simulate`, no recording) and in
-:func:`mjatt.analytic.quadrotor.simulate_quadrotor` (scipy DOP853, rtol 1e-12) with the same sample
+:func:`mjatt.vehicles.crazyflie.analytic.simulate_quadrotor` (scipy DOP853, rtol 1e-12) with the same sample
 instants (``scenario.sample_times()``), initial state (``scenario.initial``; thrust lag state m g/4
 per rotor unless the scenario sets it), a fresh controller of the same law (``scenario.make_controller()``
 — the cascades keep backward differences of the desired angles, so each engine needs its own), the same
@@ -42,8 +42,8 @@ import time
 import mujoco
 import numpy as np
 
-from controllers.quadrotor import mixer_matrix
-from mjatt.analytic.quadrotor import simulate_quadrotor
+from mjatt.controllers.quadrotor import mixer_matrix
+from mjatt.vehicles.crazyflie.analytic import simulate_quadrotor
 from mjatt.disturbances import sample_all
 from mjatt.rotations import attitude_error, error_angle
 from mjatt.runner import prepare_plant, simulate
@@ -89,7 +89,7 @@ def model_params(model: mujoco.MjModel, adapter, saturation: bool = True) -> dic
     """The analytic model's keyword arguments, read from a compiled (prepared) Crazyflie model.
 
     mass = the body subtree's mass, inertia = the full 3×3 tensor about the CoM in the body frame
-    (``adapter.bus_inertia()``; diagonal for the shipped model), arm = |x| = |y| of the rotor sites,
+    (``adapter.inertia()``; diagonal for the shipped model), arm = |x| = |y| of the rotor sites,
     κ = |gear[5]|, T_rot per rotor from ``dynprm[0]``, g = −gravity_z, thrust clip = the rotors'
     ctrlrange (None without saturation).  Raises ValueError if the model is not the symmetric eq 4
     layout the analytic mixer assumes (checked against the adapter's mixer built from sites and gears).
@@ -108,7 +108,7 @@ def model_params(model: mujoco.MjModel, adapter, saturation: bool = True) -> dic
     rng = model.actuator_ctrlrange[ids]
     if saturation and not np.allclose(rng, rng[0]):
         raise ValueError("rotor ctrlranges differ: the analytic model takes one thrust clip")
-    return {"mass": float(adapter.mass), "inertia": adapter.bus_inertia(), "arm": arm, "kappa": kappa,
+    return {"mass": float(adapter.mass), "inertia": adapter.inertia(), "arm": arm, "kappa": kappa,
             "t_rot": model.actuator_dynprm[ids, 0].copy(), "gravity": float(adapter.gravity),
             "thrust_limit": (float(rng[0, 0]), float(rng[0, 1])) if saturation else None}
 

@@ -13,12 +13,12 @@ the scenario enforces one; T_w = −T is the wheel motor command (the sign conve
 
 This form is exact for rigid axisymmetric wheels when J is the bus inertia *including* the wheels'
 transverse inertia but *not* their spin-axis inertia.  **J and τ_w are parameters here**: the
-cross-check (:mod:`mjatt.crosscheck`) takes them from the MJCF through
-``SatelliteAdapter(model).bus_inertia()`` and ``.wheel_tau``, so the analytic model follows the model
+cross-check (:mod:`mjatt.vehicles.satellite.crosscheck`) takes them from the MJCF through
+``SatelliteAdapter(model).inertia()`` and ``.wheel_tau``, so the analytic model follows the model
 file rather than the thesis's rounded diag(50, 75, 100).  This module itself imports no simulator.
 
 The run mirrors :func:`mjatt.runner.simulate`: the controller (a fresh instance, ``reset()``) is
-sampled at the scenario's control instants (:meth:`mjatt.scenario.Scenario.sample_times`) with :class:`mjatt.state.AttitudeState`, its
+sampled at the scenario's control instants (:meth:`mjatt.scenario.Scenario.sample_times`) with :class:`mjatt.vehicles.satellite.state.AttitudeState`, its
 torque and the disturbance table (:func:`mjatt.disturbances.sample_all`, the scenario's seed) are
 held over each control period, and eq 11 is integrated segment by segment with DOP853.  The
 quaternion is *not* renormalised (its norm error is reported in ``AnalyticResult.quat_norm_error``).
@@ -32,7 +32,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from mjatt.disturbances import sample_all, split
-from mjatt.state import AttitudeState
+from mjatt.vehicles.satellite.state import AttitudeState
 
 __all__ = ["AnalyticResult", "simulate_analytic", "eq11_rhs"]
 
@@ -85,7 +85,7 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
             disturbances, saturation flag, controller).
         controller: overrides the scenario's law; it is ``reset()`` here.  Pass a *fresh* object, not
             the one a MuJoCo run used, if the law has memory.
-        inertia: J (3×3) [kg m²] — the bus inertia the MJCF implies (``SatelliteAdapter.bus_inertia``).
+        inertia: J (3×3) [kg m²] — the bus inertia the MJCF implies (``SatelliteAdapter.inertia``).
         wheel_tau: τ_w per wheel (3,) [s] (``SatelliteAdapter.wheel_tau``).
         torque_limit: (3, 2) [lo, hi] body-torque clip [N m]; required when ``scenario.saturation``
             (``SatelliteAdapter.torque_limit``).  ``limits.max_rate`` is checked as in the runner.

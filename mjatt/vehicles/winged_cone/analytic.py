@@ -1,5 +1,5 @@
 """Independent reference for the winged cone: the 6-DOF equations in flight-path variables, scipy-integrated
-(no MuJoCo), with the same aerodynamics (:func:`mjatt.hypersonic.aero.aero_wrench`).
+(no MuJoCo), with the same aerodynamics (:func:`mjatt.vehicles.winged_cone.aero.aero_wrench`).
 
 State y = (V, γ, χ, α, β, μ, p, q, r, x_N, y_E, H, δe, δa, δr): flat, non-rotating Earth, g(H) down,
 no thrust (as eq 1).  With the aerodynamic force written in wind axes (−D, Y, −L) (exactly: the body
@@ -37,8 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from controllers.hypersonic import HypersonicState
-from mjatt.hypersonic import aero
+from mjatt.vehicles.winged_cone.state import HypersonicState
+from mjatt.vehicles.winged_cone import aero
 
 __all__ = ["HypersonicAnalyticResult", "hypersonic_rhs", "simulate_hypersonic", "quat_from_flight"]
 

@@ -1,7 +1,7 @@
 """MuJoCo versus the analytic model (thesis eq 11), for the satellite.
 
 Two cases, each run in MuJoCo (:func:`mjatt.runner.simulate`, no recording) and in
-:func:`mjatt.analytic.satellite.simulate_analytic` with the same sample instants, controller type,
+:func:`mjatt.vehicles.satellite.analytic.simulate_analytic` with the same sample instants, controller type,
 disturbance table and limits, and with J and τ_w taken from the compiled MJCF through the adapter:
 
 * ``open_loop``: thesis Table 1 initial state, the default sinusoids of ``controllers/open_loop.py``;
@@ -26,7 +26,7 @@ import time
 import mujoco
 import numpy as np
 
-from mjatt.analytic.satellite import simulate_analytic
+from mjatt.vehicles.satellite.analytic import simulate_analytic
 from mjatt.models import load_model
 from mjatt.rotations import error_angle, qconj, qmul
 from mjatt.runner import prepare_plant, simulate
@@ -59,7 +59,7 @@ def compare_satellite(scenario, model=None) -> dict:
     t1 = time.perf_counter()
     if mj.status != "completed":
         raise RuntimeError(f"MuJoCo run of {scenario.name!r} did not complete: {mj.message}")
-    an = simulate_analytic(scenario, inertia=adapter.bus_inertia(), wheel_tau=adapter.wheel_tau,
+    an = simulate_analytic(scenario, inertia=adapter.inertia(), wheel_tau=adapter.wheel_tau,
                            torque_limit=adapter.torque_limit)
     t2 = time.perf_counter()
     s = mj.signals

@@ -12,7 +12,7 @@ order (``xfrc_applied`` set once per step would be held over the stages: first o
   empties (and called for models we do not know).
 * :class:`WingedConeAero` is the handler: from the body's own MuJoCo state (free-joint velocity,
   orientation, altitude = world z of the CoM, surface deflections = ``data.act``) it computes α, β, V,
-  Mach, q̄ and the polynomial wrench (:mod:`mjatt.hypersonic.aero`) and adds it with ``mj_applyFT``:
+  Mach, q̄ and the polynomial wrench (:mod:`mjatt.vehicles.winged_cone.aero`) and adds it with ``mj_applyFT``:
   the force at the site ``aero_centre`` (transfer = "site": the transfer moment arises from r × F), or
   at the CoM with the moments about the CoM ("eq1", "none").
 
@@ -28,7 +28,7 @@ Flight modes:
   The airspeed seen by the aerodynamics is the body's actual velocity (constant), the altitude its
   actual z (constant for γ = 0).
 
-Plant uncertainty (:class:`mjatt.hypersonic.aero.Uncertainty`, evaluated at each stage's time): the
+Plant uncertainty (:class:`mjatt.vehicles.winged_cone.aero.Uncertainty`, evaluated at each stage's time): the
 coefficient and density factors go into the wrench; a factor s on the inertia (J' = s J, all axes) is
 realised exactly by scaling the total moment about the CoM by 1/s: J' ω̇ + ω × J' ω = M is
 J ω̇ + ω × J ω = M / s.  The external disturbance moment (:meth:`WingedConeAero.set_moment`, FRD body
@@ -43,7 +43,8 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from mjatt.hypersonic import aero
+from mjatt.errors import CallbackError
+from mjatt.vehicles.winged_cone import aero
 
 __all__ = ["installed", "install", "remove", "active_models", "WingedConeAero", "FLIGHT_MODES", "CallbackError"]
 
@@ -53,8 +54,6 @@ _handlers: dict[int, list[Callable]] = {}
 _previous: list = []  # [callback installed before ours] while ours is installed
 
 
-class CallbackError(RuntimeError):
-    """Misuse of the per-model callback registry (e.g. a model registered twice)."""
 
 
 def _dispatch(m, d) -> None:
@@ -134,8 +133,11 @@ class WingedConeAero:
         self.site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + "aero_centre")
         if self.body < 0 or self.site < 0:
             raise ValueError("model needs a body 'winged_cone' and a site 'aero_centre'")
-        jnt = model.body_jntadr[self.body]
-        if jnt < 0 or model.jnt_type[jnt] != mujoco.mjtJoint.mjJNT_FREE:
+        root = self.body  # the free joint: on the body, or on a scene's attachment frame above it
+        while root > 0 and model.body_jntnum[root] == 0:
+            root = int(model.body_parentid[root])
+        jnt = model.body_jntadr[root]
+        if root <= 0 or model.jnt_type[jnt] != mujoco.mjtJoint.mjJNT_FREE:
             raise ValueError("body 'winged_cone' needs a free joint")
         self.dof = int(model.jnt_dofadr[jnt])
         acts = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + n)
@@ -147,8 +149,8 @@ class WingedConeAero:
         lever = model.site_pos[self.site]
         if not np.allclose(lever, [config.x_cg, 0.0, 0.0]) and config.transfer == "site":
             raise ValueError(f"site 'aero_centre' at {lever.tolist()} but the config's x_cg = {config.x_cg}")
-        if np.any(model.opt.gravity != 0):
-            raise ValueError("opt.gravity must be 0: the callback applies g(H)")
+        if np.any(model.opt.gravity != 0) and model.body_gravcomp[self.body] != 1.0:
+            raise ValueError("opt.gravity must be 0 (or compensated by gravcomp = 1): the callback applies g(H)")
         self.moment_frd = np.zeros(3)  # external disturbance moment (l, m, n) [N m], FRD
         self._zero = np.zeros(3)
         self.calls = 0

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from controllers.quadrotor import (ARM, GRAVITY, INERTIA, KAPPA, KF, MASS, T_ROT, THRUST_MAX, QuadrotorState,
-                                   mixer_matrix, quat_to_euler)
+from mjatt.controllers.quadrotor import (ARM, GRAVITY, INERTIA, KAPPA, KF, MASS, T_ROT, THRUST_MAX, QuadrotorState,
+                                   mixer_matrix, quat_to_euler_zyx)
 
 __all__ = ["QuadAnalyticResult", "quad_rhs", "simulate_quadrotor"]
 
@@ -53,7 +53,7 @@ class QuadAnalyticResult:
     @property
     def euler(self) -> np.ndarray:
         """(N+1, 3) roll, pitch, yaw [rad] (ZYX, eq 13)."""
-        return quat_to_euler(self.quat)
+        return quat_to_euler_zyx(self.quat)
 
     @property
     def signals(self) -> dict[str, np.ndarray]:

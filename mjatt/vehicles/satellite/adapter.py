@@ -18,9 +18,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from mjatt import metrics as metrics_mod
 from mjatt.rotations import attitude_error, error_angle
-from mjatt.state import AttitudeState
+from mjatt.vehicles.base import FreeBodyAdapter
+from mjatt.vehicles.satellite.state import AttitudeState
 
 __all__ = ["SatelliteAdapter", "wheel_command", "WHEELS", "DISTURBANCES"]
 
@@ -33,8 +33,6 @@ def wheel_command(body_torque: np.ndarray) -> np.ndarray:
     return -np.asarray(body_torque, dtype=float)
 
 
-class ModelError(ValueError):
-    """The MJCF does not have what the satellite adapter needs (names it)."""
 
 
 def _mat(quat) -> np.ndarray:
@@ -43,77 +41,47 @@ def _mat(quat) -> np.ndarray:
     return R.reshape(3, 3)
 
 
-def free_joint_of(model, body: int) -> tuple[int, int]:
-    """(joint id, body id) of the free joint that moves ``body``: on the body itself or, for a vehicle
-    attached into a scene (dm_control.mjcf adds the free joint to the attachment frame), on the nearest
-    ancestor.  Raises ModelError if there is none or a non-free joint sits in between."""
-    b = body
-    while b > 0:
-        for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]):
-            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
-                if b != body and not (np.allclose(model.body_pos[body], 0) and np.allclose(model.body_quat[body], [1, 0, 0, 0])):
-                    raise ModelError("the free joint's body must coincide with the vehicle body")
-                return j, b
-            raise ModelError(f"body {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)!r} needs a free joint")
-        b = model.body_parentid[b]
-    raise ModelError(f"body {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)!r} needs a free joint")
-
-
-def _id(model, kind, name):
-    i = mujoco.mj_name2id(model, kind, name)
-    if i < 0:
-        raise ModelError(f"model has no {kind.name.removeprefix('mjOBJ_').lower()} named {name!r}")
-    return i
-
-
-class SatelliteAdapter:
+class SatelliteAdapter(FreeBodyAdapter):
     """Reads and writes the satellite model's MjData.
 
     Args:
         model: a compiled ``MjModel`` with a free-jointed body ``bus``, hinge joints and actuators
-            ``wheel_x/y/z`` along the bus axes, and actuators ``disturbance_x/y/z``.
+            ``wheel_x/y/z`` along the bus axes, and actuators ``disturbance_x/y/z``
+            (the full contract: docs/models.md).
     """
 
     name = "satellite"
+    BODY = "bus"
 
     def __init__(self, model: mujoco.MjModel, prefix: str = "", name: str | None = None):
         """``prefix``: the name prefix of a vehicle attached into a scene (e.g. ``"sat3/"``);
         ``name``: the vehicle's name in recordings (default ``"satellite"``)."""
-        self.model = model
-        self.prefix = prefix
-        if name is not None:
-            self.name = name
-        bus = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + "bus")
-        free, root = free_joint_of(model, bus)
-        #: the body that carries the free joint (its pose is /world/<name> in recordings)
-        self.root_body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, root)
-        self.bus = bus
-        self.qpos_quat = slice(model.jnt_qposadr[free] + 3, model.jnt_qposadr[free] + 7)
-        self.qvel_omega = slice(model.jnt_dofadr[free] + 3, model.jnt_dofadr[free] + 6)
-        joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + w) for w in WHEELS]
+        super().__init__(model, prefix, name)
+        bus = self.bus = self.body
+        joints = self._wheel_joints()
         self.wheel_qpos = np.array([model.jnt_qposadr[j] for j in joints])
         self.wheel_qvel = np.array([model.jnt_dofadr[j] for j in joints])
         axes = np.array([model.jnt_axis[j] for j in joints])
         if not np.allclose(axes, np.eye(3)):
-            raise ModelError(f"wheel axes must be the bus x, y, z axes, got {axes.tolist()}")
+            raise self.fail(f"wheel axes must be the bus x, y, z axes, got {axes.tolist()}")
         wheel_bodies = [model.jnt_bodyid[j] for j in joints]
         for b in wheel_bodies:
             if model.body_parentid[b] != bus or not np.allclose(model.body_iquat[b], [1, 0, 0, 0]):
-                raise ModelError("wheel bodies must be children of 'bus' with axis-aligned inertia")
+                raise self.fail("wheel bodies must be children of 'bus' with axis-aligned inertia")
         #: wheel spin inertia I_s per axis [kg m^2]
         self.spin_inertia = np.array([model.body_inertia[b][i] for i, b in enumerate(wheel_bodies)])
-        self.wheel_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + w) for w in WHEELS])
+        self.wheel_act = self.actuators(WHEELS)
         lag_types = (mujoco.mjtDyn.mjDYN_FILTER, mujoco.mjtDyn.mjDYN_FILTEREXACT)
         if not np.all(np.isin(model.actuator_dyntype[self.wheel_act], lag_types)):
-            raise ModelError("wheel actuators need a first-order lag: dyntype='filter' (exact to RK4 order "
-                             "under integrator='RK4') or 'filterexact' (exact under Euler/implicit)")
+            raise self.fail("wheel actuators need a first-order lag: dyntype='filter' (exact to RK4 order "
+                            "under integrator='RK4') or 'filterexact' (exact under Euler/implicit)")
         self.act_adr = np.array([model.actuator_actadr[a] for a in self.wheel_act])
-        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + n) for n in DISTURBANCES])
+        self.dist_act = self.actuators(DISTURBANCES)
         self.wheel_tau = model.actuator_dynprm[self.wheel_act, 0].copy()
         self.torque_limit = model.actuator_ctrlrange[self.wheel_act].copy()
 
     # ---- model-level settings -------------------------------------------------------------
-    def bus_inertia(self) -> np.ndarray:
+    def inertia(self) -> np.ndarray:
         """J of thesis eq 11 about the bus origin, bus frame, 3×3 [kg m²].
 
         Bus plus wheels, without the wheels' spin-axis inertia I_s (that part is carried by h_w).
@@ -137,20 +105,20 @@ class SatelliteAdapter:
         return J
 
     def _wheel_joints(self):
-        return [_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, self.prefix + w) for w in WHEELS]
+        return [self.element(mujoco.mjtObj.mjOBJ_JOINT, w) for w in WHEELS]
 
     def set_inertia(self, J) -> None:
-        """Make the plant's J (:meth:`bus_inertia`) equal to ``J`` (3×3 symmetric, or 3 diagonal entries)
+        """Make the plant's J (:meth:`inertia`) equal to ``J`` (3×3 symmetric, or 3 diagonal entries)
         by setting the bus body's own inertia (principal values and frame); the wheels are unchanged."""
         J = np.asarray(J, float)
         J = np.diag(J) if J.shape == (3,) else J
-        current = self.bus_inertia()
+        current = self.inertia()
         R_bus = _mat(self.model.body_iquat[self.bus])
         bus_own = R_bus @ np.diag(self.model.body_inertia[self.bus]) @ R_bus.T
         target = J - (current - bus_own)  # what the bus body itself must carry
         vals, vecs = np.linalg.eigh(target)
         if vals.min() <= 0:
-            raise ModelError(f"inertia {J.tolist()} leaves the bus body a non-positive inertia")
+            raise ValueError(f"inertia {J.tolist()} leaves the bus body a non-positive inertia")
         if np.linalg.det(vecs) < 0:
             vecs[:, 0] = -vecs[:, 0]
         quat = np.empty(4)
@@ -176,15 +144,26 @@ class SatelliteAdapter:
         self.torque_limit = self.model.actuator_ctrlrange[self.wheel_act].copy()
 
     def scale_inertia(self, factors) -> None:
-        """Make the plant's J (:meth:`bus_inertia`) diag(factors) · J by changing the bus body's own
+        """Make the plant's J (:meth:`inertia`) diag(factors) · J by changing the bus body's own
         inertia (a perturbed plant; controllers keep their nominal J).  Needs a diagonal J."""
-        J = self.bus_inertia()
+        J = self.inertia()
         if not np.allclose(J, np.diag(np.diag(J)), atol=1e-12 * np.abs(J).max()):
-            raise ModelError("inertia_scale needs a diagonal J about the bus axes")
+            raise ValueError("inertia_scale needs a diagonal J about the bus axes")
         if not np.allclose(self.model.body_iquat[self.bus], [1, 0, 0, 0]):
-            raise ModelError("inertia_scale needs the bus inertia aligned with the bus axes")
+            raise ValueError("inertia_scale needs the bus inertia aligned with the bus axes")
         others = np.diag(J) - self.model.body_inertia[self.bus]  # the wheels' transverse share
         self.model.body_inertia[self.bus] = np.asarray(factors, float) * np.diag(J) - others
+
+    def apply_plant(self, plant: dict) -> None:
+        """The scenario's [plant] table (the descriptor's ``plant`` keys): J, its per-axis scale, wheel lag, torque limit."""
+        if plant.get("inertia") is not None:
+            self.set_inertia(plant["inertia"])
+        if plant.get("inertia_scale", [1.0, 1.0, 1.0]) != [1.0, 1.0, 1.0]:
+            self.scale_inertia(plant["inertia_scale"])
+        if plant.get("wheel_tau") is not None:
+            self.set_wheel_tau(plant["wheel_tau"])
+        if plant.get("torque_limit") is not None:
+            self.set_torque_limit(plant["torque_limit"])
 
     def set_saturation(self, enabled: bool) -> None:
         """Enforce (or not) the model's wheel ctrlrange, the ±1 N m limit of thesis Table 1."""
@@ -276,18 +255,12 @@ class SatelliteAdapter:
         """The body torque clipped to the wheel torque limit (when the scenario enforces saturation)."""
         return np.minimum(np.maximum(torque, self.torque_limit[:, 0]), self.torque_limit[:, 1])
 
-    @staticmethod
-    def derived(sig: dict, refs: dict, s: slice) -> dict[str, np.ndarray]:
+    def derived(self, sig: dict, refs: dict, s: slice) -> dict[str, np.ndarray]:
         """Errors of thesis eq 16 for rows ``s``: q_e (vector part of the short-way q_er), the error
         angle [rad] and ω_e = ω_r − ω_s."""
         q_er = attitude_error(sig["quat"][s], refs["ref_quat"][s])
         return {"q_e": q_er[:, 1:], "error_angle": error_angle(q_er),
                 "omega_error": refs["ref_omega"][s] - sig["omega"][s]}
-
-    @staticmethod
-    def metrics(t: np.ndarray, signals: dict, config: dict) -> dict[str, float]:
-        """Thesis indices (:func:`mjatt.metrics.compute_all`)."""
-        return metrics_mod.compute_all(t, signals, config)
 
     def read(self, data, t: float, buffers: dict[str, np.ndarray], k: int) -> AttitudeState:
         """The state at sample ``k`` (time ``t``); also writes row ``k`` of each :attr:`SIGNALS` buffer.

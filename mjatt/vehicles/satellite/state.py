@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AttitudeState", "ConstantAttitude"]
+__all__ = ["AttitudeState", "ConstantAttitude", "sample_state"]
 
 
 @dataclass(slots=True)
@@ -45,3 +45,8 @@ class ConstantAttitude:
         """(q_r, ω_r) at every time in ``times``: arrays (N, 4) and (N, 3)."""
         n = len(times)
         return np.tile(np.asarray(self.quat, float), (n, 1)), np.tile(np.asarray(self.omega, float), (n, 1))
+
+
+def sample_state() -> AttitudeState:
+    """A generic state (thesis Table 1 attitude and rate, no wheel momentum) for protocol tests."""
+    return AttitudeState(0.0, np.array([0.5, 0.5, 0.5, 0.5]), np.array([0.02, -0.07, 0.05]), np.zeros(3))

@@ -1,9 +1,9 @@
-"""MuJoCo versus the analytic flight-path 6-DOF (:mod:`mjatt.analytic.hypersonic`) for the winged cone.
+"""MuJoCo versus the analytic flight-path 6-DOF (:mod:`mjatt.vehicles.winged_cone.analytic`) for the winged cone.
 
 Each case is one scenario run in MuJoCo (:func:`mjatt.runner.simulate`: Cartesian Newton–Euler of a free
 body, the aerodynamic force applied at the site ``aero_centre`` by the passive callback at every RK4
 stage, gravity g(H) at the CoM, surfaces as ``dyntype="filter"`` activations) and in
-:func:`mjatt.analytic.hypersonic.simulate_hypersonic` (V, γ, χ, α, β, μ, p, q, r, position, deflections;
+:func:`mjatt.vehicles.winged_cone.analytic.simulate_hypersonic` (V, γ, χ, α, β, μ, p, q, r, position, deflections;
 transfer moment r × F by hand, inertia uncertainty as J' in Euler's equations; scipy DOP853, rtol
 1e-11), driven by a fresh controller of the same law at the same sample instants with the same
 initial state, airframe configuration, uncertainty and disturbance table.
@@ -36,9 +36,9 @@ import time
 import mujoco
 import numpy as np
 
-from mjatt.analytic.hypersonic import simulate_hypersonic
+from mjatt.vehicles.winged_cone.analytic import simulate_hypersonic
 from mjatt.disturbances import sample_all
-from mjatt.hypersonic import aero
+from mjatt.vehicles.winged_cone import aero
 from mjatt.runner import prepare_plant, simulate
 from mjatt.scenario import scenario_from_dict
 
@@ -63,9 +63,9 @@ def manoeuvre_scenario(flight_mode: str = "free", transfer: str = "site", durati
     return scenario_from_dict({
         "name": f"crosscheck-hypersonic-{flight_mode}-{transfer}", "vehicle": "winged_cone",
         "duration": float(duration), "control_rate": float(control_rate), "saturation": True,
-        "initial": {"attitude": [0.14, 0.01, 0.02], "rates": [0.005, -0.005, 0.01], "flight_mode": flight_mode,
-                    "alpha_scale": aero.PLATFORM_ALPHA_SCALE, "transfer": transfer, "uncertainty": "small",
-                    "uncertainty_start": 1.0, "uncertainty_stop": 3.0},
+        "initial": {"attitude": [0.14, 0.01, 0.02], "rates": [0.005, -0.005, 0.01]},
+        "plant": {"flight_mode": flight_mode, "alpha_scale": aero.PLATFORM_ALPHA_SCALE, "transfer": transfer,
+                  "uncertainty": "small", "uncertainty_start": 1.0, "uncertainty_stop": 3.0},
         "reference": {"type": "hypersonic_attitude", "alpha_start": 0.14, "alpha_end": 0.12, "t_start": 0.5,
                       "t_ramp": 2.0},
         "controller": {"name": controller},
@@ -103,7 +103,7 @@ def compare_hypersonic_engines(scenario, *, x_cg_scale: float = 1.0) -> dict:
                              speed=ini["speed"], altitude=ini["altitude"], gamma=ini["gamma"], chi=ini["chi"],
                              deflection=ini["deflection"], config=config, uncertainty=adapter.uncertainty,
                              flight_mode=adapter.flight_mode, mass=float(model.body_subtreemass[adapter.body]),
-                             inertia=np.diag(adapter.bus_inertia()), tau_a=adapter.surface_tau,
+                             inertia=np.diag(adapter.inertia()), tau_a=adapter.surface_tau,
                              rate_limit=adapter.rate_limit, delta_max=float(adapter.surface_range[0, 1]),
                              saturation=scenario.saturation, moment_disturbance=dist)
     t2 = time.perf_counter()

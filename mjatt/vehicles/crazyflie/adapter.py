@@ -17,72 +17,22 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from controllers.quadrotor import QuadrotorState, quat_to_euler
-from mjatt.vehicles.satellite import DISTURBANCES, ModelError, _id, free_joint_of
+from mjatt.controllers.quadrotor import quat_to_euler_zyx
+from mjatt.vehicles.base import FreeBodyAdapter
+from mjatt.vehicles.crazyflie.state import QuadrotorState
+from mjatt.vehicles.satellite.adapter import DISTURBANCES
 
-__all__ = ["CrazyflieAdapter", "ROTORS", "QUAD_METRIC_DOCS", "quad_metrics"]
+__all__ = ["CrazyflieAdapter", "ROTORS"]
 
 ROTORS = ("rotor1", "rotor2", "rotor3", "rotor4")
 
 
-def _rms(x) -> float:
-    return float(np.sqrt(np.mean(np.square(x)))) if np.size(x) else float("nan")
-
-
-#: metric → (definition, unit), for tables
-QUAD_METRIC_DOCS = {
-    "rms_pos_error": ("RMS over the samples of ‖p − p_d‖", "m"),
-    "max_pos_error": ("max over the samples of ‖p − p_d‖", "m"),
-    **{f"rms_{a}": (f"RMS of the {a} position error", "m") for a in "xyz"},
-    **{f"max_{a}": (f"max |{a} position error|", "m") for a in "xyz"},
-    "rms_tilt_deg": ("RMS angle between body z and world z", "deg"),
-    "rms_yaw_error_deg": ("RMS of ψ − ψ_d (wrapped)", "deg"),
-    "thrust_effort": ("∫ Σ f_i² dt of the held rotor-thrust command", "N² s"),
-    "torque_effort": ("∫ (U2² + U3² + U4²) dt of the commanded moments", "N² m² s"),
-    **{f"time_saturated_{k}": (f"time with the law's '{k}' saturation active", "s")
-       for k in ("angle", "u1", "torque", "rotor")},
-}
-
-
-def quad_metrics(t: np.ndarray, signals: dict, config: dict) -> dict[str, float]:
-    """Tracking indices, each exactly:
-
-    * ``rms_pos_error``, ``max_pos_error``: RMS and max over the samples of ‖p − p_d‖ (3-D) [m];
-    * ``rms_x/y/z``, ``max_x/y/z``: the same per world axis [m];
-    * ``rms_tilt_deg``: RMS of the tilt (angle between body z and world z) [deg];
-      ``rms_yaw_error_deg``: RMS of ψ − ψ_d (wrapped) [deg];
-    * ``thrust_effort``: ∫ Σ f_i² dt of the held thrust command [N² s] (zero-order hold);
-      ``torque_effort``: ∫ (U2² + U3² + U4²) dt of the moments the command asks for [N² m² s];
-    * ``time_saturated_<flag>``: seconds with any component of the law's saturation flag
-      ``sat_<flag>`` active (zero-order hold; laws report them as telemetry).
-    """
-    e = signals["pos_error"]
-    dt = np.diff(t)
-    f = signals["thrust_cmd"]
-    U = signals["wrench_cmd"]
-    out = {
-        "rms_pos_error": _rms(np.linalg.norm(e, axis=1)),
-        "max_pos_error": float(np.max(np.linalg.norm(e, axis=1))),
-    }
-    for i, ax in enumerate("xyz"):
-        out[f"rms_{ax}"] = _rms(e[:, i])
-        out[f"max_{ax}"] = float(np.max(np.abs(e[:, i])))
-    out["rms_tilt_deg"] = _rms(np.degrees(signals["tilt"]))
-    out["rms_yaw_error_deg"] = _rms(np.degrees(signals["yaw_error"]))
-    out["thrust_effort"] = float(np.sum((f[:-1] ** 2).sum(axis=1) * dt))
-    out["torque_effort"] = float(np.sum((U[:-1, 1:] ** 2).sum(axis=1) * dt))
-    for name, arr in signals.items():
-        if name.startswith("sat_"):
-            active = np.any(np.nan_to_num(np.atleast_2d(arr.T).T) != 0, axis=1)[:-1]
-            out[f"time_saturated_{name[4:]}"] = float(np.sum(dt[active]))
-    return out
-
-
-class CrazyflieAdapter:
+class CrazyflieAdapter(FreeBodyAdapter):
     """Reads and writes the Crazyflie model's MjData (body ``crazyflie`` with a free joint, rotor
     actuators ``rotor1..4`` with a first-order thrust lag, disturbance actuators ``disturbance_x/y/z``)."""
 
     name = "crazyflie"
+    BODY = "crazyflie"
     SIGNALS = {"pos": 3, "vel": 3, "quat": 4, "omega": 3, "thrust_applied": 4}
     COMMAND, COMMAND_WIDTH = "thrust", 4
     DERIVED = {"pos_error": 3, "euler": 3, "tilt": 1, "yaw_error": 1, "wrench_cmd": 4}
@@ -125,22 +75,11 @@ class CrazyflieAdapter:
 
     def __init__(self, model: mujoco.MjModel, prefix: str = "", name: str | None = None):
         """``prefix``: the name prefix of a vehicle attached into a scene; ``name``: its name in recordings."""
-        self.model = model
-        self.prefix = prefix
-        if name is not None:
-            self.name = name
-        body = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + "crazyflie")
-        free, root = free_joint_of(model, body)
-        self.root_body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, root)
-        self.body = body
-        q0, v0 = model.jnt_qposadr[free], model.jnt_dofadr[free]
-        self.qpos_pos, self.qpos_quat = slice(q0, q0 + 3), slice(q0 + 3, q0 + 7)
-        self.qvel_vel, self.qvel_omega = slice(v0, v0 + 3), slice(v0 + 3, v0 + 6)
-        self.rotor_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + r) for r in ROTORS])
-        self.act_adr = np.array([model.actuator_actadr[a] for a in self.rotor_act])
-        if np.any(self.act_adr < 0):
-            raise ModelError("rotor actuators need a first-order lag (dyntype='filter')")
-        self.dist_act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + n) for n in DISTURBANCES])
+        super().__init__(model, prefix, name)
+        body = self.body
+        self.rotor_act = self.actuators(ROTORS)
+        self.act_adr = self.lag_states(self.rotor_act, ROTORS, "dyntype='filter'")
+        self.dist_act = self.actuators(DISTURBANCES)
         self.thrust_range = model.actuator_ctrlrange[self.rotor_act].copy()
         self.mass = float(model.body_subtreemass[body])
         self.gravity = float(-model.opt.gravity[2])
@@ -158,13 +97,6 @@ class CrazyflieAdapter:
         return M
 
     # ---- model-level settings --------------------------------------------------------------
-    def bus_inertia(self) -> np.ndarray:
-        """The body's inertia tensor about its CoM, body frame [kg m²]."""
-        R = np.empty(9)
-        mujoco.mju_quat2Mat(R, self.model.body_iquat[self.body])
-        R = R.reshape(3, 3)
-        return R @ np.diag(self.model.body_inertia[self.body]) @ R.T
-
     def set_saturation(self, enabled: bool) -> None:
         """Enforce (or not) the rotor thrust range [0, K_F Ω_max²] in MuJoCo."""
         self.model.actuator_ctrllimited[self.rotor_act] = 1 if enabled else 0
@@ -213,7 +145,7 @@ class CrazyflieAdapter:
         """Position error p − p_d, ZYX Euler angles, tilt (body z from world z), yaw error, and the
         wrench [U1..U4] = M f the held thrust command asks for (eq 4)."""
         quat = sig["quat"][s]
-        euler = np.array([quat_to_euler(q) for q in quat]).reshape(-1, 3)
+        euler = np.array([quat_to_euler_zyx(q) for q in quat]).reshape(-1, 3)
         w, x, y, z = quat.T
         cos_tilt = 1.0 - 2.0 * (x * x + y * y)  # (R e_z) · e_z
         yaw_err = np.angle(np.exp(1j * (euler[:, 2] - refs["ref_yaw"][s])))
@@ -221,4 +153,3 @@ class CrazyflieAdapter:
                 "tilt": np.arccos(np.clip(cos_tilt, -1.0, 1.0)), "yaw_error": yaw_err,
                 "wrench_cmd": sig["thrust_cmd"][s] @ self.mixer.T}
 
-    metrics = staticmethod(quad_metrics)

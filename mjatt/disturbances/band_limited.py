@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjatt.disturbances import NoiseTorque
+from mjatt.disturbances.torques import NoiseTorque
 
 __all__ = ["BandLimitedWhiteNoise", "simulink_sigma", "PAPER_POWER", "DEFAULT_SAMPLE_TIME"]
 

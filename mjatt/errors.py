@@ -1,0 +1,65 @@
+"""Every exception mjatt raises on purpose, in one module (pure Python: the laws may import it too).
+
+Input errors — things the user can fix; ``str()`` is the one line the CLI prints before exit status 2:
+
+* :class:`ScenarioError` — a scenario, scene or sweep file or a ``--set`` value;
+* :class:`ResourceError` — a shipped model, scenario or scene name that does not exist;
+* :class:`ModelLoadError` — an MJCF file that cannot be found or does not compile;
+* :class:`ModelError` — an MJCF that compiles but lacks what its vehicle needs (names the vehicle);
+* :class:`RecordingError` — a file that is not a readable mjatt recording;
+* :class:`ParamError` — a law parameter outside what the law accepts;
+* :class:`EulerSingularityError` — an Euler-angle command or state at the angles' singularity.
+
+Run outcomes: :class:`SimulationDiverged` (exit status 1).  Programming errors:
+:class:`CallbackError` (misuse of the per-model MuJoCo callback registry).
+"""
+
+from __future__ import annotations
+
+__all__ = ["MjattInputError", "ScenarioError", "ResourceError", "ModelLoadError", "ModelError", "RecordingError",
+           "ParamError", "EulerSingularityError", "SimulationDiverged", "CallbackError"]
+
+
+class MjattInputError(ValueError):
+    """Base of the input errors: bad input the user can fix (CLI exit status 2)."""
+
+
+class ScenarioError(MjattInputError):
+    """Bad scenario, scene or sweep input; ``str()`` is the one line the user sees."""
+
+
+class ResourceError(MjattInputError):
+    """A model or scenario that does not exist; the message names it and what is available."""
+
+
+class ModelLoadError(MjattInputError):
+    """The model cannot be found or compiled; the message names the file and MuJoCo's reason."""
+
+
+class ModelError(MjattInputError):
+    """The MJCF does not have what its vehicle's adapter needs (the message names the vehicle and element)."""
+
+
+class RecordingError(MjattInputError):
+    """The file is missing or is not an mjatt recording; the message says which."""
+
+
+class ParamError(MjattInputError):
+    """A parameter value that the law does not accept; the message names it and what is allowed."""
+
+
+class EulerSingularityError(MjattInputError):
+    """An Euler-angle command or attitude too close to the angles' singularity."""
+
+
+class SimulationDiverged(RuntimeError):
+    """The simulation blew up; ``time`` is the simulation time [s] of the failed control period."""
+
+    def __init__(self, time: float, reason: str):
+        super().__init__(f"simulation diverged at t = {time:.3f} s: {reason}")
+        self.time = time
+        self.reason = reason
+
+
+class CallbackError(RuntimeError):
+    """Misuse of the per-model callback registry (e.g. a handler installed twice)."""

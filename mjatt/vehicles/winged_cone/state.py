@@ -1,0 +1,45 @@
+"""The winged cone's typed state (paper 004): what a winged-cone law reads at a sample instant.  Pure numpy."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjatt.vehicles.winged_cone import aero
+
+__all__ = ["HypersonicState", "sample_state"]
+
+
+@dataclass(slots=True)
+class HypersonicState:
+    """What a winged-cone law may read at a sample instant.
+
+    Attributes:
+        t: simulation time [s].
+        attitude: θ = (α, β, μ) [rad].
+        rates: ω = (q, r, p) [rad/s] (the paper's order; FRD body axes).
+        V: airspeed [m/s];  gamma: flight-path angle [rad];  chi: heading [rad];  H: altitude [m].
+        deflection: the actual surface deflections (δe, δa, δr) [rad] (actuator states).
+        quat: MuJoCo body (FLU) → world attitude, w-first (for state-dependent disturbances).
+        airframe: the airframe's nominal configuration (α scale, transfer mode) — what the designer
+            knows; never the plant's uncertainty.  Laws whose ``alpha_scale`` is 0 / ``transfer`` is
+            "airframe" take theirs from here (None: physical degrees, "site").
+    """
+
+    t: float
+    attitude: np.ndarray
+    rates: np.ndarray
+    V: float
+    gamma: float
+    chi: float
+    H: float
+    deflection: np.ndarray
+    quat: np.ndarray
+    airframe: aero.AeroConfig | None = None
+
+
+def sample_state() -> HypersonicState:
+    """A generic state of the paper's flight condition for protocol tests."""
+    return HypersonicState(0.0, np.array([0.14, 0.0, 0.0]), np.zeros(3), 2500.0, 0.0, 0.0, 33528.0,
+                           np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]))
