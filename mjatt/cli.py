@@ -10,7 +10,7 @@
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
                          [--duration S] [--json]
-    mjatt compare satellite|dual-loop|hinf|crazyflie|hypersonic [--out DIR] [--no-record] [--json]
+    mjatt compare STUDY [--out DIR] [--no-record] [--json]      (STUDY: `mjatt compare --help`)
 
 Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable);
 2 bad input (one line on stderr names what is wrong and what is allowed); 130 interrupted.
@@ -89,9 +89,10 @@ def _parser() -> argparse.ArgumentParser:
     tu.add_argument("--duration", type=float, help="cost method: horizon [s] (default: the scenario's)")
     tu.add_argument("--json", action="store_true")
 
+    from mjatt.studies import STUDIES
+
     co = sub.add_parser("compare", help="run a paper's laws over its cases and write the report")
-    co.add_argument("study", help="satellite (paper 000), dual-loop (paper 002), hinf (paper 003), "
-                                  "crazyflie (paper 001), hypersonic (paper 004)")
+    co.add_argument("study", help=", ".join(f"{s.name} (paper {s.paper})" for s in STUDIES))
     co.add_argument("--out", metavar="DIR", help="report folder (default mjatt-compare/<study>)")
     co.add_argument("--no-record", action="store_true", help="skip the per-run .rrd files")
     co.add_argument("--json", action="store_true")
@@ -336,13 +337,13 @@ def _cmd_tune(args) -> int:
     if args.method == "frequency":
         if args.controller is not None:
             raise BadInput("tune --method frequency designs PD and PD^β together; --controller is for --method cost")
-        from mjatt.tuning import design_satellite, format_design
+        from mjatt.studies.thesis000.tuning import design_satellite, format_design
 
         result = design_satellite(kd=args.kd)
         print(json.dumps(_jsonable(result), indent=2) if args.json else format_design(result))
         return 0
     import controllers
-    from mjatt.tuning_cost import format_tuning, tune_cost
+    from mjatt.studies.thesis000.tuning_cost import format_tuning, tune_cost
 
     if args.controller is None:
         raise BadInput("tune --method cost needs --controller NAME; allowed: "
@@ -368,34 +369,23 @@ def _cmd_tune(args) -> int:
     return 0
 
 
-#: compare study → (module, run function, format function)
-COMPARISONS = {
-    "satellite": ("mjatt.compare", "compare_satellite", "format_compare"),
-    "dual-loop": ("mjatt.compare_dual_loop", "compare_dual_loop", "format_dual_loop"),
-    "hinf": ("mjatt.compare_hinf", "compare_hinf", "format_hinf"),
-    "crazyflie": ("mjatt.compare_crazyflie", "compare_crazyflie", "format_compare_crazyflie"),
-    "hypersonic": ("mjatt.compare_hypersonic", "compare_hypersonic", "format_compare_hypersonic"),
-}
-
-
 def _cmd_compare(args) -> int:
-    import importlib
+    from mjatt.studies import REGISTRY
 
-    if args.study not in COMPARISONS:
+    if args.study not in REGISTRY:
         import difflib
 
-        close = difflib.get_close_matches(args.study, list(COMPARISONS), n=1)
+        close = difflib.get_close_matches(args.study, list(REGISTRY), n=1)
         raise BadInput(f"compare: study {args.study!r} is not available"
-                       + (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(COMPARISONS)}")
-    module, run_name, format_name = COMPARISONS[args.study]
-    mod = importlib.import_module(module)
+                       + (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(REGISTRY)}")
+    study = REGISTRY[args.study]
     out = Path(args.out) if args.out else Path("mjatt-compare") / args.study
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BadInput(f"--out {str(out)!r}: cannot create the folder ({e.strerror})") from None
-    result = getattr(mod, run_name)(out, record=not args.no_record)
-    print(json.dumps(_jsonable(result), indent=2) if args.json else getattr(mod, format_name)(result))
+    result = study.run(out, record=not args.no_record)
+    print(json.dumps(_jsonable(result), indent=2) if args.json else study.format(result))
     print(f"\nreport: {out / 'report.md'}", file=sys.stderr)
     return 0
 

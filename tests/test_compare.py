@@ -1,4 +1,4 @@
-"""mjatt.compare: the thesis comparison runs every case, writes its files, and puts the thesis beside us.
+"""mjatt.studies.thesis000: the thesis comparison runs every case, writes its files, and puts the thesis beside us.
 
 The full comparison is 200 s per run; here every scenario is shortened to 20 s (numbers not comparable
 with the thesis, only the machinery is checked), without recordings — one small run checks those.
@@ -12,8 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from mjatt import thesis_tables as TT
-from mjatt.compare import compare_satellite, format_compare, ideal_reaching_time, pd_linear_poles, total_variation
+from mjatt.studies.thesis000 import published as TT
+from mjatt.studies.thesis000.study import (compare_satellite, format_compare, ideal_reaching_time, pd_linear_poles,
+                                           total_variation)
 
 DURATION = 20.0
 

@@ -1,6 +1,6 @@
 """Crazyflie runs through the generic runner (paper 001): the MuJoCo-vs-analytic cross-check targets, the
 recording round trip, yaw decoupling, the seeded noise, the measured claim outcomes that
-``mjatt.compare_crazyflie`` reports, and a short comparison that writes every file."""
+``mjatt.studies.crazyflie001`` reports, and a short comparison that writes every file."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from mjatt.compare_crazyflie import (ACCEPT_MAX, ACCEPT_RMS, SETTLING_SPREAD, compare_crazyflie,
-                                     format_compare_crazyflie, lqr_reproduction, run_metrics)
+from mjatt.studies.crazyflie001.study import (ACCEPT_MAX, ACCEPT_RMS, SETTLING_SPREAD, compare_crazyflie,
+                                              format_compare_crazyflie, lqr_reproduction, run_metrics)
 from mjatt.crosscheck_crazyflie import (TARGETS, compare_crazyflie_engines, format_crosscheck_crazyflie,
                                         open_loop_scenario)
 from mjatt.inspect import read_recording

@@ -1,5 +1,5 @@
 """Paper 002 (Fang & Wen 2025): Euler angles, the euler_cosine reference, the dual-loop / single-loop SMC and
-PD laws, their scenarios (MuJoCo vs analytic) and the comparison (mjatt.compare_dual_loop)."""
+PD laws, their scenarios (MuJoCo vs analytic) and the comparison (mjatt.studies.dual_loop002)."""
 
 import json
 import math
@@ -262,7 +262,7 @@ def test_claim_outcome_pinned():
     """Measured (20 s, report.md): the dual-loop law tracks ~1000x better than PD and its torque varies less
     after the transient (TV ratio 0.82), but its whole-run TV is ~21x PD's and its peak torque ~16x
     (the initial ω_c jump); at ±50 N m it diverges."""
-    from mjatt.compare_dual_loop import run_metrics, window_start
+    from mjatt.studies.dual_loop002.study import run_metrics, window_start
     from mjatt.runner import simulate
     from mjatt.scenario import load_scenario
 
@@ -285,7 +285,7 @@ def test_claim_outcome_pinned():
 
 
 def test_compare_dual_loop_short_run(tmp_path):
-    from mjatt.compare_dual_loop import compare_dual_loop, format_dual_loop
+    from mjatt.studies.dual_loop002.study import compare_dual_loop, format_dual_loop
 
     res = compare_dual_loop(tmp_path, record=False, progress=False, duration=2.0, crosscheck_duration=0.5)
     json.dumps(res)

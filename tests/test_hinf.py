@@ -25,7 +25,7 @@ from controllers.hinf import (
     storage_function,
     storage_gradient,
 )
-from mjatt.compare_hinf import (
+from mjatt.studies.hinf003.study import (
     SCENARIOS,
     compare_hinf,
     format_hinf,

@@ -471,7 +471,7 @@ def test_crosscheck_targets():
 
 def test_compare_hypersonic_smoke(tmp_path):
     """The comparison pipeline end to end on very short runs: files, figures, claims n/a before the window."""
-    from mjatt.compare_hypersonic import CONFIGS, compare_hypersonic, format_compare_hypersonic
+    from mjatt.studies.hypersonic004.study import CONFIGS, compare_hypersonic, format_compare_hypersonic
 
     res = compare_hypersonic(tmp_path, record=True, progress=False, duration=0.05, crosscheck_duration=None)
     assert len(res["runs"]) == 4 * 2 * len(CONFIGS) and all(r["status"] == "completed" for r in res["runs"].values())

@@ -1,4 +1,4 @@
-"""Frequency-domain PD / PD^β design (mjatt.tuning) against the thesis (paper 000, eq 13–19)."""
+"""Frequency-domain PD / PD^β design (mjatt.studies.thesis000.tuning) against the thesis (paper 000, eq 13–19)."""
 
 import json
 import math
@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from mjatt import tuning
-from mjatt.tuning import (
+from mjatt.studies.thesis000 import tuning
+from mjatt.studies.thesis000.tuning import (
     THESIS_BETA,
     THESIS_J,
     THESIS_K_D,
@@ -231,7 +231,7 @@ def test_explicit_kd_and_other_parameters():
 
 
 def test_imports_no_simulator():
-    code = ("import sys, mjatt.tuning as t; t.design_satellite();"
+    code = ("import sys, mjatt.studies.thesis000.tuning as t; t.design_satellite();"
             "assert 'mujoco' not in sys.modules and 'rerun' not in sys.modules")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert p.returncode == 0, p.stderr

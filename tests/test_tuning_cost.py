@@ -1,4 +1,4 @@
-"""Eq 37 time-domain tuning (mjatt.tuning_cost): the cost, determinism, the start bound, bad inputs."""
+"""Eq 37 time-domain tuning (mjatt.studies.thesis000.tuning_cost): the cost, determinism, the start bound, bad inputs."""
 
 import json
 import math
@@ -9,7 +9,7 @@ import pytest
 from mjatt import metrics as metrics_mod
 from mjatt.runner import RunResult, simulate
 from mjatt.scenario import load_scenario
-from mjatt.tuning_cost import EQ37_WEIGHTS, eq37_cost, format_tuning, tune_cost
+from mjatt.studies.thesis000.tuning_cost import EQ37_WEIGHTS, eq37_cost, format_tuning, tune_cost
 
 KNOWN = {"itae_omega": 1.0, "control_effort": 2.0, "ise_omega": 3.0, "itae_q": 4.0, "peak_torque": 99.0}
 

@@ -1,10 +1,8 @@
 """The published satellite results of the thesis (paper 000, Chakrabarti 2019), as plain data.
 
-Source: the thesis slides, ``shared/papers/000_b76a3660cc2af591.txt`` — "Comparison of Different
-Controllers" (Table 3), "Effect of Control Law Modification on Control Effort" (Table 4) and "... on
-Reaching Time" (Table 5), and the settling times T_s in the "Observations" slide of each law — as
-transcribed in ``shared/spec/satellite.md`` ("Published results to compare against").  The numbers are
-copied as printed; ``None`` is the thesis's "Not Applicable" (or a cell it leaves empty).
+Source: the thesis slides (Chakrabarti 2019) — "Comparison of Different Controllers" (Table 3),
+"Effect of Control Law Modification on Control Effort" (Table 4) and "... on Reaching Time" (Table 5),
+and the settling times T_s in the "Observations" slide of each law.  The numbers are copied as printed; ``None`` is the thesis's "Not Applicable" (or a cell it leaves empty).
 
 Keys are the law names of our scenario files / :data:`controllers.REGISTRY`:
 
@@ -21,7 +19,8 @@ key                thesis name                 equations
 
 The thesis does not define the indices beyond their names (ITAE_ω, control effort, ISE_ω, ITAE_q,
 reaching time) and the tuning cost of eq 37; it prints no horizon, band or integration rule.  What
-*our* numbers mean is in :mod:`mjatt.metrics`; :mod:`mjatt.compare` puts the two side by side.
+*our* numbers mean is in :mod:`mjatt.metrics`; :mod:`mjatt.studies.thesis000` puts the two side by
+side.
 """
 
 from __future__ import annotations
@@ -29,8 +28,7 @@ from __future__ import annotations
 __all__ = ["CONDITIONS", "LAWS", "LAW_LABELS", "SETTLING", "SOURCE", "TABLE3", "TABLE3_INDICES", "TABLE4",
            "TABLE5"]
 
-SOURCE = ("thesis slides (paper 000, shared/papers/000_b76a3660cc2af591.txt: Tables 3-5 and the "
-          "'Observations' slides), transcribed in shared/spec/satellite.md")
+SOURCE = "thesis slides (paper 000, Chakrabarti 2019: Tables 3-5 and the 'Observations' slides)"
 
 #: the six laws, in the thesis's order
 LAWS = ("pd", "pd_beta", "pd_smc", "pd_smc_rl", "pd_beta_smc", "pd_beta_smc_rl")

@@ -1,5 +1,5 @@
 """Frequency-domain PD / PD^β design of the thesis (paper 000, Chakrabarti 2019, slides "Linear
-Controller", "PD Controller", "PD^β Controller"; eq 13–20; ``shared/spec/satellite.md`` § Tuning).
+Controller", "PD Controller", "PD^β Controller"; eq 13–20).
 
 numpy / scipy only: importing this module loads no simulator.
 

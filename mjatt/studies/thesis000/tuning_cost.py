@@ -1,5 +1,5 @@
 """Time-domain tuning of the satellite laws by the thesis's cost (paper 000, slide "Tuning of
-Parameters", eq 37; ``shared/spec/satellite.md`` § Tuning)::
+Parameters", eq 37)::
 
     minimise_x  C0 Σ_i ∫ t |ω_e,i| dt + C1 Σ_i ∫ T_i² dt + C2 Σ_i ∫ ω_e,i² dt + C3 Σ_i ∫ t |q_e,i| dt
     C = [0.31, 0.15, 0.18, 0.36]

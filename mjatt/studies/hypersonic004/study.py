@@ -33,18 +33,20 @@ law and Algorithm 1's Step 3 (:mod:`controllers.hypersonic`).
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import sys
-import time
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
+from functools import partial
 
 import numpy as np
 
+from mjatt.studies.pipeline import Case, Study, run_study
+from mjatt.studies.report import csv_short_floats, fmt, md_table as _md_table, write_csv
+
 __all__ = ["compare_hypersonic", "format_compare_hypersonic", "LAWS", "CONFIGS", "CHATTER_LIMIT", "PAPER_EVENTS",
-           "FEASIBLE_ERROR"]
+           "FEASIBLE_ERROR", "STUDY"]
+
+_f = partial(fmt, nd=3)
 
 #: law key → (scenario stem, label)
 LAWS = {"ippdsc": ("ippdsc_ndo", "IPPDSC-NDO"), "dsc": ("dsc_ndo", "DSC-NDO"), "ppsmc": ("ppsmc", "PPSMC"),
@@ -68,16 +70,20 @@ def _run_id(config: str, case: str, law: str) -> str:
     return f"{config}/{case}/{law}"
 
 
-def _execute(job) -> dict:
-    """One run (picklable for a process pool): metrics, events and decimated signals."""
-    rid, scenario_name, overrides, rec_path = job
-    from mjatt.runner import simulate
-    from mjatt.scenario import load_scenario
+# ------------------------------------------------------------------ the pipeline's steps
+def _plan(ctx) -> list[Case]:
+    duration = ctx.duration
+    cases = []
+    for config, (suffix, units, _d) in CONFIGS.items():
+        for case in CASES:
+            for law in LAWS:
+                ov = [f'controller.units="{units}"'] + ([f"duration={float(duration)!r}"] if duration else [])
+                cases.append(Case(_run_id(config, case, law), f"hypersonic-{law}-{case}{suffix}", ov))
+    return cases
 
-    sc = load_scenario(scenario_name, overrides=overrides)
-    t0 = time.perf_counter()
-    res = simulate(sc, out=rec_path, progress=False)
-    wall = time.perf_counter() - t0
+
+def _measure(case, sc, res) -> dict:
+    """Metrics, PPF scaling events and the signals decimated to :data:`FIG_RATE` (module level: picklable)."""
     s, t = res.signals, res.times
     step = max(1, int(round(sc.control_rate / FIG_RATE)))
     keep = {k: np.asarray(v)[::step] for k, v in s.items()
@@ -90,102 +96,42 @@ def _execute(job) -> dict:
             events.append({"t": float(t[k]), "channel": ["alpha", "beta", "mu"][i],
                            "event": "expand" if ev[k, i] > 0 else "restore",
                            "k": float(s["ppf_k"][k, i]) if "ppf_k" in s else float("nan")})
-    return {"id": rid, "scenario": scenario_name, "overrides": list(overrides), "status": res.status,
-            "message": res.message, "wall_time": wall, "metrics": dict(res.metrics), "events": events,
-            "t": t[::step].copy(), "signals": keep,
-            "recording": str(rec_path) if rec_path is not None else None,
+    return {"metrics": dict(res.metrics), "events": events, "t": t[::step].copy(), "signals": keep,
             "controller": dict(sc.controller), "initial": dict(sc.initial)}
 
 
-def _plan(duration, rec_dir):
-    jobs = []
-    for config, (suffix, units, _d) in CONFIGS.items():
-        for case in CASES:
-            for law in LAWS:
-                name = f"hypersonic-{law}-{case}{suffix}"
-                ov = [f'controller.units="{units}"'] + ([f"duration={float(duration)!r}"] if duration else [])
-                rid = _run_id(config, case, law)
-                rec = rec_dir / (rid.replace("/", "__") + ".rrd") if rec_dir is not None else None
-                jobs.append((rid, name, ov, rec))
-    return jobs
-
-
-def compare_hypersonic(out_dir, record: bool = True, progress: bool | None = None, duration: float | None = None,
-                       workers: int = 1, crosscheck_duration: float | None = 2.0, figures: bool = True) -> dict:
-    """Run the paper-004 comparison and write report.md, CSVs, figures and recordings into ``out_dir``.
-
-    Args:
-        out_dir: output folder (created).
-        record: one ``.rrd`` per run in ``out_dir/recordings``.
-        progress: one line per run on stderr (None: only when stderr is a terminal).
-        duration: override every run's duration [s] (tests; the shipped runs are 40 s).
-        workers: runs in parallel processes (1: in this process, in order).
-        crosscheck_duration: also run :func:`mjatt.crosscheck_hypersonic.crosscheck_hypersonic` over this
-            manoeuvre length [s] and summarise it (None: skip).
-        figures: draw the PNG figures (if matplotlib is importable).
-    Returns a JSON-serialisable dict (metrics per run, claims, events, files, the cross-check).
-    """
+def _analyse(runs, ctx) -> dict:
     from controllers.hypersonic import ndo_test
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    rec_dir = out / "recordings" if record else None
-    if rec_dir is not None:
-        rec_dir.mkdir(exist_ok=True)
-    show = sys.stderr.isatty() if progress is None else bool(progress)
-    wall0 = time.perf_counter()
-    jobs = _plan(duration, rec_dir)
-    runs: dict[str, dict] = {}
-
-    def note(n, r):
-        if show:
-            m = r["metrics"]
-            sys.stderr.write(f"[{n}/{len(jobs)}] {r['id']:24s} {r['status']:9s} {r['wall_time']:6.1f} s  "
-                             f"max|e_α| {m.get('max_alpha', float('nan')):.3g} rad\n")
-            sys.stderr.flush()
-
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for n, r in enumerate(pool.map(_execute, jobs), 1):
-                runs[r["id"]] = r
-                note(n, r)
-    else:
-        for n, job in enumerate(jobs, 1):
-            r = _execute(job)
-            runs[r["id"]] = r
-            note(n, r)
     ndo = ndo_test()
     ndo_summary = {"max_abs_estimation_error_after_2s": float(np.abs(ndo.estimation_error[ndo.t > 2.0]).max()),
                    "max_abs_disturbance": float(np.abs(ndo.d).max()),
                    "max_abs_tracking_error_after_2s": float(np.abs(ndo.z - ndo.z_d)[ndo.t > 2.0].max()),
                    "u_range": [float(ndo.u.min()), float(ndo.u.max())]}
-    claims = {cfg: _claims(runs, cfg) for cfg in CONFIGS}
     cc = None
-    if crosscheck_duration:
+    if ctx.crosscheck_duration:
         from mjatt.crosscheck_hypersonic import crosscheck_hypersonic
 
         try:
-            cc = crosscheck_hypersonic(duration=float(crosscheck_duration), sensitivity=True)
+            cc = crosscheck_hypersonic(duration=float(ctx.crosscheck_duration), sensitivity=True)
         except Exception as e:  # noqa: BLE001 - reported, never hides the comparison
             cc = {"passed": False, "error": repr(e), "cases": {}}
-    fig_paths, fig_note = [], "figures not requested (figures=False)"
-    if figures:
-        fig_paths, fig_note = _figures(runs, ndo, out)
-    files = _write_csvs(runs, claims, out)
-    dur = duration if duration else 40.0
-    report = out / "report.md"
-    report.write_text(_report(runs, claims, ndo_summary, cc, dur, fig_paths, fig_note, record), encoding="utf-8")
-    result = {
-        "out_dir": str(out), "duration": dur, "report": str(report), "files": {**files, "report": str(report)},
-        "figures": [str(p) for p in fig_paths], "figures_note": fig_note,
-        "recordings": [r["recording"] for r in runs.values() if r["recording"]],
-        "wall_time": time.perf_counter() - wall0,
-        "runs": {rid: {k: r[k] for k in ("scenario", "overrides", "status", "message", "wall_time", "metrics",
-                                         "events", "recording")} for rid, r in runs.items()},
-        "claims": claims, "ndo_test": ndo_summary,
-        "crosscheck": cc,
-    }
-    return _clean(result)
+    ctx.dur = ctx.duration if ctx.duration else 40.0
+    return {"ndo": ndo, "ndo_summary": ndo_summary, "claims": {cfg: _claims(runs, cfg) for cfg in CONFIGS}, "cc": cc}
+
+
+def _result(runs, ctx) -> dict:
+    a = ctx.analysis
+    return {"duration": ctx.dur, "claims": a["claims"], "ndo_test": a["ndo_summary"], "crosscheck": a["cc"]}
+
+
+def _progress(rec) -> str:
+    return f"max|e_α| {rec['metrics'].get('max_alpha', float('nan')):.3g} rad"
+
+
+def _sections(runs, ctx) -> list[str]:
+    a = ctx.analysis
+    return _report(runs, a["claims"], a["ndo_summary"], a["cc"], ctx.dur, ctx.fig_paths, ctx.fig_note, ctx.record)
 
 
 # ---- claims -------------------------------------------------------------------------------------------------
@@ -290,187 +236,38 @@ def _claims_raw(runs, cfg) -> dict:
 
 
 # ---- files --------------------------------------------------------------------------------------------------
-def _write_csvs(runs, claims, out: Path) -> dict:
+def _write_csvs(runs, ctx) -> dict:
+    """metrics.csv, events.csv (PPF scaling), timeseries.csv (decimated; runs that produced signals), claims.csv."""
+    claims, out = ctx.analysis["claims"], ctx.out
     keys = sorted({k for r in runs.values() for k in r["metrics"]})
-    mpath = out / "metrics.csv"
-    with mpath.open("w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(["run", "configuration", "case", "law", "scenario", "status", "message", "wall_time_s"] + keys)
-        for rid, r in runs.items():
-            cfg, case, law = rid.split("/")
-            w.writerow([rid, cfg, case, LAWS[law][1], r["scenario"], r["status"], r["message"], f"{r['wall_time']:.2f}"]
-                       + [_csv_value(r["metrics"].get(k)) for k in keys])
-    epath = out / "events.csv"
-    with epath.open("w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(["run", "t_s", "channel", "event", "k"])
-        for rid, r in runs.items():
-            for e in r["events"]:
-                w.writerow([rid, f"{e['t']:.3f}", e["channel"], e["event"], _csv_value(e["k"])])
-    tpath = out / "timeseries.csv"
-    with tpath.open("w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(["run", "t_s", "alpha", "alpha_d", "e_alpha", "beta", "mu", "ppf_upper_alpha", "ppf_lower_alpha",
-                    "k_alpha", "delta_e", "delta_a", "delta_r"])
-        for rid, r in runs.items():
-            s = r["signals"]
-            n = len(r["t"])
-            up = s.get("ppf_upper", np.full((n, 3), np.nan))
-            lo = s.get("ppf_lower", np.full((n, 3), np.nan))
-            kk = s.get("ppf_k", np.full((n, 3), np.nan))
-            for i in range(n):
-                w.writerow([rid, f"{r['t'][i]:.3f}"] + [_csv_value(v) for v in (
-                    s["attitude"][i, 0], s["ref_attitude"][i, 0], s["attitude_error"][i, 0], s["attitude"][i, 1],
-                    s["attitude"][i, 2], up[i, 0], lo[i, 0], kk[i, 0], *s["deflection"][i])])
-    cpath = out / "claims.csv"
-    with cpath.open("w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(["configuration", "claim", "verdict", "evidence"])
-        for cfg, cl in claims.items():
-            for c in cl.values():
-                w.writerow([cfg, c["claim"], c["verdict"], c["evidence"]])
-    return {"metrics_csv": str(mpath), "events_csv": str(epath), "timeseries_csv": str(tpath), "claims_csv": str(cpath)}
+    rows = [[rid, *rid.split("/")[:2], LAWS[rid.split("/")[2]][1], r["scenario"], r["status"], r["message"],
+             f"{r['wall_time']:.2f}"] + [r["metrics"].get(k) for k in keys] for rid, r in runs.items()]
+    files = {"metrics_csv": write_csv(out / "metrics.csv", ["run", "configuration", "case", "law", "scenario", "status",
+                                                            "message", "wall_time_s"] + keys, rows, csv_short_floats)}
+    rows = [[rid, f"{e['t']:.3f}", e["channel"], e["event"], e["k"]] for rid, r in runs.items() for e in r["events"]]
+    files["events_csv"] = write_csv(out / "events.csv", ["run", "t_s", "channel", "event", "k"], rows, csv_short_floats)
+    rows = []
+    for rid, r in runs.items():
+        s = r["signals"]
+        if s is None:  # a case that failed before it produced signals
+            continue
+        n = len(r["t"])
+        up = s.get("ppf_upper", np.full((n, 3), np.nan))
+        lo = s.get("ppf_lower", np.full((n, 3), np.nan))
+        kk = s.get("ppf_k", np.full((n, 3), np.nan))
+        rows += [[rid, f"{r['t'][i]:.3f}", s["attitude"][i, 0], s["ref_attitude"][i, 0], s["attitude_error"][i, 0],
+                  s["attitude"][i, 1], s["attitude"][i, 2], up[i, 0], lo[i, 0], kk[i, 0], *s["deflection"][i]]
+                 for i in range(n)]
+    files["timeseries_csv"] = write_csv(out / "timeseries.csv", ["run", "t_s", "alpha", "alpha_d", "e_alpha", "beta",
+                                                                 "mu", "ppf_upper_alpha", "ppf_lower_alpha", "k_alpha",
+                                                                 "delta_e", "delta_a", "delta_r"], rows, csv_short_floats)
+    rows = [[cfg, c["claim"], c["verdict"], c["evidence"]] for cfg, cl in claims.items() for c in cl.values()]
+    files["claims_csv"] = write_csv(out / "claims.csv", ["configuration", "claim", "verdict", "evidence"], rows,
+                                    csv_short_floats)
+    return files
 
 
-def _csv_value(v):
-    if v is None:
-        return ""
-    if isinstance(v, float) or isinstance(v, np.floating):
-        return "" if not math.isfinite(float(v)) else f"{float(v):.6g}"
-    return v
-
-
-# ---- figures ------------------------------------------------------------------------------------------------
-COLORS = {"ippdsc": "tab:blue", "dsc": "tab:green", "ppsmc": "tab:red", "ppdsc": "tab:orange"}
-
-
-def _figures(runs, ndo, out: Path):
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return [], "matplotlib not installed: no figures (pip install mjatt[plots])"
-    paths = []
-
-    def save(fig, name):
-        p = out / name
-        fig.tight_layout()
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
-
-    # Fig. 4: the NDO test of eq 51
-    fig, ax = plt.subplots(2, 2, figsize=(10, 6.5))
-    ax[0, 0].plot(ndo.t, ndo.z_d, "k--", label="z_d = sin t")
-    ax[0, 0].plot(ndo.t, ndo.z, "tab:blue", label="z")
-    ax[0, 0].set_title("(a) tracking")
-    ax[0, 1].plot(ndo.t, ndo.d, "k--", label="d")
-    ax[0, 1].plot(ndo.t, ndo.d_hat, "tab:blue", label="d̂")
-    ax[0, 1].set_title("(b) disturbance and estimate")
-    ax[1, 0].plot(ndo.t, ndo.estimation_error, "tab:red")
-    ax[1, 0].set_title("(c) estimation error d̂ − d")
-    ax[1, 1].plot(ndo.t, ndo.u, "tab:purple")
-    ax[1, 1].set_title("(d) control u")
-    for a in ax.flat:
-        a.set_xlabel("t [s]")
-        a.grid(alpha=0.3)
-        if a.get_legend_handles_labels()[0]:
-            a.legend()
-    save(fig, "fig4_ndo_test.png")
-
-    for cfg in CONFIGS:
-        for case, fig_no in (("small", 5), ("large", 6)):
-            rows = [r for law in ("ippdsc", "dsc", "ppsmc") if (r := runs.get(_run_id(cfg, case, law)))]
-            if not rows:
-                continue
-            prop = runs.get(_run_id(cfg, case, "ippdsc"))
-            n = 6 if case == "large" else 5
-            fig, ax = plt.subplots(3, 2, figsize=(11, 9.5))
-            ax = ax.flat
-            ax[0].plot(prop["t"], prop["signals"]["ref_attitude"][:, 0], "k--", label="α_d")
-            for law in ("ippdsc", "dsc", "ppsmc"):
-                r = runs.get(_run_id(cfg, case, law))
-                if r:
-                    ax[0].plot(r["t"], r["signals"]["attitude"][:, 0], color=COLORS[law],
-                               label=LAWS[law][1] + ("" if r["status"] == "completed" else f" ({r['status']})"))
-                    ax[1].plot(r["t"], r["signals"]["attitude_error"][:, 0], color=COLORS[law], label=LAWS[law][1])
-            ax[0].set_title("(a) angle of attack α [rad]")
-            ax[1].set_title("(b) α tracking error [rad]")
-            s = prop["signals"]
-            for i, lab in enumerate(("δe", "δa", "δr")):
-                ax[2].plot(prop["t"], np.degrees(s["deflection"][:, i]), label=lab)
-            ax[2].set_title("(c) IPPDSC-NDO surfaces [deg]")
-            if "ndo_outer" in s:
-                ax[3].plot(prop["t"], s["ndo_outer"][:, 0], label="Δ̂_s,α [rad/s]")
-                ax[3].plot(prop["t"], s["ndo_inner"][:, 0], label="Δ̂_f,q [rad/s²]")
-            ax[3].set_title("(d) IPPDSC-NDO disturbance estimates")
-            if "epsilon" in s:
-                ax[4].plot(prop["t"], s["epsilon"][:, 0], "tab:blue")
-            ax[4].set_title("(e) IPPDSC-NDO transformed error ε_α")
-            if n == 6 and "ppf_k" in s:
-                ax[5].plot(prop["t"], s["ppf_k"][:, 0], "tab:blue", label="k_α")
-                ax[5].set_title("(f) IPPDSC-NDO scaling coefficient k")
-            else:
-                ax[5].plot(prop["t"], s["ppf_upper"][:, 0], "k:", label="PPF U ρ")
-                ax[5].plot(prop["t"], s["ppf_lower"][:, 0], "k:")
-                ax[5].plot(prop["t"], s["attitude_error"][:, 0], "tab:blue", label="e_α")
-                ax[5].set_title("IPPDSC-NDO error in its PPF [rad]")
-            for a in ax:
-                a.set_xlabel("t [s]")
-                a.grid(alpha=0.3)
-                a.axvspan(20, 30, color="0.9", zorder=0)
-                if a.get_legend_handles_labels()[0]:
-                    a.legend(fontsize=7)
-            fig.suptitle(f"Fig. {fig_no} layout — {case} case, {cfg} ({CONFIGS[cfg][2]})", fontsize=10)
-            save(fig, f"fig{fig_no}_{case}_{cfg}.png")
-        # Fig. 7: with and without scaling, large case
-        a_run, b_run = runs.get(_run_id(cfg, "large", "ippdsc")), runs.get(_run_id(cfg, "large", "ppdsc"))
-        if a_run and b_run:
-            fig, ax = plt.subplots(2, 1, figsize=(10, 7))
-            for r, law, ls in ((a_run, "ippdsc", "-"), (b_run, "ppdsc", "-")):
-                lab = LAWS[law][1] + ("" if r["status"] == "completed" else f" ({r['status']})")
-                ax[0].plot(r["t"], r["signals"]["attitude_error"][:, 0], color=COLORS[law], ls=ls, label=lab)
-                if "ppf_upper" in r["signals"]:
-                    ax[0].plot(r["t"], r["signals"]["ppf_upper"][:, 0], color=COLORS[law], ls=":", lw=0.9)
-                    ax[0].plot(r["t"], r["signals"]["ppf_lower"][:, 0], color=COLORS[law], ls=":", lw=0.9)
-                ax[1].plot(r["t"], r["signals"]["attitude"][:, 0], color=COLORS[law], label=lab)
-            ax[1].plot(a_run["t"], a_run["signals"]["ref_attitude"][:, 0], "k--", label="α_d")
-            ax[0].set_title("α error and PPF bounds (dotted) [rad]")
-            ax[1].set_title("α [rad]")
-            emax = max(np.nanmax(np.abs(r["signals"]["attitude_error"][:, 0])) for r in (a_run, b_run))
-            ax[0].set_ylim(-1.5 * emax - 1e-4, 1.5 * emax + 1e-4)
-            for a in ax:
-                a.set_xlabel("t [s]")
-                a.grid(alpha=0.3)
-                a.axvspan(20, 30, color="0.9", zorder=0)
-                a.legend(fontsize=8)
-            fig.suptitle(f"Fig. 7 layout — large case with and without adaptive scaling, {cfg}", fontsize=10)
-            save(fig, f"fig7_large_{cfg}.png")
-    return paths, f"{len(paths)} figures (matplotlib {matplotlib.__version__}), decimated to {FIG_RATE:g} Hz"
-
-
-# ---- report -------------------------------------------------------------------------------------------------
-def _f(v, nd=3) -> str:
-    if v is None:
-        return "–"
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return str(v)
-    if not math.isfinite(v):
-        return "–"
-    return f"{v:.{nd}g}"
-
-
-def _md_table(header, rows) -> str:
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(out)
-
-
-def _report(runs, claims, ndo, cc, dur, fig_paths, fig_note, record) -> str:
+def _report(runs, claims, ndo, cc, dur, fig_paths, fig_note, record) -> list[str]:
     from mjatt.hypersonic import aero
 
     L = ["# Paper 004 — winged-cone hypersonic vehicle: IPPDSC-NDO and its comparison laws", ""]
@@ -551,24 +348,7 @@ def _report(runs, claims, ndo, cc, dur, fig_paths, fig_note, record) -> str:
           f"{FIG_RATE:g} Hz)" + ("; recordings/*.rrd (one per run)" if record else "") + ".", ""]
     L += [f"Physical constants: Table 1 (m0 = {aero.MASS:g} kg, S = {aero.AREA:g} m², J = {aero.INERTIA_FRD} kg m², "
           f"x_cg = {aero.X_CG:g} m).", ""]
-    return "\n".join(L)
-
-
-def _clean(x):
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _clean(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, Path):
-        return str(x)
-    return x
+    return L
 
 
 def format_compare_hypersonic(result: dict) -> str:
@@ -596,6 +376,32 @@ def format_compare_hypersonic(result: dict) -> str:
         lines.append("cross-check MuJoCo vs analytic: " + ("pass" if cc.get("passed") else "FAIL"))
     lines.append(f"report: {result['report']}  ({result['wall_time']:.0f} s)")
     return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ the study
+STUDY = Study(plan=_plan, measure=_measure, analyse=_analyse, csvs=_write_csvs,
+              figures="mjatt.studies.hypersonic004.figures:figures", sections=_sections, result=_result, progress=_progress, blank={"events": [], "t": None},
+              dpi=110, result_keys=("scenario", "overrides", "status", "message", "wall_time", "metrics", "events",
+                                    "recording"))
+
+
+def compare_hypersonic(out_dir, record: bool = True, progress: bool | None = None, duration: float | None = None,
+                       workers: int = 1, crosscheck_duration: float | None = 2.0, figures: bool = True) -> dict:
+    """Run the paper-004 comparison and write report.md, CSVs, figures and recordings into ``out_dir``.
+
+    Args:
+        out_dir: output folder (created).
+        record: one ``.rrd`` per run in ``out_dir/recordings``.
+        progress: one line per run on stderr (None: only when stderr is a terminal).
+        duration: override every run's duration [s] (tests; the shipped runs are 40 s).
+        workers: runs in parallel processes (1: in this process, in order).
+        crosscheck_duration: also run :func:`mjatt.crosscheck_hypersonic.crosscheck_hypersonic` over this
+            manoeuvre length [s] and summarise it (None: skip).
+        figures: draw the PNG figures (if matplotlib is importable).
+    Returns a JSON-serialisable dict (metrics per run, claims, events, files, the cross-check).
+    """
+    return run_study(STUDY, out_dir, record=record, progress=progress, figures=figures, workers=workers,
+                     duration=duration, crosscheck_duration=crosscheck_duration)
 
 
 if __name__ == "__main__":  # pragma: no cover
