@@ -1,8 +1,8 @@
 """Euler-angle tracking laws of paper 002 (Fang & Wen, PLOS ONE 20(7) e0328622, 2025): the dual-loop
 integral sliding mode law, the single-loop SMC of its section 3.1 and the PD comparison law.
 
-The paper's equations were lost in extraction; the laws below are the reconstruction of
-``shared/spec/spacecraft-dual-loop-hinf.md`` §A (structure from the surviving text, signs derived here).
+The paper's equations were lost in extraction; the laws below are our reconstruction (structure from
+the surviving text of paper 002, signs derived here and checked in tests/test_dual_loop.py).
 
 **Design plant** (paper eq 1–3, 6)::
 

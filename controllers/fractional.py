@@ -3,7 +3,7 @@
 The PD^β law (eq 20) needs D^(β−1) ω_e with β − 1 ∈ (−1, 0): a fractional *integral* of order
 1 − β.  The PD^β-SMC laws (eq 31–36) need D^β ω_e with β = 0.001 and ω_e(0) ≠ 0, where Caputo and
 Grünwald–Letnikov differ by ω_e(0) t^(−β)/Γ(1−β) ≈ ω_e(0); the thesis says Caputo
-(see ``/work/shared/spec/fractional.md``).
+(the PD^β-SMC docstring in :mod:`mjatt.controllers.smc` explains why GL is the default).
 
 Two operators, both vector-valued (``n_channels`` independent channels, e.g. the three body axes) and
 streaming (one ``update(f_k)`` per control sample of fixed step h, ``reset()`` before a run):

@@ -2,7 +2,7 @@
 the Dalsmo–Egeland baseline it generalises (IEEE TAC 42(8), 1997).
 
 The printed text lost every "1", "2", "T", fraction and superscript; what follows is the
-reconstruction of ``shared/spec/spacecraft-dual-loop-hinf.md`` §B, re-derived and checked numerically
+our reconstruction from the surviving text of paper 003, re-derived and checked numerically
 (tests/test_hinf.py).
 
 **Model (eq 4–6)**, x = (ω, ε, η)::

@@ -10,7 +10,7 @@ design's G_c = Kp (1 + Kd s^β) (eq 19), which is why the thesis says "Caputo".
 Operator choice (``method``), which the indices depend on (a slow power-law tail):
 
 * ``"gl"`` (default): streaming Grünwald–Letnikov, ``memory`` seconds of history (0 = the full run;
-  short memory does not converge for integrals, see ``shared/spec/fractional.md``).
+  short memory does not converge for integrals: the truncated tail of an integral's kernel never decays).
 * ``"oustaloup"``: the recursive approximation of s^(β−1) on ``band`` [rad/s], N = ``order``,
   bilinear-discretised second-order sections — a fixed cost per step, valid inside the band only.
 

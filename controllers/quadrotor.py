@@ -129,10 +129,10 @@ PUBLISHED_K = np.array([
     [-0.0156, -0.0158, 0.0223, -0.0087, -0.0090, 0.0177, 0.0254, -0.0237, 0.0222, 0.0026, -0.0020, 0.0079],
 ])
 PUBLISHED_K.setflags(write=False)
-#: closed-loop poles of PUBLISHED_K on :func:`hover_linearisation` (shared/spec/crazyflie.md, 2 decimals)
+#: closed-loop poles of PUBLISHED_K on :func:`hover_linearisation` (computed from paper 001's K, 2 decimals)
 PUBLISHED_POLES = (-10.37 + 7.92j, -10.37 - 7.92j, -9.78 + 8.68j, -9.78 - 8.68j, -3.25 + 2.84j, -3.25 - 2.84j,
                    -2.21 + 2.24j, -2.21 - 2.24j, -2.21 + 2.24j, -2.21 - 2.24j, -1.26 + 1.26j, -1.26 - 1.26j)
-#: the weights that reproduce PUBLISHED_K (ours, shared/spec/crazyflie.md)
+#: the weights that reproduce PUBLISHED_K (ours: found so that the Riccati solution gives K)
 LQR_Q = (1.0, 1.0, 2.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 0.0, 0.0, 0.0)
 LQR_R = 1000.0
 

@@ -41,7 +41,7 @@ were evidently computed with the GL (or RL) operator; ``caputo = true`` is kept 
 difference.  (For 0 < β < 1 the derivation above holds for both: the extra Caputo term
 −ω_e(0) t^(−β)/Γ(1−β) is a known function of time.)
 
-**Departures from the printed text** (``shared/spec/satellite.md``):
+**Departures from the printed text** (thesis, paper 000):
 
 * eq 23, 26, 27, 30, 32–34, 36 print ``ω_e × (J ω_e + h_w)`` and minus signs on the Q_e and switching
   terms.  With the thesis's own eq 11 and 16 the reaching condition needs the switching term with the

@@ -13,8 +13,7 @@ new z (yaw), then by φ about the new x (roll).  As a body → world rotation (t
 with R_a(α) the right-handed rotation by α about axis a.  Body axes: roll about x (1), pitch about
 y (2), yaw about z (3).
 
-**Kinematics.**  Paper eq 4–5 (formulas lost in extraction; derived in ``shared/spec/
-spacecraft-dual-loop-hinf.md`` §A and re-derived here from the sequence above)::
+**Kinematics.**  Paper eq 4–5 (formulas lost in extraction; re-derived here from the sequence above)::
 
     Θ̇ = R(Θ) ω,   R(Θ) = (1/cos ψ) [[cos ψ, −cos φ sin ψ,  sin φ sin ψ],
                                      [0,      sin φ cos ψ,  cos φ cos ψ],

@@ -1,6 +1,6 @@
 <!--
   Crazyflie 2.0 nano quadrotor of paper 001 ("Trajectory Tracking Control Performance Analysis of a
-  Quadrotor in the Presence of External Disturbances"; shared/spec/crazyflie.md), eq 1-6 and Table II.
+  Quadrotor in the Presence of External Disturbances"), eq 1-6 and Table II.
 
   Units: SI (m, kg, s, N, N m).  Quaternions scalar-first (w, x, y, z).  World z up, gravity 9.81 m/s^2
   along -z.  Body frame: x forward, y left, z up (thrust direction); the body origin is the centre of mass.

@@ -1,5 +1,5 @@
 <!--
-  Rigid satellite bus with three reaction wheels (Chakrabarti 2019, paper 000; shared/spec/satellite.md).
+  Rigid satellite bus with three reaction wheels (Chakrabarti 2019, paper 000).
 
   Units: SI (m, kg, s, N m).  Quaternions scalar-first (w, x, y, z).
 

@@ -1,7 +1,6 @@
 <!--
   NASA Langley generic winged-cone (empty configuration) of paper 004 ("Attitude tracking control of
-  hypersonic vehicle based on an improved prescribed performance dynamic surface control";
-  shared/spec/hypersonic.md), Table 1.
+  hypersonic vehicle based on an improved prescribed performance dynamic surface control"), Table 1.
 
   Units: SI (m, kg, s, N, N m, rad).  Quaternions scalar-first (w, x, y, z).
   World: x north (the initial flight direction), y west, z up; the altitude H is world z.
@@ -41,7 +40,7 @@
   Options: RK4, timestep 1 ms = tau_a / 20 (the lag is the fastest dynamics of the plant: the airframe's
   pitch divergence is <= 4.3 1/s, the roll mode slower; the NDO (60 rad/s) and the DSC filter (tau = 5 ms)
   live in the sampled controller, not in the plant).  With a lag within ~10 timesteps MuJoCo's RK4
-  converges only to first order in dt (shared/spec/mujoco-rerun-notes.md); tau_a / dt = 20 keeps that
+  converges only to first order in dt; tau_a / dt = 20 keeps that
   below the cross-check tolerances.
 -->
 <mujoco model="winged_cone">

@@ -19,7 +19,7 @@ from mjatt.vehicles.winged_cone import callback as cb
 from mjatt.models import load_model
 from mjatt.vehicles.winged_cone.adapter import WingedConeAdapter, pose_from_flight
 
-# ---- an independent transcription of shared/spec/hypersonic.md: monomials (coefficient, A, M, deflection)
+# ---- an independent transcription of paper 004's polynomials: monomials (coefficient, A, M, deflection)
 # (A = alpha in degrees, M = Mach, deflection in degrees; (A*M)^2 -> A^2 M^2 etc.)
 ELEVON = {
     "CL": [(-1.45E-05, 0, 0, 0), (1.01E-04, 1, 0, 0), (7.10E-06, 0, 1, 0), (-4.14E-04, 0, 0, 1),
@@ -124,7 +124,7 @@ def test_coefficients_match_an_independent_transcription(A, M):
 
 
 def test_spec_sanity_figures():
-    """shared/spec/hypersonic.md: q̄, Mach, g at 33 km / 4590 m/s; coefficients at M = 15, α = 0.14 rad."""
+    """Paper 004's flight condition: q̄, Mach, g at 33 km / 4590 m/s; coefficients at M = 15, α = 0.14 rad."""
     assert aero.density(33000) == pytest.approx(0.01347, rel=1e-3)
     assert aero.dynamic_pressure(4590, 33000) == pytest.approx(141878, rel=1e-4)
     assert aero.gravity(33000) == pytest.approx(9.699, rel=1e-4)

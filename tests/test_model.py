@@ -1,4 +1,4 @@
-"""The shipped MJCF models: what models_xml/satellite.xml must contain (shared/spec/satellite.md)."""
+"""The shipped MJCF models: what models_xml/satellite.xml must contain (paper 000, thesis Table 1)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The satellite model reproduces thesis eq 9–11 (shared/spec/satellite.md).
+"""The satellite model reproduces thesis eq 9–11 (paper 000).
 
     J ω̇ = −ω × (J ω + h_w) + T_c + T_d,   T_c = −ḣ_w,   τ_w ḧ_w = −ḣ_w + T_w
 

@@ -1,6 +1,6 @@
 """Independent reference for the Crazyflie: paper 001 eq 1–6 integrated with scipy (no MuJoCo).
 
-The plant (``shared/spec/crazyflie.md``; J = 0, so eq 2's gyroscopic rotor term vanishes)::
+The plant (paper 001, eq 1–6; J = 0, so eq 2's gyroscopic rotor term vanishes)::
 
     ṗ = v,   m v̇ = R(q) e₃ U1 − m g e₃                       (eq 1, world frame, z up; d_xyz = 0)
     I ω̇ = [U2 U3 U4]ᵀ − ω × I ω + d                          (eq 2 for diagonal I; any 3×3 I here)

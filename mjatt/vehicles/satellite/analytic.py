@@ -1,6 +1,6 @@
 """Independent reference for the satellite: thesis eq 11 integrated with scipy (no MuJoCo).
 
-The plant (paper 000, Chakrabarti 2019, eq 7–11; ``shared/spec/satellite.md``)::
+The plant (paper 000, Chakrabarti 2019, eq 7–11)::
 
     J ω̇     = −ω × (J ω + h_w) + T_c + T_d,      T_c = −ḣ_w       (eq 11, T_c: wheels on the bus)
     q̇       = ½ q ⊗ (0, ω)                                         (eq 8, w-first, body → world)

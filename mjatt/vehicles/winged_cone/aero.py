@@ -1,4 +1,4 @@
-"""Winged-cone aerodynamics, atmosphere and frames (paper 004, ``shared/spec/hypersonic.md``).
+"""Winged-cone aerodynamics, atmosphere and frames (paper 004).
 
 Pure numpy (the hypersonic controllers import this module; it never imports mujoco).  **Every frame
 and sign convention of the hypersonic vehicle is written here, once.**
