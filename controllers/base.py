@@ -17,12 +17,12 @@ validated with one clear line per mistake and ``mjatt list`` can show what a law
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
 from mjatt.errors import ParamError
+from mjatt.schema import Field
 
 __all__ = ["Controller", "Param", "ParamError", "DeclaredParams"]
 
@@ -38,73 +38,11 @@ class Controller(Protocol):
 
 
 
-@dataclass(frozen=True)
-class Param:
-    """One declared controller parameter.
-
-    kind: ``"float"`` (a number), ``"vec3"`` (three numbers; a single number is broadcast),
-    ``"vec2"`` (two numbers), ``"int"``, ``"bool"`` or ``"str"`` (one of ``choices``).  ``low``/``high`` bound every component (inclusive unless
-    ``strict_low``).  ``doc`` says what it is, with units.
-    """
-
-    kind: str
-    default: Any
-    doc: str
-    low: float | None = None
-    high: float | None = None
-    strict_low: bool = False
-    choices: tuple[str, ...] = ()
-
-    def allowed(self) -> str:
-        if self.kind == "str":
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        what = {"float": "a number", "vec3": "a number or a list of 3 numbers", "vec2": "a list of 2 numbers",
-                "int": "an integer", "bool": "true or false"}[self.kind]
-        lo = "" if self.low is None else (f" > {self.low:g}" if self.strict_low else f" >= {self.low:g}")
-        hi = "" if self.high is None else f" <= {self.high:g}"
-        bounds = (lo + (" and" if lo and hi else "") + hi) if (lo or hi) else ""
-        return what + (f", each{bounds}" if bounds and self.kind.startswith("vec") else bounds)
-
-    def coerce(self, name: str, value: Any) -> Any:
-        """Check ``value`` and return it in canonical form (vec3 → float ndarray (3,))."""
-        bad = ParamError(f"{name} = {value!r} is not allowed: expected {self.allowed()}")
-        if self.kind == "bool":
-            if not isinstance(value, bool):
-                raise bad
-            return value
-        if self.kind == "str":
-            if value not in self.choices:
-                raise bad
-            return value
-        if self.kind == "int":
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise bad
-            out = value
-            comps = [float(value)]
-        elif self.kind == "float":
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise bad
-            out = float(value)
-            comps = [out]
-        elif self.kind in ("vec3", "vec2"):
-            size = int(self.kind[-1])
-            if self.kind == "vec3" and isinstance(value, (int, float)) and not isinstance(value, bool):
-                value = [value] * 3
-            if (not isinstance(value, (list, tuple, np.ndarray)) or len(value) != size
-                    or any(isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) for v in value)):
-                raise bad
-            out = np.array(value, dtype=float)
-            comps = list(out)
-        else:  # pragma: no cover - a programming error in a PARAMS table
-            raise TypeError(f"unknown parameter kind {self.kind!r}")
-        for c in comps:
-            if not np.isfinite(c):
-                raise bad
-            if self.low is not None and (c <= self.low if self.strict_low else c < self.low):
-                raise bad
-            if self.high is not None and c > self.high:
-                raise bad
-        return out
+#: a declared law parameter: one field of the schema language every user input shares
+#: (:class:`mjatt.schema.Field`: kind "float", "int", "bool", "str" with ``choices``, "vec3" (three
+#: numbers; one number is broadcast), "vec2", or "vec" with ``size``; bounds ``low``/``high``; ``doc``
+#: says what it is, with units)
+Param = Field
 
 
 class DeclaredParams:

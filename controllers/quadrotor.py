@@ -83,8 +83,6 @@ range f ∈ [K_F Ω_min², K_F Ω_max²] (``sat_rotor``), the actuator's own.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -139,34 +137,9 @@ LQR_R = 1000.0
 
 # ---- parameters with more than three components -------------------------------------------------------
 
-@dataclass(frozen=True)
-class VecParam(Param):
+def VecParam(kind: str, default, doc: str, size: int, **bounds) -> Param:
     """A fixed-length numeric vector parameter (``size`` components; a single number is broadcast)."""
-
-    size: int = 0
-
-    def allowed(self) -> str:
-        lo = "" if self.low is None else (f" > {self.low:g}" if self.strict_low else f" >= {self.low:g}")
-        hi = "" if self.high is None else f" <= {self.high:g}"
-        b = lo + (" and" if lo and hi else "") + hi
-        return f"a number or a list of {self.size} numbers" + (f", each{b}" if b else "")
-
-    def coerce(self, name: str, value: Any) -> np.ndarray:
-        bad = ParamError(f"{name} = {value!r} is not allowed: expected {self.allowed()}")
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            value = [value] * self.size
-        if (not isinstance(value, (list, tuple, np.ndarray)) or len(value) != self.size
-                or any(isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) for v in value)):
-            raise bad
-        out = np.array(value, dtype=float)
-        for c in out:
-            if not np.isfinite(c):
-                raise bad
-            if self.low is not None and (c <= self.low if self.strict_low else c < self.low):
-                raise bad
-            if self.high is not None and c > self.high:
-                raise bad
-        return out
+    return Param("vec", default, doc, size=size, broadcast=True, **bounds)
 
 
 # ---- rotations (ZYX roll-pitch-yaw of eq 13) ------------------------------------------------------------

@@ -136,13 +136,21 @@ def _cmd_list(args) -> int:
     from mjatt.scenario import load_scenario
     from mjatt.scene import load_scene
 
+    from mjatt.schema import field, plain
+
+    def keys(schema):  # a scenario table's keys as mjatt.schema describes them
+        return {k: {"default": plain(field(spec).default), "doc": field(spec).doc, "allowed": field(spec).allowed()}
+                for k, spec in schema.items()}
+
     fleet = {n: {"title": v.title, "aliases": list(v.aliases), "model": v.model, "default_controller": v.controller,
+                 "references": list(v.get("references")), "initial": keys(v.adapter_cls.INITIAL),
+                 "plant": keys(v.get("plant")), "metrics": list(v.get("metric_docs")),
                  "crosscheck": v.crosscheck is not None, "environment": v.env is not None}
              for n, v in vehicles.registry().items()}
     scen = {n: load_scenario(n).description for n in scenario_names()}
     ctrls = {n: {"vehicle": controllers.vehicle_of(n), "description": d,
-                 "params": {k: {"default": (list(p.default) if isinstance(p.default, tuple) else p.default),
-                                "doc": p.doc} for k, p in cls.PARAMS.items()}}
+                 "params": {k: {"default": (list(p.default) if isinstance(p.default, tuple) else plain(p.default)),
+                                "doc": p.doc, "allowed": p.allowed()} for k, p in cls.PARAMS.items()}}
              for n, (cls, d) in sorted(controllers.REGISTRY.items())}
     models = model_names()
     scenes = {p.stem: load_scene(p.stem).description for p in sorted(scenes_dir().glob("*.toml"))}
@@ -155,6 +163,8 @@ def _cmd_list(args) -> int:
     for n, v in fleet.items():
         also = f" (also: {', '.join(v['aliases'])})" if v["aliases"] else ""
         print(f"  {n:<{vw}}  {v['title']}{also}")
+        print(f"  {'':<{vw}}  [initial] {', '.join(v['initial']) or '-'};  [plant] {', '.join(v['plant']) or '-'};  "
+              f"[reference] type = {' | '.join(v['references'])}")
     print("scenarios (mjatt run NAME):")
     width = max(map(len, scen), default=0)
     for n, d in scen.items():
@@ -363,11 +373,10 @@ def _cmd_tune(args) -> int:
         raise BadInput("tune --method cost needs --controller NAME; allowed: "
                        + ", ".join(n for n in sorted(controllers.REGISTRY) if n != "open_loop"))
     if args.controller not in controllers.REGISTRY or args.controller == "open_loop":
-        import difflib
+        from mjatt.schema import suggest
 
-        close = difflib.get_close_matches(args.controller, list(controllers.REGISTRY), n=1)
         raise BadInput(f"--controller {args.controller!r} is not a tunable law"
-                       + (f" (did you mean {close[0]!r}?)" if close else "") + "; allowed: "
+                       + suggest(args.controller, controllers.REGISTRY) + "; allowed: "
                        + ", ".join(n for n in sorted(controllers.REGISTRY) if n != "open_loop"))
     for flag in ("maxiter", "popsize"):
         if getattr(args, flag) is not None and getattr(args, flag) < 1:
@@ -387,11 +396,10 @@ def _cmd_compare(args) -> int:
     from mjatt.studies import REGISTRY
 
     if args.study not in REGISTRY:
-        import difflib
+        from mjatt.schema import suggest
 
-        close = difflib.get_close_matches(args.study, list(REGISTRY), n=1)
-        raise BadInput(f"compare: study {args.study!r} is not available"
-                       + (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(REGISTRY)}")
+        raise BadInput(f"compare: study {args.study!r} is not available{suggest(args.study, REGISTRY)}; "
+                       f"allowed: {', '.join(REGISTRY)}")
     study = REGISTRY[args.study]
     out = Path(args.out) if args.out else Path("mjatt-compare") / args.study
     try:

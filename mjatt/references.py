@@ -1,30 +1,9 @@
-"""References, vehicle-independent part: the registry of every vehicle's reference types and the
-signals a reference logs.
-
-Each vehicle declares its reference types in its folder (``Vehicle.references``:
-``{type: (class, {key: (kind, default)}, required keys)}``, kinds of :mod:`mjatt.schema`).
-"""
+"""The signals a reference logs, whatever the vehicle (each vehicle declares its reference types in its
+folder: ``Vehicle.references``)."""
 
 from __future__ import annotations
 
-__all__ = ["references", "reference_vehicle", "reference_signals"]
-
-
-def references() -> dict:
-    """type → (class, schema, required keys) over every registered vehicle."""
-    from mjatt import vehicles
-
-    out = {}
-    for v in vehicles.registry().values():
-        out.update(v.get("references"))
-    return out
-
-
-def reference_vehicle() -> dict[str, str]:
-    """reference type → the vehicle it is for."""
-    from mjatt import vehicles
-
-    return {kind: v.name for v in vehicles.registry().values() for kind in v.get("references")}
+__all__ = ["reference_signals"]
 
 
 def reference_signals(reference, times) -> dict:

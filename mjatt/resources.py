@@ -7,13 +7,13 @@ vehicles (:mod:`mjatt.vehicles`) add the model file and ``scenarios/`` of their 
 
 from __future__ import annotations
 
-import difflib
 from pathlib import Path
 
 __all__ = ["ResourceError", "model_names", "model_path", "scenario_names", "scenario_path"]
 
 
 from mjatt.errors import ResourceError
+from mjatt.schema import suggest
 
 
 _HERE = Path(__file__).resolve().parent
@@ -22,7 +22,7 @@ _HERE = Path(__file__).resolve().parent
 def models_dir() -> Path:
     """``models_xml/`` of the checkout this package runs from, else the copy inside the wheel."""
     checkout = _HERE.parent / "models_xml"
-    if (checkout / "satellite.xml").is_file():
+    if checkout.is_dir() and any(checkout.glob("*.xml")):
         return checkout
     return _HERE / "models_xml"
 
@@ -66,11 +66,6 @@ def scenario_names() -> list[str]:
     return sorted(_files("scenario"))
 
 
-def _suggest(name: str, names: list[str]) -> str:
-    close = difflib.get_close_matches(name, names, n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
 def _resolve(name_or_path: str | Path, kind: str, suffix: str) -> Path:
     """An existing file path as given, else the shipped (or plug-in) ``<name><suffix>``.
 
@@ -86,7 +81,7 @@ def _resolve(name_or_path: str | Path, kind: str, suffix: str) -> Path:
         return files[stem]
     if p.suffix == suffix or p.parent != Path("."):
         raise ResourceError(f"{kind} file {str(p)!r} does not exist; shipped {kind}s: {', '.join(names)}")
-    raise ResourceError(f"unknown {kind} {str(p)!r}{_suggest(str(p), names)}; shipped {kind}s: "
+    raise ResourceError(f"unknown {kind} {str(p)!r}{suggest(str(p), names)}; shipped {kind}s: "
                         f"{', '.join(names)}, or give a path to a {suffix} file")
 
 

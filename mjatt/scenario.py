@@ -31,7 +31,6 @@ what is allowed.  The CLI turns that into exit status 2.
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -45,6 +44,8 @@ from mjatt import disturbances as dist_mod
 from mjatt import vehicles
 from mjatt.errors import ParamError, ResourceError, ScenarioError
 from mjatt.resources import scenario_path
+from mjatt.schema import Field, check_table, plain, suggest, to_toml
+from mjatt.schema import field as schema_field
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_from_dict", "to_toml", "parse_override"]
 
@@ -52,11 +53,14 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_from_dict", "
 
 
 # ------------------------------------------------------------------ the schema
-# key → (kind, default, doc).  kinds: str, float, pos (float > 0), nonneg, int, bool, quat, vec3
+# key → (kind, default, doc) with the short kinds of mjatt.schema (str, float, pos = float > 0, nonneg, int,
+# bool, quat, vec3, ...), or a mjatt.schema.Field
 TOP = {
     "name": ("str", None, "scenario id"),
     "description": ("str", "", "free text"),
-    "vehicle": ("str", "satellite", "vehicle adapter"),
+    # a file without `vehicle` is a satellite scenario: the project's first vehicle, kept so that older
+    # scenario files still mean what they meant
+    "vehicle": ("str", "satellite", "a registered vehicle (mjatt list) or one of its aliases"),
     "model": ("str", None, "shipped model name or MJCF path (default: the vehicle's own)"),
     "duration": ("pos", 200.0, "simulated time [s]"),
     "control_rate": ("pos", 100.0, "controller sample rate [Hz]"),
@@ -66,8 +70,10 @@ TOP = {
 TABLES = {
     "metrics": {
         "settling_band": ("pos", 0.02, "settling band (fraction of the initial value, or rad)"),
-        "settling_mode": ("str", "relative", "'relative' (band × initial value) or 'absolute'"),
-        "settling_signal": ("str", "error_angle", "'error_angle' or 'omega_error'"),
+        "settling_mode": Field("str", "relative", "'relative' (band × initial value) or 'absolute'",
+                               choices=("relative", "absolute")),
+        "settling_signal": Field("str", "error_angle", "'error_angle' or 'omega_error'",
+                                 choices=("error_angle", "omega_error")),
         "reach_tol": ("pos", 0.02, "reaching tolerance on max|S_i| relative to its initial value"),
     },
     "limits": {
@@ -77,17 +83,6 @@ TABLES = {
         "chunk": ("int", 1000, "samples per flushed recording chunk"),
     },
 }
-CHOICES = {
-    ("metrics", "settling_mode"): ("relative", "absolute"),
-    ("metrics", "settling_signal"): ("error_angle", "omega_error"),
-}
-ALLOWED_WORDS = {
-    "str": "a string", "float": "a number", "pos": "a number > 0", "nonneg": "a number >= 0",
-    "int": "an integer >= 0", "bool": "true or false", "quat": "a list of 4 numbers (w, x, y, z), not all 0",
-    "inertia": "3 positive numbers (diagonal) or a symmetric positive-definite 3×3 list of lists",
-    "vec3": "a list of 3 numbers", "vec2": "a list of 2 numbers", "vec4nonneg": "a list of 4 numbers >= 0", "vec3nonneg": "a list of 3 numbers >= 0", "vec3pos": "a list of 3 numbers > 0",
-}
-
 
 @dataclass
 class Scenario:
@@ -241,80 +236,28 @@ def _set_path(data: dict, key: str, value: Any, source: str) -> None:
 
 
 def _suggest(key: str, allowed) -> str:
-    close = difflib.get_close_matches(key, list(allowed), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    return suggest(key, allowed)
 
 
-def _check(kind: str, value: Any, where: str, source: str) -> Any:
-    def bad():
-        return ScenarioError(f"{source}: {where} = {value!r} is not allowed: expected {ALLOWED_WORDS[kind]}")
+def check_value(spec, value: Any, where: str, source: str) -> Any:
+    """``value`` checked against ``spec`` (a Field or a ``(kind, default[, doc])`` tuple), as plain Python;
+    a ScenarioError naming the file, the key, the value and what is allowed."""
+    try:
+        return plain(schema_field(spec).coerce(where, value))
+    except ParamError as e:
+        raise ScenarioError(f"{source}: {e}") from None
 
-    def number(v):
-        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
-    if kind == "str":
-        if not isinstance(value, str):
-            raise bad()
-        return value
-    if kind == "bool":
-        if not isinstance(value, bool):
-            raise bad()
-        return value
-    if kind == "int":
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise bad()
-        return value
-    if kind in ("float", "pos", "nonneg"):
-        if not number(value) or (kind == "pos" and value <= 0) or (kind == "nonneg" and value < 0):
-            raise bad()
-        return float(value)
-    if kind == "inertia":
-        if isinstance(value, list) and len(value) == 3 and all(isinstance(r, list) for r in value):
-            if not all(len(r) == 3 and all(number(v) for v in r) for r in value):
-                raise bad()
-            J = np.array(value, dtype=float)
-        elif isinstance(value, list) and len(value) == 3 and all(number(v) for v in value):
-            J = np.diag(np.array(value, dtype=float))
-        else:
-            raise bad()
-        if not np.allclose(J, J.T) or np.linalg.eigvalsh(J).min() <= 0:
-            raise bad()
-        return J.tolist()
-    if kind in ("vec3", "vec3nonneg", "vec3pos", "quat", "vec2", "vec4nonneg"):
-        n = {"quat": 4, "vec4nonneg": 4, "vec2": 2}.get(kind, 3)
-        if not isinstance(value, list) or len(value) != n or not all(number(v) for v in value):
-            raise bad()
-        out = [float(v) for v in value]
-        if (kind in ("vec3nonneg", "vec4nonneg") and min(out) < 0) or (kind == "vec3pos" and min(out) <= 0):
-            raise bad()
-        if kind == "quat":
-            norm = math.sqrt(sum(v * v for v in out))
-            if norm == 0.0:
-                raise bad()
-            out = [v / norm for v in out]
-        return out
-    raise AssertionError(kind)  # pragma: no cover
+_check = check_value  # scenes use the same checks
 
 
 def _table(data: dict, name: str, schema: dict, source: str) -> dict:
-    given = data.get(name, {})
-    if not isinstance(given, dict):
-        raise ScenarioError(f"{source}: [{name}] must be a table, got {given!r}")
-    for k in given:
-        if k not in schema:
-            raise ScenarioError(f"{source}: unknown key {name}.{k}{_suggest(k, schema)}; "
-                                f"allowed in [{name}]: {', '.join(schema)}")
-    out = {}
-    for k, (kind, default, _doc) in schema.items():
-        if k not in given and default is None:
-            continue  # optional key without a default: absent means "keep the model's"
-        v = _check(kind, given[k], f"{name}.{k}", source) if k in given else copy.deepcopy(default)
-        choices = CHOICES.get((name, k))
-        if choices and v not in choices:
-            raise ScenarioError(f"{source}: {name}.{k} = {v!r} is not allowed: expected one of "
-                                + ", ".join(repr(c) for c in choices))
-        out[k] = v
-    return out
+    """Table ``name`` of ``data`` validated against ``schema``; an optional key without a default that is
+    absent stays absent ("keep the model's")."""
+    try:
+        return check_table(data.get(name, {}), schema, name)
+    except ParamError as e:
+        raise ScenarioError(f"{source}: {e}") from None
 
 
 def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
@@ -328,7 +271,7 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     top = {}
     for k, (kind, default, _doc) in TOP.items():
         if k in data:
-            top[k] = _check(kind, data[k], k, source)
+            top[k] = check_value((kind, default, _doc), data[k], k, source)
         elif k == "name":
             top[k] = Path(source).stem if source != "<dict>" else "scenario"
         elif default is None:
@@ -398,7 +341,7 @@ def _reference(table: Any, source: str, vehicle) -> dict:
             raise ScenarioError(f"{source}: reference ({kind}) needs {k!r}")
     out = {"type": kind}
     for k, (key_kind, default) in schema.items():
-        out[k] = _check(key_kind, table[k], f"reference.{k}", source) if k in table else copy.deepcopy(default)
+        out[k] = check_value((key_kind, default), table[k], f"reference.{k}", source) if k in table else copy.deepcopy(default)
     cls = table_of_vehicle[kind][0]
     try:  # the reference's own checks (e.g. a command through the Euler singularity) are input errors too
         cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in out.items() if k != "type"})
@@ -469,7 +412,7 @@ def _disturbance(i: int, table: dict, period: float, source: str) -> dict:
     out = {"type": kind}
     for k, (key_kind, default) in schema.items():
         if k in table:
-            out[k] = _check(key_kind, table[k], f"{where}.{k}", source)
+            out[k] = check_value((key_kind, default), table[k], f"{where}.{k}", source)
         elif default is not None and not (isinstance(default, float) and math.isinf(default)):
             out[k] = copy.deepcopy(default)
     if out.get("stop", math.inf) <= out["start"]:
@@ -482,31 +425,4 @@ def _disturbance(i: int, table: dict, period: float, source: str) -> dict:
     return out
 
 
-# ------------------------------------------------------------------ TOML out
-def _fmt(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
-def to_toml(data: dict) -> str:
-    """Write a scenario table (scalars, lists, tables, arrays of tables) as TOML that
-    :func:`tomllib.loads` reads back equal."""
-    lines = [f"{k} = {_fmt(v)}" for k, v in data.items() if not isinstance(v, (dict, list)) or
-             (isinstance(v, list) and not any(isinstance(x, dict) for x in v))]
-    for k, v in data.items():
-        if isinstance(v, dict):
-            lines += ["", f"[{k}]"] + [f"{kk} = {_fmt(vv)}" for kk, vv in v.items()]
-    for k, v in data.items():
-        if isinstance(v, list) and any(isinstance(x, dict) for x in v):
-            for item in v:
-                lines += ["", f"[[{k}]]"] + [f"{kk} = {_fmt(vv)}" for kk, vv in item.items()]
-    return "\n".join(lines) + "\n"
+# ------------------------------------------------------------------ TOML out: mjatt.schema.to_toml

@@ -40,7 +40,8 @@ from mjatt import vehicles
 from mjatt.errors import ModelLoadError, ResourceError, ScenarioError
 from mjatt.resources import model_path, scenes_dir
 from mjatt.runner import RunResult, VehicleRun, apply_plant, control_steps, run_loop
-from mjatt.scenario import _check, _suggest, load_scenario, to_toml
+from mjatt.scenario import check_value as _check, load_scenario
+from mjatt.schema import suggest as _suggest, to_toml
 
 __all__ = ["Scene", "SceneResult", "load_scene", "simulate_scene", "compose"]
 

@@ -94,49 +94,38 @@ from typing import Any
 
 import numpy as np
 
-from mjatt.scenario import ScenarioError, load_scenario
+from mjatt.errors import ParamError, ScenarioError
+from mjatt.scenario import load_scenario
+from mjatt.schema import Field, plain, suggest, toml_value
 
 __all__ = ["BACKENDS", "Case", "Criterion", "SweepSpec", "default_out_dir", "format_summary", "load_sweep",
            "read_cases", "rerun_command", "run_case", "run_sweep", "sweep_from_dict"]
 
 BACKENDS = ("serial", "local", "ray")
 FORMAT = 1  # of sweep.json / cases.jsonl
-TOP_KEYS = ("name", "description", "base", "cases", "seed", "overrides", "success", "worst", "backend", "workers",
-            "address", "record", "results", "dispersions")
+#: the sweep file's scalar keys (mjatt.schema); "success", "worst" and "dispersions" have their own parsers
+TOP = {
+    "name": Field("str", None, "sweep name (default: the file's stem)"),
+    "description": Field("str", None, "free text"),
+    "base": Field("str", "", "the base scenario: a shipped name or a path (relative to the sweep file)"),
+    "cases": Field("int", None, "number of cases N", low=1),
+    "seed": Field("int", 0, "master seed", low=0),
+    "overrides": Field("strlist", [], 'applied to the base first, as `mjatt run --set`, e.g. ["duration=50"]'),
+    "backend": Field("str", "local", "where the cases run", choices=BACKENDS),
+    "workers": Field("int", None, "local: processes; ray: tasks in flight", low=1),
+    "address": Field("str", None, "ray only: the cluster to connect to, e.g. \"auto\" or \"ray://host:10001\""),
+    "record": Field("bool", False, "one .rrd per case"),
+    "results": Field("str", "parquet", "results table format", choices=("parquet", "csv")),
+}
+TOP_KEYS = (*TOP, "success", "worst", "dispersions")
 SPECIAL = {"inertia_scale": "plant.inertia_scale", "attitude": "initial.quat", "disturbance_seed": "seed"}
 _DIST_KEY = re.compile(r"^disturbances\[(\d+)\]\.([A-Za-z_][A-Za-z0-9_]*)$")
 _PLAIN_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 PERCENTILES = (5, 25, 50, 75, 95)
 
 
-def _suggest(key: str, allowed) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(key, list(allowed), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
 def _number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
-# ============================================================================ TOML values out
-def _toml(v: Any) -> str:
-    """A TOML value that ``tomllib`` (and so ``mjatt run --set``) reads back equal (floats via repr)."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        v = float(v)
-        return repr(v) if math.isfinite(v) else ("nan" if math.isnan(v) else ("inf" if v > 0 else "-inf"))
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k} = {_toml(x)}" for k, x in v.items()) + "}"
-    raise TypeError(f"cannot write {type(v).__name__} as a TOML value")
 
 
 def _get_path(data: dict, key: str):
@@ -259,7 +248,7 @@ def parse_criterion(text: str, where: str = "success", vehicle: str | None = Non
             raise bad(f"expected a metric name or 'status' but found {tokens[i][1] or 'the end'!r}")
         name = take()
         if name != "status" and name not in known:
-            raise bad(f"unknown metric {name!r}{_suggest(name, known + ['status'])}; known: status, "
+            raise bad(f"unknown metric {name!r}{suggest(name, known + ['status'])}; known: status, "
                       + ", ".join(known))
         if peek() != "op":
             raise bad(f"expected one of < <= > >= == != after {name!r}")
@@ -314,7 +303,7 @@ def _criterion(value: Any, source: str, vehicle: str | None = None) -> Criterion
             where = f"success[{j}]"
             for k in item:
                 if k not in ("metric", "op", "value"):
-                    raise ScenarioError(f"{source}: unknown key {where}.{k}{_suggest(k, ('metric', 'op', 'value'))}; "
+                    raise ScenarioError(f"{source}: unknown key {where}.{k}{suggest(k, ('metric', 'op', 'value'))}; "
                                         "allowed: metric, op, value")
             if set(item) != {"metric", "op", "value"}:
                 raise ScenarioError(f"{source}: {where} = {item!r} is not allowed: expected "
@@ -323,7 +312,7 @@ def _criterion(value: Any, source: str, vehicle: str | None = None) -> Criterion
                 raise ScenarioError(f"{source}: {where} = {item!r} is not allowed: metric is a name, op one of "
                                     + " ".join(_OPS))
             v = item["value"]
-            lit = f"'{v}'" if isinstance(v, str) else (_toml(float(v)) if _number(v) else None)
+            lit = f"'{v}'" if isinstance(v, str) else (toml_value(float(v)) if _number(v) else None)
             if lit is None:
                 raise ScenarioError(f"{source}: {where}.value = {v!r} is not allowed: expected a number "
                                     "(or a quoted status)")
@@ -383,7 +372,7 @@ def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersio
         allowed = ("kind",) if table["kind"] == "uniform" else ("kind", "half_angle_deg")
         for k in table:
             if k not in allowed:
-                raise ScenarioError(f"{source}: unknown key {where}.{k}{_suggest(k, allowed)} for kind "
+                raise ScenarioError(f"{source}: unknown key {where}.{k}{suggest(k, allowed)} for kind "
                                     f"{table['kind']!r}; allowed: {', '.join(allowed)}")
         params = {"kind": table["kind"]}
         if table["kind"] == "cone":
@@ -427,7 +416,7 @@ def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersio
     allowed = ("low", "high", "scale", "relative")
     for k in table:
         if k not in allowed:
-            raise ScenarioError(f"{source}: unknown key {where}.{k}{_suggest(k, allowed + ('values',))}; "
+            raise ScenarioError(f"{source}: unknown key {where}.{k}{suggest(k, allowed + ('values',))}; "
                                 f"allowed: {', '.join(allowed)} (or values alone)")
     for k in ("low", "high"):
         v = table.get(k)
@@ -564,7 +553,7 @@ class SweepSpec:
                 if q[0] < 0:
                     q = -q
                 q = [float(x) for x in q]
-                overrides.append(f"initial.quat={_toml(q)}")
+                overrides.append(f"initial.quat={toml_value(q)}")
                 for j, c in enumerate("wxyz"):
                     inputs[f"initial.quat.{c}"] = q[j]
                 inputs["initial.angle_from_base_deg"] = _angle_deg(base_q, q)
@@ -602,9 +591,9 @@ class SweepSpec:
                     overrides.append("")
                 dist_list[int(m.group(1))][m.group(2)] = value
             else:
-                overrides.append(f"{d.target}={_toml(value)}")
+                overrides.append(f"{d.target}={toml_value(value)}")
         if dist_list is not None:
-            overrides[dist_slot] = f"disturbances={_toml(dist_list)}"
+            overrides[dist_slot] = f"disturbances={toml_value(dist_list)}"
         return Case(index, tuple(overrides), inputs)
 
     def all_overrides(self, case: Case) -> list[str]:
@@ -641,43 +630,20 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     """Validate a sweep table (as parsed from TOML).  ``base_dir``: where a relative base path is looked for."""
     for k in data:
         if k not in TOP_KEYS:
-            raise ScenarioError(f"{source}: unknown key {k!r}{_suggest(k, TOP_KEYS)}; allowed: {', '.join(TOP_KEYS)}")
-    base = data.get("base")
-    if not isinstance(base, str) or not base:
+            raise ScenarioError(f"{source}: unknown key {k!r}{suggest(k, TOP_KEYS)}; allowed: {', '.join(TOP_KEYS)}")
+    try:
+        top = {k: plain(f.coerce(k, data[k])) if k in data else copy.deepcopy(f.default) for k, f in TOP.items()}
+    except ParamError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+    base, cases, seed, overrides = top["base"], top["cases"], top["seed"], top["overrides"]
+    backend, workers, address, record, results = (top[k] for k in ("backend", "workers", "address", "record", "results"))
+    if not base:
         raise ScenarioError(f"{source}: base = {base!r} is not allowed: expected a scenario name (mjatt list) or path")
-    cases = data.get("cases")
-    if isinstance(cases, bool) or not isinstance(cases, int) or cases < 1:
-        raise ScenarioError(f"{source}: cases = {cases!r} is not allowed: expected an integer >= 1")
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ScenarioError(f"{source}: seed = {seed!r} is not allowed: expected an integer >= 0")
-    overrides = data.get("overrides", [])
-    if not isinstance(overrides, list) or not all(isinstance(x, str) for x in overrides):
-        raise ScenarioError(f"{source}: overrides = {overrides!r} is not allowed: expected a list of \"KEY=VALUE\" "
-                            "strings, e.g. [\"duration=50\"]")
-    for k in ("name", "description"):
-        if k in data and not isinstance(data[k], str):
-            raise ScenarioError(f"{source}: {k} = {data[k]!r} is not allowed: expected a string")
-    backend = data.get("backend", "local")
-    if backend not in BACKENDS:
-        raise ScenarioError(f"{source}: backend = {backend!r} is not allowed{_suggest(str(backend), BACKENDS)}; "
-                            f"expected one of: {', '.join(BACKENDS)}")
-    workers = data.get("workers")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise ScenarioError(f"{source}: workers = {workers!r} is not allowed: expected an integer >= 1")
-    address = data.get("address")
-    if address is not None and (not isinstance(address, str) or not address):
-        raise ScenarioError(f"{source}: address = {address!r} is not allowed: expected a Ray address such as "
-                            "\"auto\" or \"ray://host:10001\"")
+    if cases is None:
+        raise ScenarioError(f"{source}: a sweep needs cases = N (an integer >= 1)")
     if address is not None and backend != "ray":
         raise ScenarioError(f"{source}: address = {address!r} is not allowed with backend = {backend!r}: "
                             "it is the Ray cluster to connect to (backend = \"ray\")")
-    record = data.get("record", False)
-    if not isinstance(record, bool):
-        raise ScenarioError(f"{source}: record = {record!r} is not allowed: expected true or false")
-    results = data.get("results", "parquet")
-    if results not in ("parquet", "csv"):
-        raise ScenarioError(f"{source}: results = {results!r} is not allowed: expected 'parquet' or 'csv'")
     base_ref = _resolve_base(base, Path(base_dir) if base_dir is not None else None)
     try:
         base_sc = load_scenario(base_ref, overrides=overrides)
@@ -714,12 +680,12 @@ def _worst(table: Any, source: str, vehicle: str | None = None) -> dict:
     allowed = ("metric", "order", "count")
     for k in table:
         if k not in allowed:
-            raise ScenarioError(f"{source}: unknown key worst.{k}{_suggest(k, allowed)}; allowed: {', '.join(allowed)}")
+            raise ScenarioError(f"{source}: unknown key worst.{k}{suggest(k, allowed)}; allowed: {', '.join(allowed)}")
     out = {"metric": table.get("metric"), "order": table.get("order"), "count": table.get("count", 5)}
     known = _known_metrics(vehicle)
     if out["metric"] is not None and out["metric"] not in known:
         raise ScenarioError(f"{source}: worst.metric = {out['metric']!r} is not a metric"
-                            f"{_suggest(str(out['metric']), known)}; known: {', '.join(known)}")
+                            f"{suggest(str(out['metric']), known)}; known: {', '.join(known)}")
     if out["order"] not in (None, "max", "min"):
         raise ScenarioError(f"{source}: worst.order = {out['order']!r} is not allowed: expected 'max' (larger is "
                             "worse) or 'min' (smaller is worse)")
@@ -750,14 +716,14 @@ def _check_ends(spec: SweepSpec, source: str) -> None:
             if m:
                 lst = copy.deepcopy(spec.base_raw["disturbances"])
                 lst[int(m.group(1))][m.group(2)] = v
-                ov = f"disturbances={_toml(lst)}"
+                ov = f"disturbances={toml_value(lst)}"
             else:
-                ov = f"{d.target}={_toml(v)}"
+                ov = f"{d.target}={toml_value(v)}"
             try:
                 load_scenario(spec.base_ref, overrides=spec.overrides + [ov])
             except ScenarioError as e:
                 where = _where(d.name)
-                raise ScenarioError(f"{source}: {where}: the {which} {_toml(v)} gives an invalid scenario: "
+                raise ScenarioError(f"{source}: {where}: the {which} {toml_value(v)} gives an invalid scenario: "
                                     f"{str(e).split(': ', 1)[-1]}") from None
 
 
@@ -1095,7 +1061,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
     src = spec.source
     backend = backend if backend is not None else spec.backend
     if backend not in BACKENDS:
-        raise ScenarioError(f"--backend {backend!r} is not allowed{_suggest(str(backend), BACKENDS)}; "
+        raise ScenarioError(f"--backend {backend!r} is not allowed{suggest(str(backend), BACKENDS)}; "
                             f"expected one of: {', '.join(BACKENDS)}")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ScenarioError(f"--workers {workers!r} is not allowed: expected an integer >= 1")

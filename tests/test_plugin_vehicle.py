@@ -15,7 +15,6 @@ import sys
 import textwrap
 from pathlib import Path
 
-import pytest
 
 TOY = Path(__file__).resolve().parent / "toy_vehicle"
 

@@ -56,7 +56,7 @@ def same(a: list[dict], b: list[dict]) -> bool:
     ({"cases": 0}, r"t\.toml: cases = 0 is not allowed: expected an integer >= 1"),
     ({"seed": -1}, r"seed = -1 is not allowed"),
     ({"backnd": "ray"}, r"unknown key 'backnd' \(did you mean 'backend'\?\)"),
-    ({"backend": "dask"}, r"backend = 'dask' is not allowed.*serial, local, ray"),
+    ({"backend": "dask"}, r"backend = 'dask' is not allowed: expected one of 'serial', 'local', 'ray'"),
     ({"address": "auto"}, r"address = 'auto' is not allowed with backend = 'local'"),
     ({"base": "satellite-pdd"}, r"base = 'satellite-pdd'.*unknown scenario"),
     ({"overrides": ["duration=-1"]}, r"duration = -1"),

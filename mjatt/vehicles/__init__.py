@@ -18,7 +18,6 @@ no mujoco: the descriptors resolve their parts on first use.
 
 from __future__ import annotations
 
-import difflib
 import importlib
 import importlib.util
 import os
@@ -130,9 +129,9 @@ def get(name: str) -> Vehicle:
     """The descriptor of vehicle ``name`` (or an alias); :class:`UnknownVehicle` names the allowed ones."""
     found = canonical(name) if isinstance(name, str) else None
     if found is None:
-        choices = [*_REGISTRY, *_ALIASES]
-        close = difflib.get_close_matches(str(name), choices, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        from mjatt.schema import suggest
+
+        hint = suggest(str(name), [*_REGISTRY, *_ALIASES])
         raise UnknownVehicle(f"vehicle {name!r} is not known{hint}; allowed: {', '.join(_REGISTRY)}"
                              + (f" (aliases: {', '.join(sorted(_ALIASES))})" if _ALIASES else ""))
     return _REGISTRY[found]

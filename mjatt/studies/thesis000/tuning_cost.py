@@ -55,7 +55,6 @@ tail differently); the result records the horizon and says so.
 from __future__ import annotations
 
 import copy
-import difflib
 import inspect
 import math
 import sys
@@ -64,6 +63,8 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+
+from mjatt.schema import suggest
 
 __all__ = ["DEFAULT_PARAMS", "DEFAULT_SCENARIO", "DIVERGED_PENALTY", "EQ37_TERMS", "EQ37_WEIGHTS", "default_params", "eq37_cost", "eq37_terms",
            "format_tuning", "tune_cost"]
@@ -141,8 +142,7 @@ def _check_law(controller: str) -> None:
         if controller in controllers.REGISTRY:
             raise ValueError(f"controller {controller!r} has no gains to tune by eq 37; tunable: "
                              f"{', '.join(DEFAULT_PARAMS)}")
-        close = difflib.get_close_matches(str(controller), list(DEFAULT_PARAMS), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = suggest(str(controller), DEFAULT_PARAMS)
         raise ValueError(f"unknown controller {controller!r}{hint}; tunable: {', '.join(DEFAULT_PARAMS)}")
 
 
@@ -206,8 +206,7 @@ class _Space:
         law = f"{law} ({cls.__name__})"
         for n in names:
             if n not in specs:
-                close = difflib.get_close_matches(str(n), list(specs), n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                hint = suggest(str(n), specs)
                 raise ValueError(f"unknown parameter {n!r} for {law}{hint}; allowed: {', '.join(sorted(specs))}")
             if n in NOT_TUNABLE:
                 raise ValueError(f"parameter {n!r} of {law} cannot be tuned: {NOT_TUNABLE[n]}")

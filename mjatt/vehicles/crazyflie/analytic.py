@@ -28,8 +28,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
+from mjatt.analytic import hold_step
 from mjatt.controllers.quadrotor import (ARM, GRAVITY, INERTIA, KAPPA, KF, MASS, T_ROT, THRUST_MAX, QuadrotorState,
                                    mixer_matrix, quat_to_euler_zyx)
 
@@ -141,14 +141,8 @@ def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.
         cmd[k] = f_cmd
         if k == n:
             break
-        sol = solve_ivp(rhs, (times[k], times[k + 1]), y, method="DOP853", rtol=rtol, atol=atol,
-                        args=(f_cmd, dist[k]))
-        if not sol.success:
-            raise RuntimeError(f"analytic integration failed at t = {times[k]:.4f} s: {sol.message}")
-        nfev += sol.nfev
-        y = sol.y[:, -1]
-        if not np.all(np.isfinite(y)):
-            raise RuntimeError(f"analytic run diverged at t = {times[k + 1]:.4f} s")
+        y, used = hold_step(rhs, times[k], times[k + 1], y, (f_cmd, dist[k]), rtol, atol)
+        nfev += used
     r = out[:, 13:17]
     thrust = kf * r * r if lag == "omega" else r
     norm_err = float(np.max(np.abs(np.linalg.norm(out[:, 6:10], axis=1) - 1.0)))

@@ -44,9 +44,9 @@ import numpy as np
 
 from mjatt.controllers.quadrotor import mixer_matrix
 from mjatt.vehicles.crazyflie.analytic import simulate_quadrotor
-from mjatt.disturbances import sample_all
+from mjatt.analytic import mujoco_reference
 from mjatt.rotations import attitude_error, error_angle
-from mjatt.runner import prepare_plant, simulate
+from mjatt.runner import prepare_plant
 from mjatt.scenario import load_scenario, scenario_from_dict
 
 __all__ = ["TARGETS", "OPEN_LOOP_AMPLITUDE", "open_loop_scenario", "model_params", "compare_crazyflie_engines",
@@ -135,13 +135,8 @@ def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, 
         raise ValueError(f"scenario {scenario.name!r} flies the {scenario.vehicle}, not the crazyflie")
     prepared, adapter = prepare_plant(scenario, model)
     params = model_params(prepared, adapter, scenario.saturation)
-    t0 = time.perf_counter()
-    mj = simulate(scenario, model=model, progress=False)
+    mj, mj_wall, times, dist = mujoco_reference(scenario, model)
     t1 = time.perf_counter()
-    if mj.status != "completed":
-        raise RuntimeError(f"MuJoCo run of {scenario.name!r} did not complete: {mj.message}")
-    _ns, times = scenario.sample_times()
-    dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
     ini = scenario.initial
     an = simulate_quadrotor(scenario.make_controller(), times, pos0=ini["pos"], vel0=ini["vel"], quat0=ini["quat"],
                             omega0=ini["omega"], thrust0=ini.get("thrust"), moment_disturbance=dist, lag=lag,
@@ -174,7 +169,7 @@ def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, 
                    "kappa": params["kappa"], "t_rot": np.asarray(params["t_rot"]).tolist(),
                    "gravity": params["gravity"],
                    "thrust_limit": list(params["thrust_limit"]) if params["thrust_limit"] is not None else None},
-        "wall_mujoco_s": t1 - t0, "wall_analytic_s": t2 - t1,
+        "wall_mujoco_s": mj_wall, "wall_analytic_s": t2 - t1,
     }
     return row
 

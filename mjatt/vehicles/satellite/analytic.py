@@ -29,8 +29,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
+from mjatt.analytic import hold_step
 from mjatt.disturbances import sample_all, split
 from mjatt.vehicles.satellite.state import AttitudeState
 
@@ -124,12 +124,8 @@ def simulate_analytic(scenario, controller=None, *, inertia, wheel_tau, torque_l
             break
         if state_dist:  # held over the period, evaluated at the sample as in the runner
             dist[k] += sum(sd.torque(times[k], state.quat) for sd in state_dist)
-        sol = solve_ivp(f, (times[k], times[k + 1]), y, method="DOP853", rtol=rtol, atol=atol,
-                        args=(-T, dist[k]))  # T_w = −T, T_d held
-        if not sol.success:
-            raise RuntimeError(f"analytic integration failed at t = {times[k]:.3f} s: {sol.message}")
-        nfev += sol.nfev
-        y = sol.y[:, -1]
+        y, used = hold_step(f, times[k], times[k + 1], y, (-T, dist[k]), rtol, atol)  # T_w = −T, T_d held
+        nfev += used
         if not np.all(np.abs(y[0:3]) <= max_rate):  # the runner's divergence limit (NaN fails too)
             raise RuntimeError(f"analytic run diverged at t = {times[k + 1]:.3f} s: body rate beyond "
                                f"limits.max_rate = {max_rate:g} rad/s")

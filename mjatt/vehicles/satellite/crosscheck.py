@@ -26,10 +26,11 @@ import time
 import mujoco
 import numpy as np
 
+from mjatt.analytic import mujoco_reference
 from mjatt.vehicles.satellite.analytic import simulate_analytic
 from mjatt.models import load_model
 from mjatt.rotations import error_angle, qconj, qmul
-from mjatt.runner import prepare_plant, simulate
+from mjatt.runner import prepare_plant
 from mjatt.scenario import load_scenario, scenario_from_dict
 
 __all__ = ["TARGETS", "crosscheck_satellite", "format_crosscheck", "compare_satellite"]
@@ -54,11 +55,8 @@ def compare_satellite(scenario, model=None) -> dict:
     """
     base = model if model is not None else load_model(scenario.model)
     model, adapter = prepare_plant(scenario, base)  # the same plant the runner builds from `base`
-    t0 = time.perf_counter()
-    mj = simulate(scenario, model=base, progress=False)
+    mj, mj_wall, _times, _dist = mujoco_reference(scenario, base)
     t1 = time.perf_counter()
-    if mj.status != "completed":
-        raise RuntimeError(f"MuJoCo run of {scenario.name!r} did not complete: {mj.message}")
     an = simulate_analytic(scenario, inertia=adapter.inertia(), wheel_tau=adapter.wheel_tau,
                            torque_limit=adapter.torque_limit)
     t2 = time.perf_counter()
@@ -78,7 +76,7 @@ def compare_satellite(scenario, model=None) -> dict:
         "timestep": float(model.opt.timestep),
         "wheel_dyntype": mujoco.mjtDyn(int(model.actuator_dyntype[adapter.wheel_act[0]])).name
         .removeprefix("mjDYN_").lower(),
-        "wall_mujoco_s": t1 - t0, "wall_analytic_s": t2 - t1,
+        "wall_mujoco_s": mj_wall, "wall_analytic_s": t2 - t1,
     }
 
 

@@ -35,8 +35,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
+from mjatt.analytic import hold_step
 from mjatt.vehicles.winged_cone.state import HypersonicState
 from mjatt.vehicles.winged_cone import aero
 
@@ -162,12 +162,7 @@ def simulate_hypersonic(controller, times, *, attitude=(0.14, 0.0, 0.0), rates=(
         cmd_log[k] = cmd
         if k == n:
             break
-        sol = solve_ivp(rhs, (times[k], times[k + 1]), y, method="DOP853", rtol=rtol, atol=atol, args=(cmd, dist[k]))
-        if not sol.success:
-            raise RuntimeError(f"analytic integration failed at t = {times[k]:.4f} s: {sol.message}")
-        nfev += sol.nfev
-        y = sol.y[:, -1]
-        if not np.all(np.isfinite(y)):
-            raise RuntimeError(f"analytic run diverged at t = {times[k + 1]:.4f} s")
+        y, used = hold_step(rhs, times[k], times[k + 1], y, (cmd, dist[k]), rtol, atol)
+        nfev += used
     return HypersonicAnalyticResult(times, out[:, 3:6], out[:, [7, 8, 6]], out[:, [0, 1, 2, 11]], out[:, 9:12],
                                     out[:, 12:15], cmd_log, nfev)

@@ -37,9 +37,9 @@ import mujoco
 import numpy as np
 
 from mjatt.vehicles.winged_cone.analytic import simulate_hypersonic
-from mjatt.disturbances import sample_all
+from mjatt.analytic import mujoco_reference
 from mjatt.vehicles.winged_cone import aero
-from mjatt.runner import prepare_plant, simulate
+from mjatt.runner import prepare_plant
 from mjatt.scenario import scenario_from_dict
 
 __all__ = ["crosscheck_hypersonic", "format_crosscheck_hypersonic", "compare_hypersonic_engines", "TARGETS",
@@ -89,13 +89,8 @@ def compare_hypersonic_engines(scenario, *, x_cg_scale: float = 1.0) -> dict:
     model, adapter = prepare_plant(scenario)
     d = mujoco.MjData(model)
     adapter.set_initial(d, scenario.initial)  # the configuration the run will use
-    t0 = time.perf_counter()
-    mj = simulate(scenario, progress=False)
+    mj, mj_wall, times, dist = mujoco_reference(scenario)
     t1 = time.perf_counter()
-    if mj.status != "completed":
-        raise RuntimeError(f"MuJoCo run of {scenario.name!r} did not complete: {mj.message}")
-    _ns, times = scenario.sample_times()
-    dist = sample_all(scenario.make_disturbances(), times, scenario.seed)
     ini = scenario.initial
     config = adapter.config if x_cg_scale == 1.0 else dataclasses.replace(adapter.config,
                                                                            x_cg=adapter.config.x_cg * x_cg_scale)
@@ -127,7 +122,7 @@ def compare_hypersonic_engines(scenario, *, x_cg_scale: float = 1.0) -> dict:
         "integrator": mujoco.mjtIntegrator(model.opt.integrator).name.removeprefix("mjINT_"),
         "timestep": float(model.opt.timestep), "control_rate": float(scenario.control_rate),
         "surface_tau": float(adapter.surface_tau[0]), "analytic_nfev": int(an.nfev),
-        "wall_mujoco_s": t1 - t0, "wall_analytic_s": t2 - t1,
+        "wall_mujoco_s": mj_wall, "wall_analytic_s": t2 - t1,
     }
 
 
