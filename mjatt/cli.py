@@ -413,6 +413,8 @@ def _cmd_compare(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from mjatt.errors import MjattInputError
+
     try:
         args = _parser().parse_args(argv)
         return {"list": _cmd_list, "run": _cmd_run, "inspect": _cmd_inspect, "crosscheck": _cmd_crosscheck,
@@ -420,6 +422,9 @@ def main(argv: list[str] | None = None) -> int:
                 "sweep": _cmd_sweep}[args.command](args)
     except BadInput as e:
         print(f"mjatt: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MjattInputError as e:  # any input error raised below the commands (model, scenario, recording...)
+        print(f"mjatt: error: {' '.join(str(e).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("mjatt: interrupted", file=sys.stderr)

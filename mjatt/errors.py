@@ -7,10 +7,10 @@ Input errors — things the user can fix; ``str()`` is the one line the CLI prin
 * :class:`ModelLoadError` — an MJCF file that cannot be found or does not compile;
 * :class:`ModelError` — an MJCF that compiles but lacks what its vehicle needs (names the vehicle);
 * :class:`RecordingError` — a file that is not a readable mjatt recording;
-* :class:`ParamError` — a law parameter outside what the law accepts;
-* :class:`EulerSingularityError` — an Euler-angle command or state at the angles' singularity.
+* :class:`ParamError` — a law parameter outside what the law accepts.
 
-Run outcomes: :class:`SimulationDiverged` (exit status 1).  Programming errors:
+Run outcomes: :class:`SimulationDiverged` (exit status 1); :class:`EulerSingularityError` (an Euler-angle
+command or state at the angles' singularity).  Programming errors:
 :class:`CallbackError` (misuse of the per-model MuJoCo callback registry).
 """
 
@@ -48,8 +48,9 @@ class ParamError(MjattInputError):
     """A parameter value that the law does not accept; the message names it and what is allowed."""
 
 
-class EulerSingularityError(MjattInputError):
-    """An Euler-angle command or attitude too close to the angles' singularity."""
+class EulerSingularityError(ValueError):
+    """An Euler-angle command or attitude too close to the angles' singularity (bad input when a
+    scenario's reference asks for it; a run outcome when a law's state reaches it)."""
 
 
 class SimulationDiverged(RuntimeError):

@@ -35,7 +35,7 @@ from threadpoolctl import threadpool_limits
 
 from mjatt import vehicles
 from mjatt.disturbances import sample_all, split
-from mjatt.errors import ScenarioError, SimulationDiverged
+from mjatt.errors import ModelError, ScenarioError, SimulationDiverged
 from mjatt.models import load_model
 from mjatt.progress import Progress
 from mjatt.references import reference_signals
@@ -73,7 +73,10 @@ def prepare_plant(scenario: Scenario, model: mujoco.MjModel | None = None):
     engine (the MuJoCo runner, the analytic cross-check) builds its plant here.
     """
     m = copy.copy(model) if model is not None else load_model(scenario.model)
-    adapter = vehicles.adapter(scenario.vehicle)(m)
+    try:
+        adapter = vehicles.adapter(scenario.vehicle)(m)
+    except ModelError as e:
+        raise ModelError(f"{scenario.source}: model = {scenario.model!r}: {e}") from None
     adapter.set_saturation(scenario.saturation)
     apply_plant(scenario, adapter)
     return m, adapter

@@ -41,7 +41,7 @@
 
   disturbance_x/y/z: external moments d_phi, d_theta, d_psi of eq 2 [N m] about the body x/y/z axes
     (site imu, frame = body frame), evaluated at every RK4 stage, never limited.  Set by the scenario's
-    disturbances only (paper: band-limited white noise, mjatt/quad_disturbance.py).
+    disturbances only (paper: band-limited white noise, mjatt/disturbances/band_limited.py).
 
   Options: RK4, timestep 1 ms (= T_rot / 50), fluid drag off (density = viscosity = 0; the paper has none),
   contacts off (free flight; nothing to collide with).

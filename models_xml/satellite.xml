@@ -11,7 +11,7 @@
   Every wheel centre of mass sits at the bus origin, so no parallel-axis terms enter and the system
   centre of mass is the bus origin.  Hence the bus body's own inertia is
     diag(50, 75, 100) - 2 I_t = diag(49.99992741, 74.99992741, 99.99992741).
-  The wheel discs are *drawn* 0.45 m out along their axes; a disc centred on its own spin axis looks the
+  The wheel discs are *drawn* 0.35-0.55 m out along their axes; a disc centred on its own spin axis looks the
   same wherever it sits on that axis, and the drawing does not enter the inertia (explicit <inertial>).
 
   Bus mass (120 kg) and wheel mass (0.058 kg, a 5 cm disc) are not given by the thesis: they are ours and

@@ -112,3 +112,24 @@ def test_tune_frequency_json(mjatt_cmd):
     axes = json.loads(p.stdout)["axes"]
     for a in axes:
         assert abs(a["rel_diff"]["kp"]) < 0.005 and abs(a["beta_diff"]) < 0.002
+
+
+@pytest.mark.parametrize("edit, scenario, needle", [
+    (("<general name=\"disturbance_z\"", "<general name=\"disturbance_w\""), "satellite-pd",
+     "satellite model: no actuator named 'disturbance_z'"),
+    (None, "crazyflie-pd-hover", "crazyflie model: no body named 'crazyflie'"),
+])
+def test_model_errors_are_one_line_exit_2(mjatt_cmd, tmp_path, edit, scenario, needle):
+    """A custom MJCF that lacks what its vehicle needs: one line naming the vehicle and the element, exit 2."""
+    from mjatt.resources import model_path
+
+    text = model_path("satellite").read_text()
+    if edit is not None:
+        assert edit[0] in text
+        text = text.replace(*edit)
+    (tmp_path / "my.xml").write_text(text)
+    p = run(mjatt_cmd, "run", scenario, "--set", 'model="my.xml"', "--set", "duration=1", "--out",
+            str(tmp_path / "x.rrd"), cwd=tmp_path)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mjatt: error:") and needle in lines[0], p.stderr

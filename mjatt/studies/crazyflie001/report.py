@@ -116,7 +116,7 @@ def _sec_reconstructions(w, facts) -> None:
       "0.23 m/s²), 2 s stop at every corner, 30 s in all; ψ_d = 0 (paper).\n"
       "- **Noise sample time T_s = 0.01 s**: the paper's disturbance is band-limited white noise of power "
       "1e-9 on d_φ, d_θ, d_ψ (paper); with Simulink's semantics (variance P/T_s) and our T_s the moment noise "
-      "has σ = 3.162e-4 N m per axis, held 10 ms, independent per axis, seeded (`mjatt/quad_disturbance.py`). "
+      "has σ = 3.162e-4 N m per axis, held 10 ms, independent per axis, seeded (`mjatt/disturbances/band_limited.py`). "
       "A smaller T_s would give a larger σ of shorter blocks (same PSD).\n"
       "- **Control rate 1000 Hz** (zero-order hold) on 1 ms RK4 physics: the paper gives no sample rate.\n"
       "- **Rotor lag on thrust, not on rotor speed**: eq 6 lags Ω; the MJCF lags f = K_F Ω² with the same "

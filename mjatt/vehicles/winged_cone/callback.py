@@ -43,7 +43,7 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from mjatt.errors import CallbackError
+from mjatt.errors import CallbackError, ModelError
 from mjatt.vehicles.winged_cone import aero
 
 __all__ = ["installed", "install", "remove", "active_models", "WingedConeAero", "FLIGHT_MODES", "CallbackError"]
@@ -132,25 +132,27 @@ class WingedConeAero:
         self.body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + "winged_cone")
         self.site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + "aero_centre")
         if self.body < 0 or self.site < 0:
-            raise ValueError("model needs a body 'winged_cone' and a site 'aero_centre'")
+            raise ModelError("winged_cone model: needs a body 'winged_cone' and a site 'aero_centre' (see docs/models.md)")
         root = self.body  # the free joint: on the body, or on a scene's attachment frame above it
         while root > 0 and model.body_jntnum[root] == 0:
             root = int(model.body_parentid[root])
         jnt = model.body_jntadr[root]
         if root <= 0 or model.jnt_type[jnt] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ValueError("body 'winged_cone' needs a free joint")
+            raise ModelError("winged_cone model: body 'winged_cone' needs a free joint")
         self.dof = int(model.jnt_dofadr[jnt])
         acts = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + n)
                 for n in ("elevon_left", "elevon_right", "rudder")]
         if min(acts) < 0 or min(model.actuator_actadr[a] for a in acts) < 0:
-            raise ValueError("model needs actuators elevon_left, elevon_right, rudder with activations")
+            raise ModelError("winged_cone model: needs actuators elevon_left, elevon_right, rudder with activations")
         self.act_adr = np.array([model.actuator_actadr[a] for a in acts])
         self.mass = float(model.body_subtreemass[self.body])
         lever = model.site_pos[self.site]
         if not np.allclose(lever, [config.x_cg, 0.0, 0.0]) and config.transfer == "site":
-            raise ValueError(f"site 'aero_centre' at {lever.tolist()} but the config's x_cg = {config.x_cg}")
+            raise ModelError(f"winged_cone model: site 'aero_centre' at {lever.tolist()} but the aerodynamic reference "
+                             f"point x_cg is ({config.x_cg}, 0, 0) (transfer = 'site')")
         if np.any(model.opt.gravity != 0) and model.body_gravcomp[self.body] != 1.0:
-            raise ValueError("opt.gravity must be 0 (or compensated by gravcomp = 1): the callback applies g(H)")
+            raise ModelError("winged_cone model: opt.gravity must be 0 (or compensated by gravcomp = 1): the callback "
+                             "applies g(H)")
         self.moment_frd = np.zeros(3)  # external disturbance moment (l, m, n) [N m], FRD
         self._zero = np.zeros(3)
         self.calls = 0
