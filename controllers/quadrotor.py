@@ -157,8 +157,8 @@ def quat_to_euler_zyx(q) -> np.ndarray:
     Works on (..., 4) arrays.  θ ∈ [−π/2, π/2] (asin, argument clipped); φ, ψ ∈ (−π, π].
     """
     q = np.asarray(q, float)
-    if q.ndim == 1:  # one sample: scalar arithmetic, ~10x faster
-        w, x, y, z = (float(c) for c in q)
+    if q.ndim == 1:  # one sample: scalar arithmetic on Python floats (the same IEEE operations), ~10x faster
+        w, x, y, z = q.tolist()
         return np.array([math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
                          math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z)))),
                          math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))])
@@ -189,7 +189,7 @@ def rotation_zyx(phi: float, theta: float, psi: float) -> np.ndarray:
 def euler_rates(euler, omega) -> np.ndarray:
     """Eq 3: (φ̇, θ̇, ψ̇) from the body rates (p, q, r); singular at θ = ±π/2."""
     phi, theta = float(euler[0]), float(euler[1])
-    p, q, r = omega
+    p, q, r = omega.tolist() if isinstance(omega, np.ndarray) else omega
     sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
     tt = math.tan(theta)
     return np.array([p + sf * tt * q + cf * tt * r, cf * q - sf * r, (sf * q + cf * r) / ct])
@@ -356,7 +356,7 @@ def _flags(x, lo, hi) -> np.ndarray:
     """−1 below lo, +1 above hi, else 0 (component-wise)."""
     if isinstance(x, float):
         return np.array([-1.0 if x < lo else (1.0 if x > hi else 0.0)])
-    return np.array([-1.0 if v < lo else (1.0 if v > hi else 0.0) for v in x])
+    return np.array([-1.0 if v < lo else (1.0 if v > hi else 0.0) for v in x.tolist()])
 
 
 class _Cascade(_QuadLaw):

@@ -301,14 +301,15 @@ def _cmd_inspect(args) -> int:
         same = bool(tr.stored_metrics) and all(_same(tr.stored_metrics.get(k), v) for k, v in recomputed.items())
         tracks.append((tr, recomputed, same))
     if args.json:
-        per = {tr.name: {"vehicle": tr.vehicle, "samples": len(tr.times), "metrics_stored": tr.stored_metrics,
-                         "metrics_recomputed": rc, "metrics_match": same} for tr, rc, same in tracks}
+        per = {tr.name: {"vehicle": tr.vehicle, "samples": len(tr.times), "decimated": tr.decimated,
+                         "metrics_stored": tr.stored_metrics, "metrics_recomputed": rc, "metrics_match": same}
+               for tr, rc, same in tracks}
         out = {"file": str(rec.path), "scenario": rec.scenario, "vehicle": rec.vehicle, "entities": rec.entities,
                "samples": len(rec.times), "duration": rec.duration, "run": rec.run_info}
         if rec.is_scene:
             out["vehicles"] = per
         else:
-            out.update({k: v for k, v in per[tracks[0][0].name].items() if k.startswith("metrics")})
+            out.update({k: v for k, v in per[tracks[0][0].name].items() if k.startswith("metrics") or k == "decimated"})
         print(json.dumps(_jsonable(out), indent=2))
         return 0
     print(f"recording {rec.path}")
@@ -324,9 +325,15 @@ def _cmd_inspect(args) -> int:
     for tr, recomputed, same in tracks:
         head = f" of {tr.name} ({tr.vehicle})" if rec.is_scene else ""
         print(f"\nmetrics{head} recomputed from the logged signals:")
+        if tr.decimated > 1:
+            print(f"  (a decimated recording: every {tr.decimated}th sample was recorded, so these only approximate "
+                  "the run's metrics, which used every sample)")
         print(_metrics_table(recomputed, tr.vehicle) if recomputed else "  (fewer than two samples)")
-        if tr.stored_metrics:
+        if tr.stored_metrics and tr.decimated == 1:
             print("\nequal to the run's stored metrics: " + ("yes" if same else "NO"))
+        elif tr.stored_metrics:
+            print("\nthe run's stored metrics (from every sample):")
+            print(_metrics_table(tr.stored_metrics, tr.vehicle))
     return 0
 
 

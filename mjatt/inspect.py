@@ -38,6 +38,9 @@ class Track:
     times: np.ndarray
     signals: dict[str, np.ndarray]
     stored_metrics: dict[str, float] = field(default_factory=dict)
+    #: k when the run recorded every k-th sample only (``[recording] every``): the metrics recomputed from
+    #: the file then approximate the run's (which used every sample)
+    decimated: int = 1
 
     def recompute_metrics(self) -> dict[str, float]:
         """Metrics from the logged signals with the scenario's own configuration (the function the run used)."""
@@ -83,6 +86,10 @@ class Recording:
     @property
     def stored_metrics(self) -> dict[str, float]:
         return self._single().stored_metrics
+
+    @property
+    def decimated(self) -> int:
+        return max(tr.decimated for tr in self.tracks)
 
     def recompute_metrics(self) -> dict[str, float]:
         return self._single().recompute_metrics()
@@ -168,8 +175,22 @@ def read_recording(path: str | Path) -> Recording:
         name = name or desc.adapter_cls.name
         metrics = props.get("metrics" if single else f"metrics_{name}", {})
         times, signals = _signals(desc, name, series)
-        tracks.append(Track(name, desc.name, sc, times, signals, {k: float(v) for k, v in metrics.items()}))
+        _restore_unrecorded(desc, sc, signals, len(times))
+        every = int(sc.get("recording", {}).get("every", 1))
+        tracks.append(Track(name, desc.name, sc, times, signals, {k: float(v) for k, v in metrics.items()}, every))
     return Recording(path, text, scenario, sorted(entities), props.get("run", {}), tracks)
+
+
+def _restore_unrecorded(desc, scenario: dict, signals: dict, n: int) -> None:
+    """What a run does not record because it is known without it (see ``VehicleRun.unrecorded``): the
+    disturbance of a run without disturbances (zeros), and the demand of a run without saturation (it
+    equals the command)."""
+    command = desc.adapter_cls.COMMAND
+    if "disturbance" not in signals and not scenario.get("disturbances"):
+        signals["disturbance"] = np.zeros((n, 3))
+    cmd = signals.get(f"{command}_cmd")
+    if f"{command}_demand" not in signals and cmd is not None and not scenario.get("saturation", False):
+        signals[f"{command}_demand"] = cmd.copy()
 
 
 def _signals(desc, name: str, series: dict) -> tuple[np.ndarray, dict[str, np.ndarray]]:

@@ -2,8 +2,9 @@
 
 One run → one ``.rrd`` written through its own :class:`rerun.RecordingStream` (never the global one),
 timeline ``sim_time``.  Nothing is logged per physics step: the runner buffers samples in arrays and
-calls :meth:`Recorder.write` once per chunk, which sends each signal as one column batch and flushes,
-so a crash or Ctrl-C loses at most the chunk in progress and the file stays readable.
+calls :meth:`Recorder.write` once per chunk, which sends each signal as one column batch and starts a flush
+(not waited for: the writer works in the background), so a crash or Ctrl-C loses at most the chunk in
+progress and the file stays readable.
 
 Layout (``V`` is the vehicle name, e.g. ``satellite``)::
 
@@ -118,6 +119,8 @@ class _Channel:
                 paths[b] = f"{paths[p]}/{self._body_name(b)}"
                 order.append(b)
         for b in order:
+            if b != root:  # a child body's offset from its parent never changes: logged once
+                self.rec.log(paths[b], rr.Transform3D(translation=m.body_pos[b]), static=True)
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
                 self._log_geom(paths[b], g)
         return [(b, paths[b]) for b in order]
@@ -144,14 +147,15 @@ class _Channel:
             return
         self.rec.log(path, shape, static=True)
 
-    def _body_poses(self, qpos: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
-        """Per body entity: translation and w-first quaternion relative to its parent entity, from
-        qpos rows (free joint on the root, hinges below; other joints are drawn at their rest pose)."""
+    def _body_poses(self, qpos: np.ndarray) -> list[tuple[str, np.ndarray | None, np.ndarray]]:
+        """Per body entity: translation (None where it never changes: logged once, statically) and w-first
+        quaternion relative to its parent entity, from qpos rows (free joint on the root, hinges below;
+        other joints are drawn at their rest pose)."""
         m = self.model
         out = []
         n = len(qpos)
-        for i, (b, path) in enumerate(self._bodies):
-            pos = np.tile(m.body_pos[b], (n, 1))
+        for b, path in self._bodies:
+            pos = None
             quat = np.tile(m.body_quat[b], (n, 1))
             for j in range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]):
                 adr = m.jnt_qposadr[j]
@@ -178,8 +182,9 @@ class _Channel:
             self.rec.send_columns(entity_of(self.vehicle, self.entities, sig), indexes=index,
                                   columns=rr.Scalars.columns(scalars=col))
         for path, pos, quat in self._body_poses(qpos):
-            self.rec.send_columns(path, indexes=index,
-                                  columns=rr.Transform3D.columns(translation=pos, quaternion=to_xyzw(quat)))
+            cols = (rr.Transform3D.columns(quaternion=to_xyzw(quat)) if pos is None else
+                    rr.Transform3D.columns(translation=pos, quaternion=to_xyzw(quat)))
+            self.rec.send_columns(path, indexes=index, columns=cols)
 
 
 def _index(times_ns):
@@ -225,7 +230,9 @@ class Recorder:
             return
         for channel, sig in zip(self.channels, [signals] if isinstance(signals, dict) else signals):
             channel.write(times_ns, sig, qpos)
-        self.rec.flush()
+        # start the flush without waiting for it: the encoder writes in the background while the run goes
+        # on (a blocking flush per chunk serialised the two: ~15 µs per sample instead of ~5); close() waits
+        self.rec.flush(timeout_sec=0)
 
     def close(self, metrics, run_info: dict) -> None:
         """Store the metrics (a dict, or one per vehicle) and the run's status as properties, close."""

@@ -110,9 +110,9 @@ def attitude_error(q_s: np.ndarray, q_r: np.ndarray) -> np.ndarray:
     ``q_s`` is the measured attitude, ``q_r`` the reference; both w-first.  Works on (..., 4) arrays.
     The vector part ``q_er[..., 1:]`` is the thesis's ``q_e``.
     """
-    if np.ndim(q_s) == 1 and np.ndim(q_r) == 1:  # one sample: scalar arithmetic, ~10x faster
-        sw, sx, sy, sz = q_s
-        rw, rx, ry, rz = q_r
+    if np.ndim(q_s) == 1 and np.ndim(q_r) == 1:  # one sample: scalar arithmetic on Python floats, ~10x faster
+        sw, sx, sy, sz = q_s.tolist() if isinstance(q_s, np.ndarray) else q_s
+        rw, rx, ry, rz = q_r.tolist() if isinstance(q_r, np.ndarray) else q_r
         e = np.array((sw * rw + sx * rx + sy * ry + sz * rz,
                       sw * rx - sx * rw - sy * rz + sz * ry,
                       sw * ry + sx * rz - sy * rw - sz * rx,

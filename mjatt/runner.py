@@ -162,6 +162,15 @@ class VehicleRun:
         self.max_rate = scenario.limits["max_rate"]
         self.saturate = scenario.saturation
         self._state = None
+        # the hot path: buffers and views resolved once (no dict lookups or index arrays per period)
+        self.demand, self.cmd = self.sig[self.demand_name], self.sig[self.cmd_name]
+        self.omega = data.qvel[adapter.qvel_omega]  # a view: follows the MjData
+        self.has_dist = bool(self.state_dist) or bool(np.any(self.dist))  # else the zeros set at start stay
+        # what a recording leaves out because it is known without it (mjatt.inspect restores both): an
+        # all-zero disturbance, and the demand when nothing limits it (then demand == command, exactly)
+        self.unrecorded = ({"disturbance"} if not self.has_dist else set()) | ({self.demand_name}
+                                                                              if not self.saturate else set())
+        adapter.bind(data, self.sig)
 
     def recording_spec(self):
         """(adapter, signal widths, reference path) for :class:`mjatt.recording.Recorder`."""
@@ -170,18 +179,24 @@ class VehicleRun:
         widths.update({k: v.shape[1] if v.ndim == 2 else 1 for k, v in self.refs.items()})
         widths[self.demand_name] = widths[self.cmd_name] = a.COMMAND_WIDTH
         widths.update(getattr(self.ctrl, "TELEMETRY", {}))
+        widths = {k: w for k, w in widths.items() if k not in self.unrecorded}
         return a, widths, self.refs.get("ref_pos")
+
+    def recorded(self, logged: dict) -> dict:
+        """The signals of ``logged`` a recording stores."""
+        return {k: v for k, v in logged.items() if k not in self.unrecorded}
 
     def sample(self, data, k: int, t: float) -> None:
         """Sample k: the adapter logs its signals and hands back the state; the law's command."""
         state = self._state = self.adapter.read(data, t, self.sig, k)
         u = self.ctrl.compute(t, state)
-        self.sig[self.demand_name][k] = u
+        self.demand[k] = u
         if self.saturate:
             u = self.adapter.limit(u)
-        self.sig[self.cmd_name][k] = u
-        if self.ctrl.telemetry:
-            for name, value in self.ctrl.telemetry.items():
+        self.cmd[k] = u
+        telemetry = self.ctrl.telemetry
+        if telemetry:
+            for name, value in telemetry.items():
                 buf = self.telemetry.get(name)
                 if buf is None:
                     buf = self.telemetry[name] = np.full((self.n + 1, np.size(value)), np.nan)
@@ -189,18 +204,20 @@ class VehicleRun:
 
     def apply(self, data, k: int, t: float) -> None:
         """Hold sample k's command and disturbance over the coming control period."""
-        self.adapter.command(data, self.sig[self.cmd_name][k])
+        self.adapter.command(data, self.cmd[k])
+        if not self.has_dist:
+            return
         if self.state_dist:
             self.dist[k] += sum(sd.torque(t, self._state.quat) for sd in self.state_dist)
         self.adapter.set_disturbance(data, self.dist[k])
 
     def diverged(self, data) -> str:
         """'' if the vehicle is fine, else why not (NaN fails every comparison)."""
-        wx, wy, wz = data.qvel[self.adapter.qvel_omega]
+        wx, wy, wz = self.omega.tolist()
         lim = self.max_rate
         if abs(wx) <= lim and abs(wy) <= lim and abs(wz) <= lim:
             return ""
-        qv = data.qvel[self.adapter.qvel_omega]
+        qv = self.omega
         return ("non-finite state" if not np.all(np.isfinite(qv)) else
                 f"body rate {np.abs(qv).max():.3g} rad/s exceeds limits.max_rate = {lim:g}")
 
@@ -230,14 +247,21 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
     chunk = scenario.recording["chunk"]
     flushed = 0
 
-    def flush(upto: int) -> None:
+    every = scenario.recording.get("every", 1)
+
+    def flush(upto: int, last: bool = False) -> None:
         nonlocal flushed
         if upto <= flushed:
             return
         s = slice(flushed, upto)
         logged = [v.finish(s) for v in vehicles]
         if recorder is not None:
-            recorder.write(ns[s], logged, qpos[s])
+            rows = slice(None)
+            if every > 1:  # every k-th sample, and the last one of the run
+                idx = np.arange(flushed, upto)
+                rows = (idx % every == 0) | (last & (idx == upto - 1))
+            recorder.write(ns[s][rows], [{k: a[rows] for k, a in v.recorded(sig).items()}
+                                         for v, sig in zip(vehicles, logged)], qpos[s][rows])
         flushed = upto
 
     qpos = np.zeros((rows, m.nq))
@@ -256,8 +280,9 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
         wall0 = time.perf_counter()
         k = 0
         try:
+            t_list = times.tolist()  # Python floats: the same values, cheaper arithmetic in the laws
             for k in range(rows):
-                t = times[k]
+                t = t_list[k]
                 for v in vehicles:
                     v.sample(d, k, t)
                 qpos[k] = d.qpos
@@ -266,10 +291,12 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 for v in vehicles:  # zero-order hold over one control period, stepped in C
                     v.apply(d, k, t)
                 mujoco.mj_step(m, d, steps)
-                reason = "".join(f"{v.adapter.name}: {r}" if len(vehicles) > 1 else r
-                                 for v in vehicles if (r := v.diverged(d)))
+                reason = ""
+                for v in vehicles:
+                    if r := v.diverged(d):
+                        reason += f"{v.adapter.name}: {r}" if len(vehicles) > 1 else r
                 # MuJoCo resets the data after a bad acceleration: the time then falls short of t_k+1
-                if reason or d.time < times[k + 1] - half_step:
+                if reason or d.time < t_list[k + 1] - half_step:
                     raise SimulationDiverged(times[k + 1], _warning_text(d) or reason or "MuJoCo reset the state")
                 if (k + 1) % chunk == 0:
                     flush(k + 1)
@@ -279,7 +306,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
         except BaseException as e:  # Ctrl-C or an error in a controller: close the file readable, re-raise
             status = "interrupted" if isinstance(e, KeyboardInterrupt) else "error"
             message = f"{status} at t = {times[k]:.3f} s" + ("" if status == "interrupted" else f": {e!r}")
-            flush(k)
+            flush(k, last=True)
             if recorder is not None:
                 recorder.close([{}] * len(vehicles), {"status": status, "message": message,
                                                       "end_time": float(times[max(k - 1, 0)])})
@@ -288,7 +315,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
         finally:
             blas.restore_original_limits()
         wall = time.perf_counter() - wall0
-    flush(done)
+    flush(done, last=True)
     bar.close()
     return status, message, done, wall
 

@@ -22,7 +22,7 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
     [[disturbances]] type = "constant" | "noise", ... (mjatt.disturbances)
     [metrics]   settling_band, settling_mode, settling_signal, reach_tol
     [limits]    max_rate (rad/s): stop the run as diverged beyond it
-    [recording] chunk (samples per flushed chunk)
+    [recording] chunk (samples per chunk), every (record every k-th sample; default 1, all)
 
 Every mistake raises :class:`ScenarioError` with one line naming the file, the key, the value and
 what is allowed.  The CLI turns that into exit status 2.
@@ -80,7 +80,8 @@ TABLES = {
         "max_rate": ("pos", 5.0, "body rate [rad/s] beyond which the run counts as diverged"),
     },
     "recording": {
-        "chunk": ("int", 1000, "samples per flushed recording chunk"),
+        "chunk": Field("int", 1000, "samples per recording chunk (sent to the file's writer together)", low=1),
+        "every": Field("int", 1, "record every k-th control sample (1: all; metrics always use all)", low=1),
     },
 }
 
@@ -289,8 +290,6 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     tables["initial"] = _table(data, "initial", vehicle.adapter_cls.INITIAL, source)
     if top["model"] is None:
         top["model"] = vehicle.model
-    if tables["recording"]["chunk"] < 1:
-        raise ScenarioError(f"{source}: recording.chunk = 0 is not allowed: expected an integer >= 1")
 
     period = 1.0 / top["control_rate"]
     n = top["duration"] * top["control_rate"]

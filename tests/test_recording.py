@@ -24,7 +24,7 @@ def test_round_trip_signals_and_times_exact(tmp_path):
         assert got == v or (np.isnan(v) and np.isnan(got))
     for ent in ["/satellite/attitude/quat", "/satellite/attitude/error_angle", "/satellite/attitude/q_e",
                 "/satellite/rate/omega", "/satellite/wheels/speed", "/satellite/wheels/momentum",
-                "/satellite/control/torque_cmd", "/satellite/control/torque_applied", "/satellite/disturbance",
+                "/satellite/control/torque_cmd", "/satellite/control/torque_applied",
                 "/world/satellite", "/world/satellite/wheel_x", "/scenario"]:
         assert ent in rec.entities, ent
     assert rec.scenario["controller"]["name"] == "pd"
@@ -83,3 +83,36 @@ def test_controller_exception_closes_recording(tmp_path):
     rec = read_recording(tmp_path / "e.rrd")
     assert rec.run_info["status"] == "error" and "boom" in rec.run_info["message"]
     assert len(rec.times) == 1200 and rec.times[-1] == 11.99
+
+
+def test_what_is_known_is_not_recorded_and_inspect_restores_it(tmp_path):
+    """No disturbance and no saturation: the all-zero disturbance and the demand (== command) are left out of
+    the file; inspect gives them back exactly.  With a disturbance and saturation both are recorded."""
+    r = simulate(load_scenario("satellite-pd", overrides=["duration=2"]), out=tmp_path / "a.rrd")
+    rec = read_recording(tmp_path / "a.rrd")
+    assert "/satellite/disturbance" not in rec.entities and "/satellite/control/torque_demand" not in rec.entities
+    assert np.array_equal(rec.signals["disturbance"], r.signals["disturbance"]) and not r.signals["disturbance"].any()
+    assert np.array_equal(rec.signals["torque_demand"], r.signals["torque_demand"])
+    r = simulate(load_scenario("satellite-pd", overrides=["duration=2", "saturation=true",
+                                                          'disturbances=[{type="constant", torque=[0.5, 0, 0], start=0.5}]']),
+                 out=tmp_path / "b.rrd")
+    rec = read_recording(tmp_path / "b.rrd")
+    assert "/satellite/disturbance" in rec.entities and "/satellite/control/torque_demand" in rec.entities
+    assert r.signals["disturbance"].any()
+    for name in ("disturbance", "torque_demand", "torque_cmd"):
+        assert np.array_equal(rec.signals[name], r.signals[name]), name
+
+
+def test_decimated_recording(tmp_path):
+    """[recording] every = k records every k-th sample and the last; the run's metrics (every sample) are
+    stored unchanged, and inspect says the file is decimated."""
+    r = simulate(load_scenario("satellite-pd", overrides=["duration=2.05", "recording.every=10"]),
+                 out=tmp_path / "d.rrd")
+    rec = read_recording(tmp_path / "d.rrd")
+    assert len(r.times) == 206 and rec.decimated == 10
+    assert np.array_equal(rec.times, np.concatenate([r.times[::10], r.times[-1:]]))
+    assert np.array_equal(rec.signals["omega"], np.concatenate([r.signals["omega"][::10], r.signals["omega"][-1:]]))
+    same = lambda a, b: a.keys() == b.keys() and all(repr(a[k]) == repr(b[k]) for k in a)  # NaN == NaN
+    assert same(rec.stored_metrics, r.metrics)
+    full = simulate(load_scenario("satellite-pd", overrides=["duration=2.05"]))
+    assert same(full.metrics, r.metrics)

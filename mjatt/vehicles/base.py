@@ -133,6 +133,7 @@ class VehicleAdapter(Protocol):
 
     def set_saturation(self, enabled: bool) -> None: ...
     def apply_plant(self, plant: dict) -> None: ...
+    def bind(self, data, buffers: dict) -> None: ...
     def inertia(self) -> np.ndarray: ...
     def set_initial(self, data, initial: dict) -> None: ...
     def read(self, data, t: float, buffers: dict, k: int) -> Any: ...
@@ -179,6 +180,7 @@ class FreeBodyAdapter:
         q0, v0 = model.jnt_qposadr[free], model.jnt_dofadr[free]
         self.qpos_pos, self.qpos_quat = slice(q0, q0 + 3), slice(q0 + 3, q0 + 7)
         self.qvel_vel, self.qvel_omega = slice(v0, v0 + 3), slice(v0 + 3, v0 + 6)
+        self._data = self._buffers = self._fast = None  # set by bind() for a run
 
     # ---- model lookups ------------------------------------------------------------------------
     def fail(self, what: str) -> ModelError:
@@ -225,6 +227,22 @@ class FreeBodyAdapter:
                 raise self.fail(f"body {label!r} needs a free joint (found another joint type)")
             b = m.body_parentid[b]
         raise self.fail(f"body {label!r} needs a free joint")
+
+    # ---- the hot path ---------------------------------------------------------------------------
+    def bind(self, data, buffers: dict) -> None:
+        """Called once per run before the first sample: ``data`` is the MjData the run steps and
+        ``buffers`` the run's sample buffers (signal → (rows, width) array).  Adapters resolve views
+        into both here so that :meth:`read` and :meth:`command` touch no dicts and build no index
+        arrays per control period (MuJoCo's arrays keep their addresses for the life of the MjData)."""
+        self._data, self._buffers = data, buffers
+
+    @staticmethod
+    def view(array: np.ndarray, index) -> np.ndarray | None:
+        """``array[index]`` as a view that follows ``array`` when the indices are contiguous, else None."""
+        idx = np.asarray(index)
+        if idx.ndim == 1 and idx.size and np.all(np.diff(idx) == 1):
+            return array[int(idx[0]):int(idx[-1]) + 1]
+        return None
 
     # ---- capabilities every adapter has (override where the vehicle differs) -------------------
     def inertia(self) -> np.ndarray:

@@ -118,16 +118,31 @@ class CrazyflieAdapter(FreeBodyAdapter):
         data.ctrl[self.rotor_act] = data.act[self.act_adr]
         mujoco.mj_forward(self.model, data)
 
+    def bind(self, data, buffers: dict) -> None:
+        """Views into ``data`` and the run's buffers, resolved once (see :meth:`FreeBodyAdapter.bind`)."""
+        super().bind(data, buffers)
+        act, ctrl = self.view(data.act, self.act_adr), self.view(data.ctrl, self.rotor_act)
+        dist = self.view(data.ctrl, self.dist_act)
+        self._fast = None
+        if act is not None and ctrl is not None and dist is not None:
+            self._fast = (data.qpos[self.qpos_pos], data.qpos[self.qpos_quat], data.qvel[self.qvel_vel],
+                          data.qvel[self.qvel_omega], act, ctrl, dist,
+                          *(buffers[s] for s in ("pos", "vel", "quat", "omega", "thrust_applied")))
+
     def read(self, data, t: float, buffers: dict, k: int) -> QuadrotorState:
-        pos = data.qpos[self.qpos_pos].copy()
-        quat = data.qpos[self.qpos_quat].copy()
-        vel = data.qvel[self.qvel_vel].copy()
-        omega = data.qvel[self.qvel_omega].copy()
-        buffers["pos"][k] = pos
-        buffers["vel"][k] = vel
-        buffers["quat"][k] = quat
-        buffers["omega"][k] = omega
-        buffers["thrust_applied"][k] = data.act[self.act_adr]
+        """The state at sample ``k``; writes row ``k`` of each :attr:`SIGNALS` buffer (the state's arrays
+        are those rows)."""
+        fast = self._fast if data is self._data and buffers is self._buffers else None
+        if fast is None:
+            pos, quat = data.qpos[self.qpos_pos].copy(), data.qpos[self.qpos_quat].copy()
+            vel, omega = data.qvel[self.qvel_vel].copy(), data.qvel[self.qvel_omega].copy()
+            buffers["pos"][k], buffers["vel"][k], buffers["quat"][k], buffers["omega"][k] = pos, vel, quat, omega
+            buffers["thrust_applied"][k] = data.act[self.act_adr]
+            return QuadrotorState(t, pos, vel, quat, omega)
+        p, q, v, w, act, _ctrl, _dist, bp, bv, bq, bw, ba = fast
+        pos, vel, quat, omega = bp[k], bv[k], bq[k], bw[k]
+        pos[:], vel[:], quat[:], omega[:] = p, v, q, w
+        ba[k] = act
         return QuadrotorState(t, pos, vel, quat, omega)
 
     # ---- commands -----------------------------------------------------------------------------------
@@ -135,10 +150,16 @@ class CrazyflieAdapter(FreeBodyAdapter):
         return np.minimum(np.maximum(thrust, self.thrust_range[:, 0]), self.thrust_range[:, 1])
 
     def command(self, data, thrust) -> None:
-        data.ctrl[self.rotor_act] = thrust
+        if self._fast is not None and data is self._data:
+            self._fast[5][:] = thrust
+        else:
+            data.ctrl[self.rotor_act] = thrust
 
     def set_disturbance(self, data, moment_body) -> None:
-        data.ctrl[self.dist_act] = moment_body
+        if self._fast is not None and data is self._data:
+            self._fast[6][:] = moment_body
+        else:
+            data.ctrl[self.dist_act] = moment_body
 
     # ---- derived signals and metrics -----------------------------------------------------------------
     def derived(self, sig: dict, refs: dict, s: slice) -> dict[str, np.ndarray]:

@@ -262,11 +262,37 @@ class SatelliteAdapter(FreeBodyAdapter):
         return {"q_e": q_er[:, 1:], "error_angle": error_angle(q_er),
                 "omega_error": refs["ref_omega"][s] - sig["omega"][s]}
 
+    def bind(self, data, buffers: dict) -> None:
+        """Views into ``data`` (attitude, rates, wheel speeds, lag states, controls) and the rows of the
+        run's buffers, resolved once (see :meth:`FreeBodyAdapter.bind`)."""
+        super().bind(data, buffers)
+        v = self.view
+        self._fast = None
+        wheel, act = v(data.qvel, self.wheel_qvel), v(data.act, self.act_adr)
+        ctrl_w, ctrl_d = v(data.ctrl, self.wheel_act), v(data.ctrl, self.dist_act)
+        if all(x is not None for x in (wheel, act, ctrl_w, ctrl_d)):
+            self._fast = (data.qpos[self.qpos_quat], data.qvel[self.qvel_omega], wheel, act, ctrl_w, ctrl_d,
+                          *(buffers[s] for s in ("quat", "omega", "h_w", "wheel_speed", "torque_applied")))
+
     def read(self, data, t: float, buffers: dict[str, np.ndarray], k: int) -> AttitudeState:
         """The state at sample ``k`` (time ``t``); also writes row ``k`` of each :attr:`SIGNALS` buffer.
 
-        Called once per control period by the runner: the arrays are read once and shared.
+        Called once per control period by the runner.  The state's arrays are the buffer rows just
+        written (laws read them, never write them).
         """
+        fast = self._fast if data is self._data and buffers is self._buffers else None
+        if fast is None:
+            return self._read_general(data, t, buffers, k)
+        q, w, wheel, act, _cw, _cd, bq, bw, bh, bs, ba = fast
+        quat, omega, h_w = bq[k], bw[k], bh[k]
+        quat[:] = q
+        omega[:] = w
+        np.multiply(self.spin_inertia, w + wheel, out=h_w)  # h_w,i = I_s (ω·a_i + Ω_i)
+        bs[k] = wheel
+        np.negative(act, out=ba[k])                          # T_c = −ḣ_w
+        return AttitudeState(t, quat, omega, h_w)
+
+    def _read_general(self, data, t, buffers, k) -> AttitudeState:
         quat = data.qpos[self.qpos_quat].copy()
         omega = data.qvel[self.qvel_omega].copy()
         h_w = self.wheel_momentum(data)
@@ -280,8 +306,16 @@ class SatelliteAdapter(FreeBodyAdapter):
     # ---- commands ---------------------------------------------------------------------------
     def command(self, data, body_torque) -> None:
         """Send a desired body torque T [N m]: wheel ctrl = T_w = −T (:func:`wheel_command`)."""
-        data.ctrl[self.wheel_act] = wheel_command(body_torque)
+        fast = self._fast if data is self._data else None
+        if fast is None:
+            data.ctrl[self.wheel_act] = wheel_command(body_torque)
+        else:
+            np.negative(body_torque, out=fast[4])  # = wheel_command(T), written in place
 
     def set_disturbance(self, data, torque_body) -> None:
         """External torque on the bus [N m], body frame."""
-        data.ctrl[self.dist_act] = torque_body
+        fast = self._fast if data is self._data else None
+        if fast is None:
+            data.ctrl[self.dist_act] = torque_body
+        else:
+            fast[5][:] = torque_body
