@@ -18,7 +18,8 @@ Configuration.  The scenario's **[plant]** table (:data:`PLANT`) configures the 
 ``flight_mode`` ("free" 6-DOF, or "frozen" flight path), ``alpha_scale`` (57.2958 physical degrees, 5 the
 authors' platform), ``transfer`` ("site", "eq1", "none") and the plant ``uncertainty`` case ("none",
 "small", "large"; :mod:`mjatt.vehicles.winged_cone.aero`, our reconstruction of the lost Table 4) with its
-window and gain, and the inertia.  Its **[initial]** table (:attr:`WingedConeAdapter.INITIAL`) is the
+window and gain, the inertia, and ``aero``: the passive-force backend ("compiled", the default:
+:mod:`mjatt.vehicles.winged_cone.compiled`; "python": the reference handler, the same force to rounding).  Its **[initial]** table (:attr:`WingedConeAdapter.INITIAL`) is the
 initial attitude, rates, flight condition and deflections.  (Older scenario files set the configuration
 keys in [initial]; they are still accepted there and moved to [plant].)
 """
@@ -32,11 +33,11 @@ import numpy as np
 
 from mjatt.errors import SimulationDiverged
 from mjatt.vehicles.base import FreeBodyAdapter
-from mjatt.vehicles.winged_cone import aero
+from mjatt.vehicles.winged_cone import aero, compiled
 from mjatt.vehicles.winged_cone.callback import FLIGHT_MODES, WingedConeAero, installed
 from mjatt.vehicles.winged_cone.state import HypersonicState
 
-__all__ = ["WingedConeAdapter", "SURFACES", "PLANT", "MOVED_KEYS", "pose_from_flight", "flight_state"]
+__all__ = ["WingedConeAdapter", "SURFACES", "PLANT", "AERO_BACKENDS", "MOVED_KEYS", "pose_from_flight", "flight_state"]
 
 SURFACES = ("elevon_left", "elevon_right", "rudder")
 def pose_from_flight(alpha, beta, mu, gamma=0.0, chi=0.0) -> np.ndarray:
@@ -71,9 +72,12 @@ PLANT = {
     "uncertainty_start": ("nonneg", 20.0, "start of the uncertainty window [s]"),
     "uncertainty_stop": ("pos", 30.0, "end of the uncertainty window [s]"),
     "uncertainty_gain": ("nonneg", 1.0, "factor on the case's biases and amplitudes"),
+    "aero": ("str", "compiled", "passive-force backend: 'compiled' (numba, default) or 'python' (the reference)"),
 }
+#: the values of plant.aero
+AERO_BACKENDS = ("compiled", "python")
 #: configuration keys older scenario files set in [initial]
-MOVED_KEYS = {f"initial.{k}": f"plant.{k}" for k in PLANT if k not in ("inertia", "inertia_scale")}
+MOVED_KEYS = {f"initial.{k}": f"plant.{k}" for k in PLANT if k not in ("inertia", "inertia_scale", "aero")}
 
 
 class WingedConeAdapter(FreeBodyAdapter):
@@ -156,12 +160,26 @@ class WingedConeAdapter(FreeBodyAdapter):
             float(initial.get("uncertainty_start", 20.0)), float(initial.get("uncertainty_stop", 30.0)))
         if unc.stop <= unc.start:
             raise ValueError("plant.uncertainty_stop must be after uncertainty_start")
+        backend = initial.get("aero", "compiled")
+        if backend not in AERO_BACKENDS:
+            raise ValueError(f"plant.aero = {backend!r} is not allowed: expected one of "
+                             + ", ".join(repr(b) for b in AERO_BACKENDS))
+        if backend == "compiled" and not compiled.AVAILABLE:
+            # refused, not silently replaced: the two backends agree only to rounding, and a run's numbers
+            # (and the golden pins) should not depend on what happens to be installed
+            raise ValueError("plant.aero = 'compiled' needs numba (a dependency of mjatt: pip install numba); "
+                             "or set plant.aero = 'python'")
         self.uncertainty = unc
         self.flight_mode = mode
-        self.handler = WingedConeAero(self.model, self.config, mode, unc, self.prefix)
+        self.aero_backend = backend
+        cls = compiled.CompiledWingedConeAero if backend == "compiled" else WingedConeAero
+        self.handler = cls(self.model, self.config, mode, unc, self.prefix)
 
     def session(self, model, data):
-        """The per-run passive callback (aerodynamics, g(H), disturbance moment); removed on exit."""
+        """The per-run passive callback (aerodynamics, g(H), disturbance moment); removed on exit (the
+        compiled one is bound to ``data`` for the run and unbound on exit)."""
+        if isinstance(self.handler, compiled.CompiledWingedConeAero):
+            return self.handler.session(model, data)
         return installed(model, self.handler)
 
     # ---- model-level settings ----------------------------------------------------------------------------
@@ -231,11 +249,18 @@ class WingedConeAdapter(FreeBodyAdapter):
         buffers["pos"][k] = data.qpos[self.qpos_pos]
         buffers["quat"][k] = st.quat
         buffers["deflection"][k] = st.deflection
-        w = aero.aero_wrench(fs["alpha"], fs["beta"], st.V, st.H, fs["pqr"], st.deflection, self.config,
-                             self.uncertainty.factors(t))
-        buffers["aero_force"][k] = (w.L, w.D, w.Y)
-        buffers["aero_moment"][k] = w.moment_cg
-        buffers["mach_qbar"][k] = (w.mach, w.qbar)
+        if isinstance(self.handler, compiled.CompiledWingedConeAero):
+            # the same arithmetic compiled (bit-identical to aero_wrench: tests/test_winged_cone_compiled.py)
+            o = compiled.aero_outputs(self.handler, fs["alpha"], fs["beta"], st.V, st.H, fs["pqr"], st.deflection, t)
+            buffers["aero_force"][k] = o[9:12]
+            buffers["aero_moment"][k] = o[6:9]
+            buffers["mach_qbar"][k] = (o[13], o[12])
+        else:
+            w = aero.aero_wrench(fs["alpha"], fs["beta"], st.V, st.H, fs["pqr"], st.deflection, self.config,
+                                 self.uncertainty.factors(t))
+            buffers["aero_force"][k] = (w.L, w.D, w.Y)
+            buffers["aero_moment"][k] = w.moment_cg
+            buffers["mach_qbar"][k] = (w.mach, w.qbar)
         self._act = st.deflection
         if not (abs(fs["alpha"]) <= self.ENVELOPE and abs(fs["beta"]) <= self.ENVELOPE):
             raise SimulationDiverged(t, f"left the flight envelope: α = {math.degrees(fs['alpha']):.1f}°, "

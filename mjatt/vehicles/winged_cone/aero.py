@@ -59,7 +59,7 @@ __all__ = [
     "AeroConfig", "PHYSICAL", "PLATFORM", "PRESETS", "Uncertainty", "NO_UNCERTAINTY", "SMALL", "LARGE",
     "UNCERTAINTY_CASES", "UNCERTAIN_KEYS", "disturbance_wave", "smoothstep",
     "density", "temperature", "speed_of_sound", "mach", "gravity", "dynamic_pressure",
-    "coefficients", "coefficient_parts", "control_jacobian", "Coefficients",
+    "coefficients", "coefficient_parts", "PART_NAMES", "control_jacobian", "Coefficients",
     "wind_to_body", "rot_x", "rot_y", "rot_z", "airspeed_angles", "attitude_from_flight", "flight_from_attitude",
     "aero_wrench", "Wrench",
 ]
@@ -189,77 +189,91 @@ def _cn_elevon(A, M, E):
             + 8.16E-07 * M * M + 1.97E-06 * E * E + 1.41E-11 * (A * M * E) ** 2)
 
 
+#: the names of :func:`coefficient_parts`'s polynomials, in the order :func:`_parts` returns them
+PART_NAMES = ("CLa", "CL_RE", "CL_LE", "CDa", "CD_RE", "CD_LE", "CD_RUD", "CYb", "CY_RE", "CY_LE", "CY_RUD", "Clb",
+              "Cl_RE", "Cl_LE", "Cl_RUD", "Clp", "Clr", "Cma", "Cm_RE", "Cm_LE", "Cm_RUD", "Cmq", "Cnb", "Cn_RE",
+              "Cn_LE", "Cn_RUD", "Cnp", "Cnr")
+
+
 def coefficient_parts(alpha_deg: float, M: float, le_deg: float = 0.0, re_deg: float = 0.0,
                       rud_deg: float = 0.0) -> dict[str, float]:
     """Every named polynomial of the spec at (A, M, LE, RE, RUD): CLa, CL_RE, CL_LE, CDa, …, Cnr.
 
     CYb, Clb, Cnb are per radian of β; the *_LE entries of CY, Cl, Cn carry the spec's leading minus.
     """
-    A, R = float(alpha_deg), float(rud_deg)
-    M = float(M)
+    return dict(zip(PART_NAMES, _parts(float(alpha_deg), float(M), le_deg, re_deg, float(rud_deg))))
+
+
+def _parts(A, M, le, re, R):
+    """The polynomials of :data:`PART_NAMES` at A, M (floats), LE, RE, RUD = R [deg], as a tuple.
+
+    Plain scalar arithmetic only (no numpy, no dict): :mod:`mjatt.vehicles.winged_cone.compiled` compiles
+    this very function (and the ``_*_elevon`` helpers) with numba, so both backends share one source.
+    """
     A2, A3, A4, A5 = A * A, A ** 3, A ** 4, A ** 5
     M2, M3, M4, M5 = M * M, M ** 3, M ** 4, M ** 5
     AM = A * M
-    p = {}
-    p["CLa"] = (-8.19E-02 + 4.70E-02 * M + 1.86E-02 * A - 4.73E-04 * AM - 9.19E-03 * M2 - 1.52E-04 * A2
+    CLa = (-8.19E-02 + 4.70E-02 * M + 1.86E-02 * A - 4.73E-04 * AM - 9.19E-03 * M2 - 1.52E-04 * A2
                 + 5.99E-07 * AM ** 2 + 7.74E-04 * M3 + 4.08E-06 * A3 - 2.93E-05 * M4 - 3.91E-07 * A4
                 + 4.12E-07 * M5 + 1.30E-08 * A5)
-    p["CL_RE"] = _cl_elevon(A, M, re_deg)
-    p["CL_LE"] = _cl_elevon(A, M, le_deg)
-    p["CDa"] = (8.717E-02 - 3.307E-02 * M + 3.179E-03 * A - 1.250E-04 * AM + 5.036E-03 * M2 - 1.100E-03 * A2
+    CL_RE = _cl_elevon(A, M, re)
+    CL_LE = _cl_elevon(A, M, le)
+    CDa = (8.717E-02 - 3.307E-02 * M + 3.179E-03 * A - 1.250E-04 * AM + 5.036E-03 * M2 - 1.100E-03 * A2
                 + 1.405E-07 * AM ** 2 - 3.658E-04 * M3 + 3.175E-04 * A3 + 1.274E-05 * M4 - 2.985E-05 * A4
                 - 1.705E-07 * M5 + 9.766E-07 * A5)
-    p["CD_RE"] = _cd_elevon(A, M, re_deg)
-    p["CD_LE"] = _cd_elevon(A, M, le_deg)
-    p["CD_RUD"] = (7.50E-04 - 2.29E-05 * A - 9.69E-05 * M - 1.83E-06 * R + 9.13E-09 * AM * R + 8.76E-07 * A2
+    CD_RE = _cd_elevon(A, M, re)
+    CD_LE = _cd_elevon(A, M, le)
+    CD_RUD = (7.50E-04 - 2.29E-05 * A - 9.69E-05 * M - 1.83E-06 * R + 9.13E-09 * AM * R + 8.76E-07 * A2
                    + 2.70E-06 * M2 + 1.97E-06 * R * R - 1.77E-11 * (AM * R) ** 2)
-    p["CYb"] = (-2.9253E-01 * M + 2.8803E-03 * A - 2.8943E-04 * AM + 5.4822E-02 * M2 + 7.3535E-04 * A2
+    CYb = (-2.9253E-01 * M + 2.8803E-03 * A - 2.8943E-04 * AM + 5.4822E-02 * M2 + 7.3535E-04 * A2
                 - 4.6490E-09 * (A * M2) ** 2 - 2.0675E-08 * (A2 * M) ** 2 + 4.6205E-06 * AM ** 2
                 + 2.6144E-11 * (A2 * M2) ** 2 - 4.3203E-03 * M3 - 3.7405E-04 * A3 + 1.5495E-04 * M4
                 + 2.8183E-05 * A4 - 2.0829E-06 * M5 - 5.2083E-07 * A5)
-    p["CY_RE"] = _cy_elevon(A, M, re_deg)
-    p["CY_LE"] = -_cy_elevon(A, M, le_deg)
-    p["CY_RUD"] = (-1.43E-18 + 4.86E-20 * A + 1.86E-19 * M + 3.84E-04 * R - 1.17E-05 * A * R - 1.07E-05 * M * R
+    CY_RE = _cy_elevon(A, M, re)
+    CY_LE = -_cy_elevon(A, M, le)
+    CY_RUD = (-1.43E-18 + 4.86E-20 * A + 1.86E-19 * M + 3.84E-04 * R - 1.17E-05 * A * R - 1.07E-05 * M * R
                    + 2.60E-07 * AM * R)
-    p["Clb"] = (-1.402E-01 + 3.326E-02 * M - 7.590E-04 * A + 8.596E-06 * AM - 3.794E-03 * M2 + 2.354E-06 * A2
+    Clb = (-1.402E-01 + 3.326E-02 * M - 7.590E-04 * A + 8.596E-06 * AM - 3.794E-03 * M2 + 2.354E-06 * A2
                 - 1.044E-08 * AM ** 2 + 2.219E-04 * M3 - 8.964E-18 * A3 - 6.462E-06 * M4 + 3.803E-19 * A4
                 + 7.419E-08 * M5 - 3.353E-21 * A5)
-    p["Cl_RE"] = _croll_elevon(A, M, re_deg)
-    p["Cl_LE"] = -_croll_elevon(A, M, le_deg)
-    p["Cl_RUD"] = (-5.0103E-19 + 6.2723E-20 * A + 2.3418E-20 * M + 1.1441E-04 * R - 2.6824E-06 * A * R
+    Cl_RE = _croll_elevon(A, M, re)
+    Cl_LE = -_croll_elevon(A, M, le)
+    Cl_RUD = (-5.0103E-19 + 6.2723E-20 * A + 2.3418E-20 * M + 1.1441E-04 * R - 2.6824E-06 * A * R
                    - 3.4201E-21 * AM - 3.5496E-06 * M * R + 5.5547E-08 * AM * R)
-    p["Clp"] = (-2.99E-01 + 7.47E-02 * M + 1.38E-03 * A - 8.78E-05 * AM - 9.13E-03 * M2 - 2.04E-04 * A2
+    Clp = (-2.99E-01 + 7.47E-02 * M + 1.38E-03 * A - 8.78E-05 * AM - 9.13E-03 * M2 - 2.04E-04 * A2
                 - 1.52E-07 * AM ** 2 + 5.73E-04 * M3 - 3.86E-05 * A3 - 1.79E-05 * M4 + 4.21E-06 * A4
                 + 2.20E-07 * M5 - 1.15E-07 * A5)
-    p["Clr"] = (3.82E-01 - 1.06E-01 * M + 1.94E-03 * A - 8.15E-05 * AM + 1.45E-02 * M2 - 9.76E-06 * A2
+    Clr = (3.82E-01 - 1.06E-01 * M + 1.94E-03 * A - 8.15E-05 * AM + 1.45E-02 * M2 - 9.76E-06 * A2
                 + 4.49E-08 * AM ** 2 - 1.02E-03 * M3 - 2.70E-07 * A3 + 3.56E-05 * M4 + 3.19E-08 * A4
                 - 4.81E-07 * M5 - 1.06E-09 * A5)
-    p["Cma"] = (-2.192E-02 + 7.739E-03 * M - 2.260E-03 * A + 1.808E-04 * AM - 8.849E-04 * M2 + 2.616E-04 * A2
+    Cma = (-2.192E-02 + 7.739E-03 * M - 2.260E-03 * A + 1.808E-04 * AM - 8.849E-04 * M2 + 2.616E-04 * A2
                 - 2.880E-07 * AM ** 2 + 4.617E-05 * M3 - 7.887E-05 * A3 - 1.143E-06 * M4 + 8.288E-06 * A4
                 + 1.082E-08 * M5 - 2.789E-07 * A5)
-    p["Cm_RE"] = _cm_elevon(A, M, re_deg)
-    p["Cm_LE"] = _cm_elevon(A, M, le_deg)
-    p["Cm_RUD"] = (-2.79E-05 * A - 5.89E-08 * A2 + 1.58E-03 * M2 + 6.42E-08 * A3 - 6.69E-04 * M3 - 2.10E-08 * A4
+    Cm_RE = _cm_elevon(A, M, re)
+    Cm_LE = _cm_elevon(A, M, le)
+    Cm_RUD = (-2.79E-05 * A - 5.89E-08 * A2 + 1.58E-03 * M2 + 6.42E-08 * A3 - 6.69E-04 * M3 - 2.10E-08 * A4
                    + 1.05E-04 * M4 + 1.43E-07 * R ** 4 + 3.14E-09 * A5 - 7.74E-06 * M5 - 4.77E-22 * R ** 5
                    - 2.18E-10 * A ** 6 + 2.70E-07 * M ** 6 - 3.38E-10 * R ** 6 + 5.74E-12 * A ** 7
                    - 3.58E-09 * M ** 7 + 2.63E-24 * R ** 7)
-    p["Cmq"] = (-1.36 + 3.86E-01 * M + 7.85E-04 * A + 1.40E-04 * AM - 5.42E-02 * M2 + 2.36E-03 * A2
+    Cmq = (-1.36 + 3.86E-01 * M + 7.85E-04 * A + 1.40E-04 * AM - 5.42E-02 * M2 + 2.36E-03 * A2
                 - 1.95E-06 * AM ** 2 + 3.80E-03 * M3 - 1.48E-03 * A3 - 1.30E-04 * M4 + 1.69E-04 * A4
                 + 1.71E-06 * M5 - 5.93E-06 * A5)
-    p["Cnb"] = (6.9980E-04 * A + 5.9115E-02 * M - 7.5250E-05 * AM + 2.5160E-04 * A2 - 1.4824E-02 * M2
+    Cnb = (6.9980E-04 * A + 5.9115E-02 * M - 7.5250E-05 * AM + 2.5160E-04 * A2 - 1.4824E-02 * M2
                 - 2.1924E-07 * AM ** 2 - 1.0777E-04 * A3 + 1.2692E-03 * M3 + 1.0707E-08 * AM ** 3
                 + 9.4989E-06 * A4 - 4.7098E-05 * M4 - 5.5472E-11 * AM ** 4 - 2.5953E-07 * A5
                 + 6.4284E-07 * M5 + 8.5863E-14 * AM ** 5)
-    p["Cn_RE"] = _cn_elevon(A, M, re_deg)
-    p["Cn_LE"] = -_cn_elevon(A, M, le_deg)
-    p["Cn_RUD"] = (2.85E-18 - 3.59E-19 * A - 1.26E-19 * M - 5.28E-04 * R + 1.39E-05 * A * R + 1.57E-20 * AM
+    Cn_RE = _cn_elevon(A, M, re)
+    Cn_LE = -_cn_elevon(A, M, le)
+    Cn_RUD = (2.85E-18 - 3.59E-19 * A - 1.26E-19 * M - 5.28E-04 * R + 1.39E-05 * A * R + 1.57E-20 * AM
                    + 1.65E-05 * M * R - 3.13E-07 * AM * R)
-    p["Cnp"] = (3.68E-01 - 9.79E-02 * M + 7.61E-16 * A + 1.24E-02 * M2 - 4.64E-16 * A2 - 8.05E-04 * M3
+    Cnp = (3.68E-01 - 9.79E-02 * M + 7.61E-16 * A + 1.24E-02 * M2 - 4.64E-16 * A2 - 8.05E-04 * M3
                 + 1.01E-16 * A3 + 2.57E-05 * M4 - 9.18E-18 * A4 - 3.20E-07 * M5 + 2.96E-19 * A5)
-    p["Cnr"] = (-2.41 + 5.96E-01 * M - 2.74E-03 * A + 2.09E-04 * AM - 7.57E-02 * M2 + 1.15E-03 * A2
+    Cnr = (-2.41 + 5.96E-01 * M - 2.74E-03 * A + 2.09E-04 * AM - 7.57E-02 * M2 + 1.15E-03 * A2
                 - 6.53E-08 * AM ** 2 + 4.90E-03 * M3 - 3.87E-04 * A3 - 1.57E-04 * M4 + 3.60E-05 * A4
                 + 1.96E-06 * M5 - 1.18E-06 * A5)
-    return p
+    return (CLa, CL_RE, CL_LE, CDa, CD_RE, CD_LE, CD_RUD, CYb, CY_RE, CY_LE, CY_RUD, Clb, Cl_RE, Cl_LE, Cl_RUD,
+            Clp, Clr, Cma, Cm_RE, Cm_LE, Cm_RUD, Cmq, Cnb, Cn_RE, Cn_LE, Cn_RUD, Cnp, Cnr)
+
 
 
 @dataclass(frozen=True, slots=True)

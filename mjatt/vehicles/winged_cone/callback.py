@@ -65,6 +65,19 @@ def _dispatch(m, d) -> None:
         _previous[0](m, d)
 
 
+def _callback():
+    """The global callback for the installed handlers: the compiled C function itself when every handler
+    has one (``c_callback``: :mod:`mjatt.vehicles.winged_cone.compiled`, which applies only rows bound to
+    the stepped model and data) and there is no earlier callback to chain to; else the Python dispatcher
+    (a compiled handler called from it applies its own row)."""
+    hs = [h for lst in _handlers.values() for h in lst]
+    if hs and not (_previous and _previous[0] is not None):
+        c = [getattr(h, "c_callback", None) for h in hs]
+        if all(x is not None and x is c[0] for x in c):
+            return c[0]
+    return _dispatch
+
+
 def install(model: mujoco.MjModel, handler: Callable) -> None:
     """Register ``handler(m, d)`` for ``model`` (several per model: e.g. two vehicles of one scene);
     installs the dispatcher if it is the first."""
@@ -74,8 +87,8 @@ def install(model: mujoco.MjModel, handler: Callable) -> None:
         raise CallbackError("this handler is already installed for this model")
     if len(_handlers) == 1 and not handlers:
         _previous[:] = [mujoco.get_mjcb_passive()]
-        mujoco.set_mjcb_passive(_dispatch)
     handlers.append(handler)
+    mujoco.set_mjcb_passive(_callback())
 
 
 def del_if_empty(model: mujoco.MjModel) -> None:
@@ -96,6 +109,8 @@ def remove(model: mujoco.MjModel, handler: Callable | None = None) -> None:
     if not _handlers and _previous:
         mujoco.set_mjcb_passive(_previous[0])
         _previous.clear()
+    elif _handlers:
+        mujoco.set_mjcb_passive(_callback())
 
 
 def active_models() -> int:

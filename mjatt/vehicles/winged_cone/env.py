@@ -20,7 +20,6 @@ from dm_control import mujoco as dm_mujoco
 from mjatt.envs import VehicleTask, make_environment
 from mjatt.vehicles.winged_cone import aero
 from mjatt.vehicles.winged_cone.adapter import PLANT, WingedConeAdapter, flight_state
-from mjatt.vehicles.winged_cone.callback import installed
 
 __all__ = ["AlphaHoldTask", "make_env"]
 
@@ -30,10 +29,10 @@ ALPHA_TARGET = 0.14
 class _AeroPhysics(dm_mujoco.Physics):
     """A Physics whose steps run with the winged cone's passive callback (set by the task)."""
 
-    handler = None
+    session = None  # the adapter's session(model, data)
 
     def step(self, nstep: int = 1):
-        with installed(self.model.ptr, self.handler):
+        with self.session(self.model.ptr, self.data.ptr):
             super().step(nstep)
 
 
@@ -45,7 +44,7 @@ class AlphaHoldTask(VehicleTask):
         a = super().adapter(physics)
         if fresh:
             a.configure({**{k: v[1] for k, v in PLANT.items()}, "alpha_scale": aero.PLATFORM_ALPHA_SCALE})
-            physics.handler = a.handler
+            physics.session = a.session
         return a
 
     def actuators(self, physics):

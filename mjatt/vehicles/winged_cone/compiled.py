@@ -1,0 +1,475 @@
+"""Compiled (numba) ``mjcb_passive`` for the winged cone: the same passive force as
+:class:`mjatt.vehicles.winged_cone.callback.WingedConeAero` (the reference), without Python in the loop.
+
+Paper 004's model, as :mod:`mjatt.vehicles.winged_cone.aero` writes it: the polynomial coefficients
+(:func:`aero._parts` and its ``_*_elevon`` helpers are compiled from **their own source**, not copied),
+q̄ = ½ ρ(H) V², the wind-to-body force F_b = C_bw (−D, Y, −L), the moments with eq 1's transfer term
+("site", "eq1" or "none"), g(H) = g0 (R_e / (R_e + H))² at the CoM, the uncertainty case's factors and
+external moment inside its window, the runner's disturbance moment, frozen or free flight.
+
+How MuJoCo calls it
+-------------------
+MuJoCo's Python bindings accept a ctypes function object for ``mujoco.set_mjcb_passive`` and install the
+C function pointer behind it (checked: a ``numba.cfunc``'s ``.ctypes`` is accepted, and the callback
+then runs with no Python frame).  The C arguments are ``(const mjModel*, mjData*)``; rather than read
+MuJoCo's structs through their C layout, every handler **binds** to the one MjData it is stepped with
+(:meth:`CompiledWingedConeAero.bind`, once per run): the raw addresses of the numpy arrays that MuJoCo's
+bindings expose (``qvel``, ``xmat``, ``xipos``, ``site_xpos``, ``xanchor``, ``act``, ``qfrc_passive`` —
+views of the mjData's own buffer, fixed for its lifetime; RK4 evaluates every stage in that same mjData)
+and of ``d->time`` are written into one row of a process-wide table.  The compiled function reads the
+table through its address (baked in when it is compiled, once per process) and applies the rows whose
+model and data pointers equal its arguments: any other model or data is left alone, so several runs
+and models coexist in one process.
+
+``mj_applyFT`` is replaced by its closed form for a free joint (see :func:`_apply_ft`): the translational
+dofs take the world force, the rotational dofs (in the joint body's **local** frame) take
+R_rootᵀ (τ + (p − x_anchor) × F).  Agreement with the reference: ≈1e-16 relative per call
+(tests/test_winged_cone_compiled.py).
+
+The polynomial core is compiled with ``cache=True`` (numba's on-disk cache next to this file); the tiny
+C entry point holds the table's address and is compiled per process (≈0.1 s).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import hashlib
+import math
+import types as _pytypes
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjatt.errors import CallbackError
+from mjatt.vehicles.winged_cone import aero
+from mjatt.vehicles.winged_cone.callback import WingedConeAero, install, remove
+
+try:  # numba is a dependency of mjatt; without it only the Python backend is available (see AVAILABLE)
+    import numba
+    from numba import types as nt
+    from numba.extending import intrinsic
+except ImportError:  # pragma: no cover - exercised only in an environment without numba
+    numba = None
+
+__all__ = ["AVAILABLE", "CompiledWingedConeAero", "aero_outputs", "bound_rows"]
+
+AVAILABLE = numba is not None
+
+# ---- the process-wide table -----------------------------------------------------------------------------
+ROWS = 64  # handlers bound at one time (a scene holds one per winged cone; runs are sequential)
+# int64 row: addresses (0 = free row)
+I_MODEL, I_DATA, I_QVEL, I_QFRC, I_XMAT, I_XMAT_ROOT, I_XIPOS, I_SITE, I_ANCHOR, I_ACT0, I_ACT1, I_ACT2, \
+    I_TIME = range(13)
+NI = 13
+# float64 row: parameters (set at bind) and the disturbance moment (set each control period)
+P_ALPHA_SCALE, P_X_CG, P_MASS, P_TRANSFER, P_FROZEN, P_UNC, P_START, P_STOP, P_RAMP = range(9)
+P_BIAS = 9                   # 9 entries, aero.UNCERTAIN_KEYS order
+P_AMP = P_BIAS + 9           # 9 entries
+P_UMOM = P_AMP + 9           # uncertainty case's external moment (l, m, n) [N m]
+P_EXT = P_UMOM + 3           # the runner's disturbance moment (l, m, n) [N m], FRD
+P_CALLS = P_EXT + 3          # calls counted (float: exact up to 2^53)
+NP = P_CALLS + 1
+K_CL, K_CD, K_CY, K_Cl, K_Cm, K_Cn, K_CONTROL, K_RHO, K_J = range(9)
+assert tuple(aero.UNCERTAIN_KEYS) == ("CL", "CD", "CY", "Cl", "Cm", "Cn", "control", "rho", "J")
+TRANSFER_CODE = {"site": 0.0, "eq1": 1.0, "none": 2.0}
+
+_INT = np.zeros((ROWS, NI), dtype=np.int64)
+_PAR = np.zeros((ROWS, NP), dtype=np.float64)
+_owner: list = [None] * ROWS  # the handler holding each row
+
+
+def bound_rows() -> int:
+    """How many handlers are bound to a data now (0 after every run)."""
+    return sum(o is not None for o in _owner)
+
+
+# ---- compiled functions -----------------------------------------------------------------------------------
+_jit: dict = {}
+
+
+def _drop_stale_cache() -> None:
+    """numba's cache is keyed by each function's own file: the compiled functions here call aero's, so an
+    edit of aero.py alone would not invalidate them.  Keep a digest of both sources next to the cache and
+    drop the cached objects when it changes (a checkout without a writable __pycache__ is an installed
+    package, whose reinstall changes this file's stamp as well)."""
+    here = Path(__file__)
+    digest = hashlib.sha256(Path(aero.__file__).read_bytes() + here.read_bytes()).hexdigest()
+    cache = here.parent / "__pycache__"
+    stamp = cache / "winged_cone_compiled.sha256"
+    try:
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for f in list(cache.glob("aero.*.nb[ic]")) + list(cache.glob("compiled.*.nb[ic]")):
+            f.unlink()
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:
+        pass
+
+
+def _compile_from_source(names: tuple[str, ...]) -> dict:
+    """numba-compile aero's scalar functions ``names`` from their own code objects, in a namespace where
+    the functions they call are the compiled ones (one source for both backends)."""
+    ns = {k: v for k, v in vars(aero).items() if isinstance(v, float)}
+    ns["math"], ns["__name__"] = math, aero.__name__  # numba resolves the module (its cache) by __name__
+    out = {}
+    for n in names:
+        f = getattr(aero, n)
+        # Integer literals become floats: in Python ``A ** 3`` (float A) is pow(A, 3.0); numba would expand an
+        # integer power into multiplications (other roundings, and these polynomials cancel heavily: ~1e-10
+        # relative on a moment).  With float exponents both call the C library's pow — the same numbers.
+        code = f.__code__.replace(co_consts=tuple(float(c) if type(c) is int else c for c in f.__code__.co_consts))
+        out[n] = ns[n] = numba.njit(cache=True)(_pytypes.FunctionType(code, ns, n))
+    return out
+
+
+if AVAILABLE:
+    _drop_stale_cache()
+    _aj = _compile_from_source(("_cl_elevon", "_cd_elevon", "_cy_elevon", "_croll_elevon", "_cm_elevon", "_cn_elevon",
+                              "_parts", "density", "temperature", "speed_of_sound", "gravity", "smoothstep",
+                              "disturbance_wave"))
+    parts, density, speed_of_sound, gravity = _aj["_parts"], _aj["density"], _aj["speed_of_sound"], _aj["gravity"]
+    smoothstep, wave = _aj["smoothstep"], _aj["disturbance_wave"]
+    DEG, SPAN, CHORD, AREA = aero.DEG, aero.SPAN, aero.CHORD, aero.AREA
+
+    @intrinsic
+    def f64p(typingctx, addr):
+        """int64 address → double* (the table's and MjData's arrays)."""
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(nt.CPointer(nt.float64)))
+        return nt.CPointer(nt.float64)(addr), codegen
+
+    @intrinsic
+    def i64p(typingctx, addr):
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(nt.CPointer(nt.int64)))
+        return nt.CPointer(nt.int64)(addr), codegen
+
+    @intrinsic
+    def ptr_int(typingctx, ptr):
+        """void* → int64 (compare the C arguments with a row's model and data)."""
+        def codegen(context, builder, signature, args):
+            return builder.ptrtoint(args[0], context.get_value_type(nt.int64))
+        return nt.int64(ptr), codegen
+
+    @numba.njit(cache=True)
+    def coefficients(A, M, beta, le, re, rud, ph, qh, rh):
+        """aero.coefficients: the spec's composition of the parts (same order of the sums)."""
+        (CLa, CL_RE, CL_LE, CDa, CD_RE, CD_LE, CD_RUD, CYb, CY_RE, CY_LE, CY_RUD, Clb, Cl_RE, Cl_LE, Cl_RUD,
+         Clp, Clr, Cma, Cm_RE, Cm_LE, Cm_RUD, Cmq, Cnb, Cn_RE, Cn_LE, Cn_RUD, Cnp, Cnr) = parts(A, M, le, re, rud)
+        return (CLa + CL_RE + CL_LE,
+                CDa + CD_RE + CD_LE + CD_RUD,
+                CYb * beta + CY_RE + CY_LE + CY_RUD,
+                Clb * beta + Cl_RE + Cl_LE + Cl_RUD + Clp * ph + Clr * rh,
+                Cma + Cm_RE + Cm_LE + Cm_RUD + Cmq * qh,
+                Cnb * beta + Cn_RE + Cn_LE + Cn_RUD + Cnp * ph + Cnr * rh)
+
+    @numba.njit(cache=True)
+    def factors(par, t, fk):
+        """aero.Uncertainty.factors into fk (9 factors, then the moment): False when inactive."""
+        if par[P_UNC] == 0.0 or not (par[P_START] < t < par[P_STOP]):
+            return False
+        env = smoothstep((t - par[P_START]) / par[P_RAMP]) * smoothstep((par[P_STOP] - t) / par[P_RAMP])
+        w = wave(t)
+        for k in range(9):
+            fk[k] = 1.0 + env * (par[P_BIAS + k] + par[P_AMP + k] * w)
+        ew = env * w
+        for k in range(3):
+            fk[9 + k] = par[P_UMOM + k] * ew
+        return True
+
+    @numba.njit(cache=True)
+    def wrench(par, alpha, beta, V, H, p, q, r, d0, d1, d2, t, out):
+        """aero.aero_wrench → out = (F_b[3], moment_ref[3], moment_cg[3], L, D, Y, q̄, Mach, J factor)."""
+        fk = np.empty(12)
+        have = factors(par, t, fk)
+        rho = density(H) * (fk[K_RHO] if have else 1.0)
+        qbar = 0.5 * rho * V * V
+        M = V / speed_of_sound(H)
+        half_v = 0.5 / V
+        A, ph, qh, rh = par[P_ALPHA_SCALE] * alpha, p * SPAN * half_v, q * CHORD * half_v, r * SPAN * half_v
+        CL, CD, CY, Cl, Cm, Cn = coefficients(A, M, beta, DEG * d0, DEG * d1, DEG * d2, ph, qh, rh)
+        if have:
+            zL, zD, zY, zl, zm, zn = coefficients(A, M, beta, 0.0, 0.0, 0.0, ph, qh, rh)
+            fc = fk[K_CONTROL]
+            CL, CD, CY, Cl, Cm, Cn = (fk[K_CL] * (zL + fc * (CL - zL)), fk[K_CD] * (zD + fc * (CD - zD)),
+                                      fk[K_CY] * (zY + fc * (CY - zY)), fk[K_Cl] * zl + fc * (Cl - zl),
+                                      fk[K_Cm] * zm + fc * (Cm - zm), fk[K_Cn] * zn + fc * (Cn - zn))
+        qs = qbar * AREA
+        L, D, Y = CL * qs, CD * qs, CY * qs
+        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+        fx = -ca * cb * D - ca * sb * Y + sa * L
+        fy = -sb * D + cb * Y
+        fz = -sa * cb * D - sa * sb * Y - ca * L
+        ml, mm, mn = Cl * qs * SPAN, Cm * qs * CHORD, Cn * qs * SPAN
+        x = par[P_X_CG]
+        tr = par[P_TRANSFER]
+        if tr == 0.0:      # "site": r × F with r = (x_cg, 0, 0)
+            cl_, cm_, cn_ = ml, mm - x * fz, mn + x * fy
+        elif tr == 1.0:    # "eq1" verbatim
+            cl_, cm_, cn_ = ml, mm + x * (D * sa + L * ca), mn - x * Y
+        else:
+            cl_, cm_, cn_ = ml, mm, mn
+        if have:
+            ml, mm, mn = ml + fk[9], mm + fk[10], mn + fk[11]
+            cl_, cm_, cn_ = cl_ + fk[9], cm_ + fk[10], cn_ + fk[11]
+        out[0], out[1], out[2] = fx, fy, fz
+        out[3], out[4], out[5] = ml, mm, mn
+        out[6], out[7], out[8] = cl_, cm_, cn_
+        out[9], out[10], out[11], out[12], out[13] = L, D, Y, qbar, M
+        out[14] = fk[K_J] if have else 1.0
+
+    @numba.njit(cache=True)
+    def apply_ft(qfrc, Rr, anchor, fx, fy, fz, tx, ty, tz, px, py, pz):
+        """mj_applyFT for a free joint: qfrc[0:3] += F; qfrc[3:6] += R_rootᵀ (τ + (p − anchor) × F)."""
+        rx, ry, rz = px - anchor[0], py - anchor[1], pz - anchor[2]
+        mx = tx + (ry * fz - rz * fy)
+        my = ty + (rz * fx - rx * fz)
+        mz = tz + (rx * fy - ry * fx)
+        qfrc[0] += fx
+        qfrc[1] += fy
+        qfrc[2] += fz
+        qfrc[3] += Rr[0] * mx + Rr[3] * my + Rr[6] * mz
+        qfrc[4] += Rr[1] * mx + Rr[4] * my + Rr[7] * mz
+        qfrc[5] += Rr[2] * mx + Rr[5] * my + Rr[8] * mz
+
+    @numba.njit(cache=True)
+    def apply_row(irow, par):
+        """WingedConeAero.__call__ for one bound row (its state read through the row's addresses)."""
+        par[P_CALLS] += 1.0
+        R = numba.carray(f64p(irow[I_XMAT]), 9)       # FLU body → world, row-major
+        v = numba.carray(f64p(irow[I_QVEL]), 6)       # free joint: world CoM velocity, FLU body rate
+        com = numba.carray(f64p(irow[I_XIPOS]), 3)
+        t = numba.carray(f64p(irow[I_TIME]), 1)[0]
+        # inputs(): v_FLU = Rᵀ v_world, then FRD
+        u = R[0] * v[0] + R[3] * v[1] + R[6] * v[2]
+        vv = -(R[1] * v[0] + R[4] * v[1] + R[7] * v[2])
+        w = -(R[2] * v[0] + R[5] * v[1] + R[8] * v[2])
+        V = math.sqrt(u * u + vv * vv + w * w)
+        alpha, beta = math.atan2(w, u), math.asin(max(-1.0, min(1.0, vv / V)))
+        d0 = numba.carray(f64p(irow[I_ACT0]), 1)[0]
+        d1 = numba.carray(f64p(irow[I_ACT1]), 1)[0]
+        d2 = numba.carray(f64p(irow[I_ACT2]), 1)[0]
+        out = np.empty(15)
+        wrench(par, alpha, beta, V, com[2], v[3], -v[4], -v[5], d0, d1, d2, t, out)
+        qfrc = numba.carray(f64p(irow[I_QFRC]), 6)
+        Rr = numba.carray(f64p(irow[I_XMAT_ROOT]), 9)
+        anchor = numba.carray(f64p(irow[I_ANCHOR]), 3)
+        j_scale = out[14]
+        frozen = par[P_FROZEN] != 0.0
+        e0, e1, e2 = par[P_EXT], par[P_EXT + 1], par[P_EXT + 2]
+        if par[P_TRANSFER] == 0.0 and j_scale == 1.0 and not frozen:
+            # the force at the site: the transfer moment from r × F (as the reference)
+            f0, f1, f2 = out[0], -out[1], -out[2]
+            m0, m1, m2 = out[3] + e0, -(out[4] + e1), -(out[5] + e2)
+            site = numba.carray(f64p(irow[I_SITE]), 3)
+            px, py, pz = site[0], site[1], site[2]
+        else:
+            m0, m1, m2 = (out[6] + e0) / j_scale, -((out[7] + e1) / j_scale), -((out[8] + e2) / j_scale)
+            if frozen:
+                f0, f1, f2 = 0.0, 0.0, 0.0
+            else:
+                f0, f1, f2 = out[0], -out[1], -out[2]
+            px, py, pz = com[0], com[1], com[2]
+        apply_ft(qfrc, Rr, anchor,
+                 R[0] * f0 + R[1] * f1 + R[2] * f2, R[3] * f0 + R[4] * f1 + R[5] * f2,
+                 R[6] * f0 + R[7] * f1 + R[8] * f2,
+                 R[0] * m0 + R[1] * m1 + R[2] * m2, R[3] * m0 + R[4] * m1 + R[5] * m2,
+                 R[6] * m0 + R[7] * m1 + R[8] * m2, px, py, pz)
+        if not frozen:
+            apply_ft(qfrc, Rr, anchor, 0.0, 0.0, -par[P_MASS] * gravity(com[2]), 0.0, 0.0, 0.0,
+                     com[0], com[1], com[2])
+
+
+def _build() -> dict:
+    """The compiled functions; the C entry point is compiled on first use (it holds the table's address)."""
+    if _jit:
+        return _jit
+    if not AVAILABLE:
+        raise CallbackError("plant.aero = 'compiled' needs numba (pip install numba); or set plant.aero = 'python'")
+    int_addr, par_addr = int(_INT.ctypes.data), int(_PAR.ctypes.data)
+
+    @numba.cfunc(nt.void(nt.voidptr, nt.voidptr))
+    def passive(m, d):
+        """The C mjcb_passive: every bound row of this (model, data)."""
+        table = numba.carray(i64p(int_addr), (ROWS, NI))
+        par = numba.carray(f64p(par_addr), (ROWS, NP))
+        mi, di = ptr_int(m), ptr_int(d)
+        for k in range(ROWS):
+            if table[k, I_DATA] == di and table[k, I_MODEL] == mi and di != 0:
+                apply_row(table[k], par[k])
+
+    # one ctypes object for the process: set_mjcb_passive keeps its pointer, we keep the object alive
+    _jit.update(wrench=wrench, apply_row=apply_row, passive=passive, c_callback=passive.ctypes)
+    return _jit
+
+
+def aero_outputs(handler: "CompiledWingedConeAero", alpha, beta, V, H, pqr, deflection, t) -> np.ndarray:
+    """aero.aero_wrench's logged outputs, compiled: (F_b[3], moment_ref[3], moment_cg[3], L, D, Y, q̄, Mach,
+    J factor) at the given inputs with ``handler``'s configuration and uncertainty (factors at ``t``)."""
+    out = np.empty(15)
+    _build()["wrench"](handler.params, float(alpha), float(beta), float(V), float(H), float(pqr[0]),
+                       float(pqr[1]), float(pqr[2]), float(deflection[0]), float(deflection[1]),
+                       float(deflection[2]), float(t), out)
+    return out
+
+
+# ---- d->time: the one field that is not a numpy array -------------------------------------------------------
+_time_offset: list[int] = []
+
+
+def _find_time_offset(d: mujoco.MjData) -> int:
+    """Byte offset of ``time`` in the mjData struct, found by writing two distinct probe values to
+    ``d.time`` and looking for the aligned double that follows both (searched in growing prefixes of the
+    struct, so nothing beyond it is read once found); cached per process, checked at every bind."""
+    old = d.time
+    probes = (1.2345678901234567e-301, -7.654321098765432e-299)
+    try:
+        size = 4096
+        while size <= (1 << 22):
+            hits = None
+            for pv in probes:
+                d.time = pv
+                raw = np.frombuffer(ctypes.string_at(d._address, size), dtype=np.float64)
+                found = set(np.flatnonzero(raw == pv).tolist())
+                hits = found if hits is None else hits & found
+            if len(hits) == 1:
+                return 8 * hits.pop()
+            size *= 2
+    finally:
+        d.time = old
+    raise CallbackError("could not locate mjData.time in memory for the compiled winged-cone callback")
+
+
+def _time_address(d: mujoco.MjData) -> int:
+    if not _time_offset:
+        _time_offset.append(_find_time_offset(d))
+    addr = d._address + _time_offset[0]
+    old = d.time
+    try:  # the cached offset still holds for this data (same library, same layout)
+        for pv in (old + 0.5, old):
+            d.time = pv
+            if ctypes.c_double.from_address(addr).value != pv:
+                raise CallbackError("mjData.time is not where the compiled winged-cone callback expects it")
+    finally:
+        d.time = old
+    return addr
+
+
+class CompiledWingedConeAero(WingedConeAero):
+    """:class:`WingedConeAero` (same arguments, same checks) evaluated by compiled code.
+
+    Bind it to the one MjData it is stepped with (:meth:`session`, or :meth:`bind`/:meth:`unbind`);
+    called from Python (``handler(m, d)``) it applies its own row, so it also works under the Python
+    dispatcher (next to Python handlers or a foreign callback).
+    """
+
+    compiled = True
+
+    def __init__(self, model: mujoco.MjModel, config: aero.AeroConfig = aero.PHYSICAL, flight_mode: str = "free",
+                 uncertainty: aero.Uncertainty = aero.NO_UNCERTAINTY, prefix: str = ""):
+        super().__init__(model, config, flight_mode, uncertainty, prefix)
+        self._jit = _build()
+        root = self.body
+        while root > 0 and model.body_jntnum[root] == 0:
+            root = int(model.body_parentid[root])
+        self.root, self.jnt = root, int(model.body_jntadr[root])
+        self.model_address = model._address
+        p = np.zeros(NP)
+        p[P_ALPHA_SCALE], p[P_X_CG], p[P_MASS] = config.alpha_scale, config.x_cg, self.mass
+        p[P_TRANSFER] = TRANSFER_CODE[config.transfer]
+        p[P_FROZEN] = 1.0 if flight_mode == "frozen" else 0.0
+        p[P_UNC] = 1.0 if uncertainty.active_any else 0.0
+        p[P_START], p[P_STOP], p[P_RAMP] = uncertainty.start, uncertainty.stop, uncertainty.ramp
+        for k, key in enumerate(aero.UNCERTAIN_KEYS):
+            p[P_BIAS + k] = uncertainty.bias.get(key, 0.0)
+            p[P_AMP + k] = uncertainty.amplitude.get(key, 0.0)
+        p[P_UMOM:P_UMOM + 3] = uncertainty.moment
+        self._own = p            # parameters while unbound; the table row's view while bound
+        self.row: int | None = None
+        self.data = None
+
+    # the parameter block: the table row while bound (the compiled callback reads it there)
+    @property
+    def params(self) -> np.ndarray:
+        return self._own if self.row is None else _PAR[self.row]
+
+    @property
+    def calls(self) -> int:
+        return int(self.params[P_CALLS])
+
+    @calls.setter
+    def calls(self, n) -> None:
+        if hasattr(self, "_own"):
+            self.params[P_CALLS] = n
+
+    def set_moment(self, moment_frd) -> None:
+        """External disturbance moment (l, m, n) [N m] in FRD body axes, held until changed."""
+        super().set_moment(moment_frd)
+        if hasattr(self, "_own"):
+            self.params[P_EXT:P_EXT + 3] = self.moment_frd
+
+    def bind(self, data: mujoco.MjData) -> None:
+        """Resolve ``data``'s addresses into a free table row (see the module docstring)."""
+        if self.row is not None:
+            raise CallbackError("this compiled handler is already bound to a data")
+        try:
+            row = _owner.index(None)
+        except ValueError:
+            raise CallbackError(f"more than {ROWS} compiled winged-cone handlers bound at once") from None
+        b, dof = self.body, self.dof
+        addr = lambda a: int(a.ctypes.data)  # noqa: E731 - the address of a view into the mjData buffer
+        for arr in (data.qvel, data.qfrc_passive, data.xmat, data.xipos, data.site_xpos, data.xanchor, data.act):
+            if not arr.flags.c_contiguous or arr.dtype != np.float64:
+                raise CallbackError("unexpected MjData array layout")
+        ints = np.zeros(NI, dtype=np.int64)
+        ints[I_MODEL], ints[I_DATA] = self.model_address, data._address
+        ints[I_QVEL], ints[I_QFRC] = addr(data.qvel[dof:]), addr(data.qfrc_passive[dof:])
+        ints[I_XMAT], ints[I_XMAT_ROOT] = addr(data.xmat[b]), addr(data.xmat[self.root])
+        ints[I_XIPOS], ints[I_SITE], ints[I_ANCHOR] = addr(data.xipos[b]), addr(data.site_xpos[self.site]), \
+            addr(data.xanchor[self.jnt])
+        ints[I_ACT0], ints[I_ACT1], ints[I_ACT2] = (addr(data.act[a:]) for a in self.act_adr)
+        ints[I_TIME] = _time_address(data)
+        _PAR[row] = self._own
+        _owner[row] = self
+        self.row, self.data = row, data
+        _INT[row] = ints   # last: the row goes live only once complete
+
+    def unbind(self) -> None:
+        if self.row is None:
+            return
+        row = self.row
+        _INT[row] = 0      # first: dead before its parameters go
+        self._own = _PAR[row].copy()
+        _PAR[row] = 0.0
+        _owner[row] = None
+        self.row, self.data = None, None
+
+    @contextlib.contextmanager
+    def session(self, model: mujoco.MjModel, data: mujoco.MjData):
+        """Bound to ``data`` and installed for ``model`` for the ``with`` body; unbound and removed on exit,
+        also when it raises."""
+        if model._address != self.model_address:
+            raise CallbackError("this handler was built for another model")
+        self.bind(data)
+        try:
+            install(model, self)
+            try:
+                yield self
+            finally:
+                remove(model, self)
+        finally:
+            self.unbind()
+
+    @property
+    def c_callback(self):
+        """The ctypes function of the compiled ``mjcb_passive`` (all bound rows)."""
+        return self._jit["c_callback"]
+
+    def __call__(self, m, d) -> None:
+        """Apply this handler's row (the Python dispatcher's path); ``d`` must be the bound data."""
+        if self.row is None or d._address != _INT[self.row, I_DATA]:
+            raise CallbackError("compiled winged-cone handler called with a data it is not bound to")
+        self._jit["apply_row"](_INT[self.row], _PAR[self.row])
