@@ -12,11 +12,11 @@
   about the body axes; diag(1, -1, -1) leaves a diagonal tensor unchanged).  inertiafromgeom="false":
   the geoms below are drawing only (primitives, so the Rerun 3-D view shows them), no mass, no contacts.
 
-  Aerodynamics: NOT in MuJoCo.  mjatt/vehicles/winged_cone/callback.py computes the polynomial aerodynamics at
-  every RK4 stage in mjcb_passive (installed per run by the adapter's session) and adds the wrench to
-  qfrc_passive with mj_applyFT.  The force acts at the site "aero_centre", x_cg = 4.467 m AHEAD of the
-  CoM: r x F = (x_cg, 0, 0) x F gives the pitch transfer term +x_cg (D sin(alpha) + L cos(alpha)) of
-  eq 1 exactly (destabilising, as eq 1 has it), and +x_cg F_y in yaw (eq 1 prints -x_cg Y; no single point
+  Aerodynamics: NOT in MuJoCo.  mjatt/vehicles/winged_cone/compiled.py (numba; callback.py is the Python
+  reference) computes the polynomial aerodynamics at every RK4 stage in mjcb_passive (installed per run
+  by the adapter's session) and adds the wrench to qfrc_passive (as mj_applyFT would).  The force acts
+  at the site "aero_centre", x_cg = 4.467 m AHEAD of the CoM: r x F = (x_cg, 0, 0) x F gives the pitch
+  transfer term +x_cg (D sin(alpha) + L cos(alpha)) of eq 1 exactly (destabilising, as eq 1 has it), and +x_cg F_y in yaw (eq 1 prints -x_cg Y; no single point
   gives both - see aero.py, transfer = "site" | "eq1" | "none").
 
   Gravity: opt.gravity = 0; the callback applies m0 g(H) at the CoM along -z_world with

@@ -3,7 +3,8 @@ aerodynamic forces and moments come from the paper's polynomials in a per-run Mu
 (``models_xml/winged_cone.xml``).  CLI and scenarios also accept the name ``hypersonic``.
 
 Its folder: ``aero.py`` (the polynomials, frames and signs; pure numpy — the laws import it),
-``callback.py`` (the passive force), ``adapter.py`` (MjData ↔
+``callback.py`` (the passive force, the Python reference), ``compiled.py`` (the same force compiled
+with numba, the default), ``adapter.py`` (MjData ↔
 :class:`~mjatt.vehicles.winged_cone.state.HypersonicState`), ``state.py``, ``metrics.py``,
 ``references.py``, ``analytic.py`` (the flight-path equations in scipy) and ``crosscheck.py``, ``env.py``.
 """

@@ -10,7 +10,8 @@ order (``xfrc_applied`` set once per step would be held over the stages: first o
   several models (runs) can coexist in one process; one dispatcher is
   installed while the dict is non-empty and the callback that was there before is restored when it
   empties (and called for models we do not know).
-* :class:`WingedConeAero` is the handler: from the body's own MuJoCo state (free-joint velocity,
+* :class:`WingedConeAero` is the handler (the reference; :mod:`mjatt.vehicles.winged_cone.compiled` is the
+  same force compiled, the default backend): from the body's own MuJoCo state (free-joint velocity,
   orientation, altitude = world z of the CoM, surface deflections = ``data.act``) it computes α, β, V,
   Mach, q̄ and the polynomial wrench (:mod:`mjatt.vehicles.winged_cone.aero`) and adds it with ``mj_applyFT``:
   the force at the site ``aero_centre`` (transfer = "site": the transfer moment arises from r × F), or
