@@ -215,3 +215,18 @@ def test_next_to_a_foreign_callback_and_python_handlers():
         assert seen == [m1._address] * 4
     finally:
         mujoco.set_mjcb_passive(None)
+
+
+def test_compiled_flight_state_equals_adapter_flight_state():
+    """The adapter's state read (compiled backend) is adapter.flight_state to rounding, at random poses."""
+    from mjatt.vehicles.winged_cone.adapter import flight_state
+
+    rng = np.random.default_rng(11)
+    for _ in range(500):
+        quat = rng.normal(size=4) * rng.uniform(0.5, 2.0)   # not normalised: both normalise
+        v, w = rng.normal(0, 3000, 3), rng.normal(0, 0.5, 3)
+        ref = flight_state(quat, v, w)
+        got = compiled.flight_state(quat, v, w)
+        want = (ref["alpha"], ref["beta"], ref["mu"], ref["V"], ref["gamma"], ref["chi"], *ref["pqr"])
+        assert np.allclose(got, want, rtol=0, atol=1e-12 * max(1.0, ref["V"])), (got, want)
+        assert np.allclose(got, want, rtol=1e-12, atol=1e-13) or abs(abs(ref["mu"]) - np.pi) < 1e-9

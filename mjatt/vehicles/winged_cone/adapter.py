@@ -233,8 +233,13 @@ class WingedConeAdapter(FreeBodyAdapter):
 
     def _state(self, data, t):
         quat = data.qpos[self.qpos_quat].copy()
-        fs = flight_state(quat, data.qvel[self.qvel_vel], data.qvel[self.qvel_omega])
-        p, q, r = fs["pqr"]
+        if isinstance(self.handler, compiled.CompiledWingedConeAero):  # the same formulas, without numpy's overhead
+            a, b, mu, V, gamma, chi, p, q, r = compiled.flight_state(quat, data.qvel[self.qvel_vel],
+                                                                      data.qvel[self.qvel_omega])
+            fs = {"V": V, "alpha": a, "beta": b, "gamma": gamma, "chi": chi, "mu": mu, "pqr": (p, q, r)}
+        else:
+            fs = flight_state(quat, data.qvel[self.qvel_vel], data.qvel[self.qvel_omega])
+            p, q, r = fs["pqr"]
         H = float(data.qpos[self.qpos_pos][2])
         defl = data.act[self.act_adr].copy()
         st = HypersonicState(t, np.array([fs["alpha"], fs["beta"], fs["mu"]]), np.array([q, r, p]), fs["V"],

@@ -53,7 +53,7 @@ try:  # numba is a dependency of mjatt; without it only the Python backend is av
 except ImportError:  # pragma: no cover - exercised only in an environment without numba
     numba = None
 
-__all__ = ["AVAILABLE", "CompiledWingedConeAero", "aero_outputs", "bound_rows"]
+__all__ = ["AVAILABLE", "CompiledWingedConeAero", "aero_outputs", "bound_rows", "flight_state"]
 
 AVAILABLE = numba is not None
 
@@ -283,6 +283,35 @@ if AVAILABLE:
                      com[0], com[1], com[2])
 
 
+    @numba.njit(cache=True)
+    def flight_state_c(q0, q1, q2, q3, vx, vy, vz, wx, wy, wz):
+        """adapter.flight_state compiled: (α, β, μ, V, γ, χ, p, q, r) from the free joint's quaternion
+        (w-first, normalised here), world velocity and FLU body rate — the same formulas (mju_quat2Mat,
+        R_nb = T R T, aero.flight_from_attitude), rounded in another order."""
+        n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+        q0, q1, q2, q3 = q0 / n, q1 / n, q2 / n, q3 / n
+        q00, q01, q02, q03 = q0 * q0, q0 * q1, q0 * q2, q0 * q3
+        q11, q12, q13, q22, q23, q33 = q1 * q1, q1 * q2, q1 * q3, q2 * q2, q2 * q3, q3 * q3
+        # R (FLU → world), then R_nb = T R T with T = diag(1, −1, −1): entries (i, j) times s_i s_j
+        r00, r01, r02 = q00 + q11 - q22 - q33, -(2.0 * (q12 - q03)), -(2.0 * (q13 + q02))
+        r10, r11, r12 = -(2.0 * (q12 + q03)), q00 - q11 + q22 - q33, 2.0 * (q23 - q01)
+        r20, r21, r22 = -(2.0 * (q13 - q02)), 2.0 * (q23 + q01), q00 - q11 - q22 + q33
+        n0, n1, n2 = vx, -vy, -vz                   # v_NED = T v_world
+        u = r00 * n0 + r10 * n1 + r20 * n2          # R_nbᵀ v_NED: the airspeed in FRD body axes
+        v = r01 * n0 + r11 * n1 + r21 * n2
+        w = r02 * n0 + r12 * n1 + r22 * n2
+        V = math.sqrt(u * u + v * v + w * w)
+        alpha, beta = math.atan2(w, u), math.asin(max(-1.0, min(1.0, v / V)))
+        gamma = math.asin(max(-1.0, min(1.0, -n2 / V)))
+        chi = math.atan2(n1, n0)
+        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+        # row 2 of R_nw = R_nb C_bw(α, β): columns 1 and 2 of C_bw are (−ca sb, cb, −sa sb), (−sa, 0, ca)
+        rw21 = r20 * (-ca * sb) + r21 * cb + r22 * (-sa * sb)
+        rw22 = r20 * (-sa) + r21 * 0.0 + r22 * ca
+        mu = math.atan2(rw21, rw22)
+        return alpha, beta, mu, V, gamma, chi, wx, -wy, -wz
+
+
 def _build() -> dict:
     """The compiled functions; the C entry point is compiled on first use (it holds the table's address)."""
     if _jit:
@@ -302,7 +331,8 @@ def _build() -> dict:
                 apply_row(table[k], par[k])
 
     # one ctypes object for the process: set_mjcb_passive keeps its pointer, we keep the object alive
-    _jit.update(wrench=wrench, apply_row=apply_row, passive=passive, c_callback=passive.ctypes)
+    _jit.update(wrench=wrench, apply_row=apply_row, passive=passive, c_callback=passive.ctypes,
+                flight_state=flight_state_c)
     return _jit
 
 
@@ -314,6 +344,13 @@ def aero_outputs(handler: "CompiledWingedConeAero", alpha, beta, V, H, pqr, defl
                        float(pqr[1]), float(pqr[2]), float(deflection[0]), float(deflection[1]),
                        float(deflection[2]), float(t), out)
     return out
+
+
+def flight_state(quat, v_world, omega_flu) -> tuple:
+    """(α, β, μ, V, γ, χ, p, q, r): :func:`mjatt.vehicles.winged_cone.adapter.flight_state`, compiled."""
+    q, v, w = quat, v_world, omega_flu
+    return _build()["flight_state"](float(q[0]), float(q[1]), float(q[2]), float(q[3]), float(v[0]), float(v[1]),
+                                    float(v[2]), float(w[0]), float(w[1]), float(w[2]))
 
 
 # ---- d->time: the one field that is not a numpy array -------------------------------------------------------
