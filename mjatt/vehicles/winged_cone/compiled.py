@@ -21,13 +21,19 @@ table through its address (baked in when it is compiled, once per process) and a
 model and data pointers equal its arguments: any other model or data is left alone, so several runs
 and models coexist in one process.
 
-``mj_applyFT`` is replaced by its closed form for a free joint (see :func:`_apply_ft`): the translational
+``mj_applyFT`` is replaced by its closed form for a free joint (``apply_ft``): the translational
 dofs take the world force, the rotational dofs (in the joint body's **local** frame) take
-R_rootᵀ (τ + (p − x_anchor) × F).  Agreement with the reference: ≈1e-16 relative per call
-(tests/test_winged_cone_compiled.py).
+R_rootᵀ (τ + (p − x_anchor) × F), with the anchor and R_root of the body that carries the free joint
+(a scene's attachment frame above ``winged_cone``).
 
-The polynomial core is compiled with ``cache=True`` (numba's on-disk cache next to this file); the tiny
-C entry point holds the table's address and is compiled per process (≈0.1 s).
+Agreement with the reference (tests/test_winged_cone_compiled.py): the polynomials' integer exponents
+are compiled as floats, so both backends call the C library's pow() and the wrench is **bit-identical**
+to :func:`aero.aero_wrench`; the generalised force differs from mj_applyFT's by its rounding only (its
+Jacobian takes the lever arms through the subtree CoM at H ≈ 33 km: ≤ 2e-12 of the force's magnitude);
+whole runs agree to ~1e-13 in every state signal.
+
+The compiled functions are cached on disk by numba (``cache=True``; see :func:`_drop_stale_cache`);
+only the C entry point, which holds the table's address, is compiled in each process (under a second).
 """
 
 from __future__ import annotations
