@@ -148,6 +148,17 @@ def test_plant_aero_key_is_checked():
     assert isinstance(a.handler, compiled.CompiledWingedConeAero)
 
 
+def test_without_numba_compiled_is_refused_python_runs(monkeypatch):
+    """Without numba: the compiled backend is refused with one line (no silent switch: the backends agree
+    only to rounding), the adapter itself and plant.aero = "python" still work."""
+    monkeypatch.setattr(compiled, "AVAILABLE", False)
+    a = WingedConeAdapter(load_model("winged_cone"))
+    assert type(a.handler) is cb.WingedConeAero
+    with pytest.raises(ValueError, match="needs numba"):
+        a.configure({"aero": "compiled"})
+    a.configure({"aero": "python"})
+
+
 def _data_flying(m):
     d = mujoco.MjData(m)
     d.qpos[2] = aero.H0

@@ -136,7 +136,9 @@ class WingedConeAdapter(FreeBodyAdapter):
         self.surface_range = model.actuator_ctrlrange[self.surface_act].copy()
         self.rate_limit = aero.RATE_LIMIT
         self.saturation = True
-        self.configure({k: v[1] for k, v in PLANT.items()})
+        # the defaults; without numba the Python backend, so that reading a model never needs it (a run
+        # that asks for the compiled backend is refused in configure)
+        self.configure({**{k: v[1] for k, v in PLANT.items()}, "aero": "compiled" if compiled.AVAILABLE else "python"})
         self._act = np.zeros(3)
 
     # ---- configuration ---------------------------------------------------------------------------------
