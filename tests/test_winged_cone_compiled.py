@@ -124,7 +124,7 @@ def test_logged_aero_outputs_equal_aero_wrench():
 def test_shipped_scenario_compiled_equals_python():
     """hypersonic-ippdsc-small-platform with the uncertainty window and the α ramp moved into a 3 s run
     (the golden test's shortening): every state signal agrees to 1e-12.  (The full 40 s run agrees as
-    well: benchmarks/bench_winged_cone.py --agreement; it takes ~1 min with the Python backend.)"""
+    well — measured by benchmarks/bench_winged_cone.py --agreement, ~30 s of runs: too slow for every CI run.)"""
     c, p = _pair("hypersonic-ippdsc-small-platform",
                  ["duration=3.0", "plant.uncertainty_start=1.0", "plant.uncertainty_stop=2.0",
                   "reference.t_start=0.5", "reference.t_ramp=1.0"])
