@@ -109,7 +109,9 @@ def basilisk_params(sc, model) -> dict:
     """Basilisk parameters for the satellite-pd scenario ``sc`` on its compiled ``model`` (documented in
     ``basilisk_satellite``)."""
     m, adapter = prepare_plant(sc, model)
-    J = adapter.inertia()  # bus + wheel transverse inertia (models_xml/satellite.xml), diag(50, 75, 100)
+    # bus + wheel transverse inertia (models_xml/satellite.xml), diag(50, 75, 100); bus_inertia() is its name
+    # in mjatt before 0.2 (so that this script can also measure an older checkout: PYTHONPATH=<checkout>)
+    J = adapter.inertia() if hasattr(adapter, "inertia") else adapter.bus_inertia()
     Is = adapter.spin_inertia  # 0.7259e-4 each
     kp = np.asarray(sc.controller.get("kp", THESIS_KP), float)
     kd = np.asarray(sc.controller.get("kd", THESIS_KD), float)

@@ -2,9 +2,8 @@
 
 One run → one ``.rrd`` written through its own :class:`rerun.RecordingStream` (never the global one),
 timeline ``sim_time``.  Nothing is logged per physics step: the runner buffers samples in arrays and
-calls :meth:`Recorder.write` once per chunk, which sends each signal as one column batch and starts a flush
-(not waited for: the writer works in the background), so a crash or Ctrl-C loses at most the chunk in
-progress and the file stays readable.
+calls :meth:`Recorder.write` once per chunk, which sends each signal as one column batch and flushes,
+so a crash or Ctrl-C loses at most the chunk in progress and the file stays readable.
 
 Layout (``V`` is the vehicle name, e.g. ``satellite``)::
 
@@ -230,9 +229,9 @@ class Recorder:
             return
         for channel, sig in zip(self.channels, [signals] if isinstance(signals, dict) else signals):
             channel.write(times_ns, sig, qpos)
-        # start the flush without waiting for it: the encoder writes in the background while the run goes
-        # on (a blocking flush per chunk serialised the two: ~15 µs per sample instead of ~5); close() waits
-        self.rec.flush(timeout_sec=0)
+        # wait until the chunk is on disk: a process killed without warning loses at most the chunk in
+        # progress (the wait is what makes small chunks costly: see the default of [recording] chunk)
+        self.rec.flush()
 
     def close(self, metrics, run_info: dict) -> None:
         """Store the metrics (a dict, or one per vehicle) and the run's status as properties, close."""

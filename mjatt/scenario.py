@@ -80,7 +80,10 @@ TABLES = {
         "max_rate": ("pos", 5.0, "body rate [rad/s] beyond which the run counts as diverged"),
     },
     "recording": {
-        "chunk": Field("int", 1000, "samples per recording chunk (sent to the file's writer together)", low=1),
+        # 4000: each chunk is flushed to disk before the run goes on, and with 1000 those waits cost ~15 µs
+        # per sample at 1 kHz (4000: ~6, measured); a process killed without warning loses at most the
+        # chunk in progress
+        "chunk": Field("int", 4000, "samples per recording chunk (sent to the file's writer together)", low=1),
         "every": Field("int", 1, "record every k-th control sample (1: all; metrics always use all)", low=1),
     },
 }

@@ -6,7 +6,7 @@ SI units; quaternions are w-first and map body → world; rates are body-frame.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,10 +36,16 @@ class ConstantAttitude:
 
     quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
     omega: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    _arrays: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):  # built once: a law calls the reference at every control sample
+        q, w = np.asarray(self.quat, dtype=float), np.asarray(self.omega, dtype=float)
+        q.flags.writeable = w.flags.writeable = False
+        object.__setattr__(self, "_arrays", (q, w))
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(q_r, ω_r) at time ``t``."""
-        return np.asarray(self.quat, dtype=float), np.asarray(self.omega, dtype=float)
+        """(q_r, ω_r) at time ``t`` (read-only arrays)."""
+        return self._arrays
 
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q_r, ω_r) at every time in ``times``: arrays (N, 4) and (N, 3)."""
