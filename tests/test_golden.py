@@ -18,6 +18,11 @@ developers' machine.  Regenerate only when a change of numbers is intended and e
 
 An entry added with ``--add`` pins a *new* scenario or scene from the day it was added (its numbers are
 checked independently elsewhere, e.g. the mixed scene against each vehicle's single run).
+
+History: written before the plug-in refactor (issue 10), which passed it unchanged; the winged-cone
+entries and the mixed-fleet scene were regenerated when the compiled aerodynamics became the default
+(issue 11: largest change 7.4e-11 relative for metrics above 1e-9; the compiled path agrees with the
+Python reference to ~1e-13 over a full run, tests/test_winged_cone_compiled.py).
 """
 
 from __future__ import annotations
