@@ -239,10 +239,6 @@ def _set_path(data: dict, key: str, value: Any, source: str) -> None:
     node[parts[-1]] = value
 
 
-def _suggest(key: str, allowed) -> str:
-    return suggest(key, allowed)
-
-
 def check_value(spec, value: Any, where: str, source: str) -> Any:
     """``value`` checked against ``spec`` (a Field or a ``(kind, default[, doc])`` tuple), as plain Python;
     a ScenarioError naming the file, the key, the value and what is allowed."""
@@ -250,9 +246,6 @@ def check_value(spec, value: Any, where: str, source: str) -> Any:
         return plain(schema_field(spec).coerce(where, value))
     except ParamError as e:
         raise ScenarioError(f"{source}: {e}") from None
-
-
-_check = check_value  # scenes use the same checks
 
 
 def _table(data: dict, name: str, schema: dict, source: str) -> dict:
@@ -270,7 +263,7 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference", "initial", "plant"}
     for k in data:
         if k not in allowed:
-            raise ScenarioError(f"{source}: unknown key {k!r}{_suggest(k, allowed)}; "
+            raise ScenarioError(f"{source}: unknown key {k!r}{suggest(k, allowed)}; "
                                 f"allowed: {', '.join(sorted(allowed))}")
     top = {}
     for k, (kind, default, _doc) in TOP.items():
@@ -332,11 +325,11 @@ def _reference(table: Any, source: str, vehicle) -> dict:
     fits = list(table_of_vehicle)
     if kind not in fits:
         raise ScenarioError(f"{source}: reference.type = {kind!r} is not allowed for vehicle {vehicle.name!r}"
-                            f"{_suggest(str(kind), fits)}; expected one of: {', '.join(fits)}")
+                            f"{suggest(str(kind), fits)}; expected one of: {', '.join(fits)}")
     _cls, schema, required = table_of_vehicle[kind]
     for k in table:
         if k != "type" and k not in schema:
-            raise ScenarioError(f"{source}: unknown key reference.{k}{_suggest(k, schema)} for a {kind!r} "
+            raise ScenarioError(f"{source}: unknown key reference.{k}{suggest(k, schema)} for a {kind!r} "
                                 f"reference; allowed: {', '.join(schema)}")
     for k in required:
         if k not in table:
@@ -368,7 +361,7 @@ def _controller(table: Any, source: str, vehicle) -> dict:
         raise ScenarioError(f"{source}: controller.name = {name!r} is not allowed: expected a string")
     if name not in controllers.REGISTRY:
         raise ScenarioError(f"{source}: controller.name = {name!r} is not a known controller"
-                            f"{_suggest(name, controllers.REGISTRY)}; allowed: "
+                            f"{suggest(name, controllers.REGISTRY)}; allowed: "
                             f"{', '.join(sorted(controllers.REGISTRY))}")
     if controllers.vehicle_of(name) != vehicle:
         fits = sorted(n for n in controllers.REGISTRY if controllers.vehicle_of(n) == vehicle)
@@ -378,7 +371,7 @@ def _controller(table: Any, source: str, vehicle) -> dict:
     params = {k: v for k, v in table.items() if k != "name"}
     for k in params:
         if k not in cls.PARAMS:
-            raise ScenarioError(f"{source}: unknown key controller.{k}{_suggest(k, cls.PARAMS)} for "
+            raise ScenarioError(f"{source}: unknown key controller.{k}{suggest(k, cls.PARAMS)} for "
                                 f"controller {name!r}; allowed: {', '.join(sorted(cls.PARAMS)) or 'none'}")
     out = {"name": name}
     for k, spec in cls.PARAMS.items():
@@ -406,7 +399,7 @@ def _disturbance(i: int, table: dict, period: float, source: str) -> dict:
     _cls, schema, required = dist_mod.DISTURBANCES[kind]
     for k in table:
         if k != "type" and k not in schema:
-            raise ScenarioError(f"{source}: unknown key {where}.{k}{_suggest(k, schema)} for a {kind!r} "
+            raise ScenarioError(f"{source}: unknown key {where}.{k}{suggest(k, schema)} for a {kind!r} "
                                 f"disturbance; allowed: type, {', '.join(schema)}")
     for k in required:
         if k not in table:

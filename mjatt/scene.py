@@ -40,8 +40,8 @@ from mjatt import vehicles
 from mjatt.errors import ModelLoadError, ResourceError, ScenarioError
 from mjatt.resources import model_path, scenes_dir
 from mjatt.runner import RunResult, VehicleRun, apply_plant, control_steps, run_loop
-from mjatt.scenario import check_value as _check, load_scenario
-from mjatt.schema import suggest as _suggest, to_toml
+from mjatt.scenario import check_value, load_scenario
+from mjatt.schema import suggest, to_toml
 
 __all__ = ["Scene", "SceneResult", "load_scene", "simulate_scene", "compose"]
 
@@ -79,7 +79,7 @@ def scene_path(name_or_path) -> Path:
     if p.parent == Path(".") and shipped.is_file():
         return shipped
     names = sorted(f.stem for f in scenes_dir().glob("*.toml"))
-    raise ScenarioError(f"unknown scene {str(p)!r}{_suggest(str(p), names)}; shipped scenes: {', '.join(names)}, "
+    raise ScenarioError(f"unknown scene {str(p)!r}{suggest(str(p), names)}; shipped scenes: {', '.join(names)}, "
                         "or give a path to a .toml file")
 
 
@@ -95,10 +95,10 @@ def load_scene(name_or_path) -> Scene:
         raise ScenarioError(f"{src}: not valid TOML: {e}") from None
     for k in data:
         if k not in TOP and k != "vehicles":
-            raise ScenarioError(f"{src}: unknown key {k!r}{_suggest(k, list(TOP) + ['vehicles'])}; allowed: "
+            raise ScenarioError(f"{src}: unknown key {k!r}{suggest(k, list(TOP) + ['vehicles'])}; allowed: "
                                 f"{', '.join(list(TOP) + ['vehicles'])}")
     top = {"name": path.stem, "description": "", "duration": 10.0, "control_rate": 100.0, "seed": 0}
-    top.update({k: _check(kind, data[k], k, src) for k, kind in TOP.items() if k in data})
+    top.update({k: check_value(kind, data[k], k, src) for k, kind in TOP.items() if k in data})
     vehicles = data.get("vehicles")
     if not isinstance(vehicles, list) or not vehicles or not all(isinstance(v, dict) for v in vehicles):
         raise ScenarioError(f"{src}: a scene needs [[vehicles]] tables (at least one)")
@@ -108,11 +108,11 @@ def load_scene(name_or_path) -> Scene:
         where = f"vehicles[{i}]"
         for k in v:
             if k not in VEHICLE:
-                raise ScenarioError(f"{src}: unknown key {where}.{k}{_suggest(k, VEHICLE)}; allowed: {', '.join(VEHICLE)}")
+                raise ScenarioError(f"{src}: unknown key {where}.{k}{suggest(k, VEHICLE)}; allowed: {', '.join(VEHICLE)}")
         for k in ("name", "scenario"):
             if k not in v:
                 raise ScenarioError(f"{src}: {where} needs {k!r}")
-        name = _check("str", v["name"], f"{where}.name", src)
+        name = check_value("str", v["name"], f"{where}.name", src)
         if not name.replace("_", "").replace("-", "").isalnum() or name in names:
             raise ScenarioError(f"{src}: {where}.name = {name!r} is not allowed: expected a unique name of letters, "
                                 "digits, '-' or '_'")
@@ -129,7 +129,7 @@ def load_scene(name_or_path) -> Scene:
             sc = load_scenario(base, overrides=overrides)
         except ScenarioError as e:
             raise ScenarioError(f"{src}: {where} ({name}): {e}") from None
-        position = _check("vec3", v["position"], f"{where}.position", src) if "position" in v else [0.0, 0.0, 0.0]
+        position = check_value("vec3", v["position"], f"{where}.position", src) if "position" in v else [0.0, 0.0, 0.0]
         out.append({"name": name, "scenario": sc, "position": position, "set": sets, "base": v["scenario"]})
     raw = dict(top, vehicles=[{"name": v["name"], "scenario": v["base"], "set": v["set"], "position": v["position"]}
                               for v in out])

@@ -17,7 +17,7 @@ import contextlib
 import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -265,6 +265,3 @@ class FreeBodyAdapter:
     def derived(self, sig: dict, refs: dict, s: slice) -> dict[str, np.ndarray]:
         return {}
 
-
-#: type of a vehicle's metrics function
-MetricsFn = Callable[[np.ndarray, dict, dict], dict]
