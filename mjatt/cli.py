@@ -12,8 +12,10 @@
                          [--duration S] [--json]
     mjatt compare STUDY [--out DIR] [--no-record] [--json]      (STUDY: `mjatt compare --help`)
 
-Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable);
-2 bad input (one line on stderr names what is wrong and what is allowed); 130 interrupted.
+Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable; a command
+that is not finite or beyond MuJoCo's ±1e10, and any MuJoCo bad-state or bad-control warning, count as
+diverged); 2 bad input (one line on stderr names what is wrong and what is allowed); 3 an internal error
+(a bug, or an exception raised by a law: one line, ``MJATT_DEBUG=1`` shows the traceback); 130 interrupted.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from pathlib import Path
 
 __all__ = ["main"]
 
-EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
+EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 2, 3, 130
 
 
 class BadInput(Exception):
@@ -223,8 +225,17 @@ def _cmd_run(args) -> int:
     return 0
 
 
+RUNS_DIR = Path("mjatt-runs")
+
+
 def _out_path(arg, name: str) -> Path:
-    out = Path(arg) if arg else Path("mjatt-runs") / f"{name}.rrd"
+    if arg is not None and not arg.strip():
+        raise BadInput("--out '': the recording path is empty; give a FILE.rrd (or leave --out out for "
+                       f"{RUNS_DIR}/<name>.rrd)")
+    out = Path(arg) if arg else RUNS_DIR / f"{name}.rrd"
+    if arg is None and not out.resolve().is_relative_to(RUNS_DIR.resolve()):  # the name is a name, not a path
+        raise BadInput(f"name = {name!r}: the default recording {str(out)!r} would lie outside {RUNS_DIR}/; "
+                       "give --out FILE.rrd")
     if out.suffix != ".rrd":
         raise BadInput(f"--out {str(out)!r}: the recording file must end in .rrd")
     try:
@@ -439,6 +450,12 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. `mjatt list | head`
         sys.stdout = None
         return 0
+    except Exception as e:  # a bug (or a law that raised): its own exit status, never mistaken for a divergence
+        if os.environ.get("MJATT_DEBUG"):
+            raise
+        print(f"mjatt: internal error: {type(e).__name__}: {' '.join(str(e).split())[:500]} (run again with "
+              "MJATT_DEBUG=1 for the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -43,6 +43,13 @@ from mjatt.scenario import Scenario
 
 __all__ = ["RunResult", "SimulationDiverged", "prepare_plant", "simulate"]
 
+#: MuJoCo drops (zeroes, with a warning) any control beyond this magnitude (mjMAXVAL): a command that
+#: large, or not finite, is a diverged run, stopped before MuJoCo sees it
+MAX_COMMAND = float(mujoco.mjMAXVAL)
+#: MuJoCo's warnings that mean the state or the controls were bad (it resets the data or drops the ctrl)
+_BAD = sorted(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL))
+
 
 @dataclass
 class RunResult:
@@ -194,6 +201,10 @@ class VehicleRun:
         if self.saturate:
             u = self.adapter.limit(u)
         self.cmd[k] = u
+        cmd = self.cmd[k].tolist()
+        if not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):  # NaN fails every comparison
+            raise SimulationDiverged(t, f"the law's command {cmd} is not finite or beyond ±{MAX_COMMAND:g} "
+                                        "(MuJoCo would drop it)")
         telemetry = self.ctrl.telemetry
         if telemetry:
             for name, value in telemetry.items():
@@ -266,6 +277,8 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
 
     qpos = np.zeros((rows, m.nq))
     half_step = 0.5 * m.opt.timestep
+    assert _BAD == list(range(_BAD[0], _BAD[-1] + 1))
+    bad_warnings = d.warning.number[_BAD[0]:_BAD[-1] + 1]  # a view: MuJoCo counts into it
     bar = Progress(scenario.duration, label=label or scenario.name, enabled=progress)
     status, message, done = "completed", "", rows
     # The loop makes thousands of tiny BLAS calls (fractional memories, 3-vectors): a multithreaded
@@ -295,8 +308,10 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 for v in vehicles:
                     if r := v.diverged(d):
                         reason += f"{v.adapter.name}: {r}" if len(vehicles) > 1 else r
-                # MuJoCo resets the data after a bad acceleration: the time then falls short of t_k+1
-                if reason or d.time < t_list[k + 1] - half_step:
+                # MuJoCo resets the data after a bad state or acceleration (the time then usually falls short
+                # of t_k+1, but not when the reset is in the period's last step) and zeroes a bad control:
+                # both leave a warning
+                if reason or d.time < t_list[k + 1] - half_step or sum(bad_warnings.tolist()):
                     raise SimulationDiverged(times[k + 1], _warning_text(d) or reason or "MuJoCo reset the state")
                 if (k + 1) % chunk == 0:
                     flush(k + 1)

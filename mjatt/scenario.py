@@ -265,6 +265,9 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key {k!r}{suggest(k, allowed)}; "
                                 f"allowed: {', '.join(sorted(allowed))}")
+    if isinstance(data.get("name"), str) and not _plain_name(data["name"]):
+        raise ScenarioError(f"{source}: name = {data['name']!r} is not allowed: expected a plain name (letters, "
+                            "digits, '-', '_', '.'; no path separators, not '.' or '..'): it names the recording")
     top = {}
     for k, (kind, default, _doc) in TOP.items():
         if k in data:
@@ -304,6 +307,10 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     raw["controller"] = ctrl
     raw["disturbances"] = dists
     return Scenario(**top, **tables, reference=ref, controller=ctrl, disturbances=dists, source=source, raw=raw)
+
+
+def _plain_name(name: str) -> bool:
+    return bool(name) and name not in (".", "..") and not any(c in name for c in "/\\\0") and name.strip() == name
 
 
 def _move_keys(data: dict, moved: dict) -> None:

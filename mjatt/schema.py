@@ -143,8 +143,12 @@ class Field:
             raise bad
         out = [float(v) for v in value]
         norm = math.sqrt(sum(v * v for v in out))
-        if norm == 0.0:
-            raise bad
+        if not 0.0 < norm < math.inf:  # squares overflow (|v| ~ 1e308) or underflow: scale first
+            big = max(abs(v) for v in out)
+            if big == 0.0:
+                raise bad
+            out = [v / big for v in out]
+            norm = math.sqrt(sum(v * v for v in out))
         return [v / norm for v in out]
 
     @staticmethod

@@ -28,6 +28,8 @@ def test_laws_and_scenarios_share_the_field():
     (field("vec3"), [1, 2, 3], [1.0, 2.0, 3.0]),           # a scenario's vec3 does not
     (Field("vec", size=4, broadcast=True), 0.5, [0.5] * 4),
     (field("quat"), [2.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]),
+    (field("quat"), [1e308, 0.0, 0.0, 1e308], [1 / 2 ** 0.5, 0.0, 0.0, 1 / 2 ** 0.5]),  # squares overflow: scaled
+    (field("quat"), [1e-200, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]),              # squares underflow
     (field("inertia"), [1.0, 2.0, 3.0], [[1.0, 0, 0], [0, 2.0, 0], [0, 0, 3.0]]),
     (field("strlist"), ["a=1"], ["a=1"]),
 ])
