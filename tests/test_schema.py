@@ -75,10 +75,14 @@ def test_check_table_defaults_unknown_keys_and_optional_keys():
         check_table({"aa": 1}, schema, "plant")
 
 
+def _lists_of(inner):
+    return st.lists(inner, max_size=3)
+
+
 values = st.recursive(
     st.one_of(st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=False),
               st.text(st.characters(blacklist_categories=("Cs",)), max_size=8)),
-    lambda inner: st.lists(inner, max_size=3), max_leaves=6)
+    _lists_of, max_leaves=6)
 
 
 @settings(max_examples=200, deadline=None)
