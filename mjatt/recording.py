@@ -1,4 +1,4 @@
-"""Rerun recordings of runs: columns sent in chunks, a blueprint that mirrors the thesis figures.
+"""Rerun recordings of runs: columns sent in chunks (blueprint in `blueprint.py`, 3-D in `visuals.py`).
 
 One run → one ``.rrd`` written through its own :class:`rerun.RecordingStream` (never the global one),
 timeline ``sim_time``.  Nothing is logged per physics step: the runner buffers samples in arrays and
@@ -25,13 +25,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
 
-from mjatt.rotations import qmul, to_xyzw
+from mjatt.blueprint import SCENARIO_ENTITY, blueprint
+from mjatt.visuals import BodyVisuals
 
 __all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "series_names"]
 
-SCENARIO_ENTITY = "/scenario"
 
 def series_names(entities: dict, signal: str, width: int) -> list[str]:
     if signal in entities:
@@ -46,45 +45,6 @@ def entity_of(vehicle: str, entities: dict, signal: str) -> str:
     return f"/{vehicle}/{sub}"
 
 
-def _blueprint(adapters: list, telemetry: list[list[str]]) -> rrb.Blueprint:
-    """One vehicle: its PANELS (time series, left) and SIDE_PANELS (right, under the 3-D view).
-    Several (a scene): the 3-D view of all of them, and one tab of PANELS per vehicle."""
-    if len(adapters) > 1:
-        tabs = [rrb.Vertical(*_views(a, tel, a.PANELS), name=a.name) for a, tel in zip(adapters, telemetry)]
-        return rrb.Blueprint(rrb.Horizontal(rrb.Tabs(*tabs), rrb.Vertical(
-            rrb.Spatial3DView(origin="/world", name="3-D"),
-            rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scene")), column_shares=[1, 1]),
-            collapse_panels=True)
-    adapter, telemetry = adapters[0], telemetry[0]
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(*_views(adapter, telemetry, adapter.PANELS)),
-            rrb.Vertical(
-                rrb.Spatial3DView(origin="/world", name="3-D"),
-                *_views(adapter, telemetry, adapter.SIDE_PANELS),
-                rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scenario"),
-            ),
-            column_shares=[2, 1],
-        ),
-        collapse_panels=True,
-    )
-
-
-def _views(adapter, telemetry, panels) -> list:
-    """Time-series views for ``panels`` ((origin, title, contents) below /<vehicle>); a panel whose
-    contents is "telemetry:NAME" appears only when the law logs NAME."""
-    v = f"/{adapter.name}"
-    out = []
-    for origin, title, contents in panels:
-        if isinstance(contents, str) and contents.startswith("telemetry:"):
-            if contents.split(":", 1)[1] not in telemetry:
-                continue
-            contents = None
-        kw = {"contents": [f"{v}/{c}" for c in contents]} if contents else {}
-        out.append(rrb.TimeSeriesView(origin=f"{v}/{origin}", name=title, **kw))
-    return out
-
-
 class _Channel:
     """One vehicle's part of a recording: series names, its bodies and geoms, its columns."""
 
@@ -97,76 +57,10 @@ class _Channel:
         for sig, w in self.widths.items():
             self.rec.log(entity_of(self.vehicle, self.entities, sig),
                          rr.SeriesLines(names=series_names(self.entities, sig, w)), static=True)
-        self._bodies = self._log_visual(adapter.root_body)
+        self.visuals = BodyVisuals(rec, model, self.vehicle, adapter.root_body, self.prefix)
         if reference_path is not None and len(reference_path) > 1:
             self.rec.log(f"/world/{self.vehicle}_reference", rr.LineStrips3D(
                 [np.asarray(reference_path, float)], colors=[[255, 140, 0]], radii=[0.003]), static=True)
-
-    # ---- 3-D: bodies as nested entities, geoms as static shapes ---------------------------------
-    def _body_name(self, b: int) -> str:
-        name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
-        return name.removeprefix(self.prefix) or f"body{b}"
-
-    def _log_visual(self, root_body: str) -> list[tuple[int, str]]:
-        m = self.model
-        root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, root_body)
-        paths = {root: f"/world/{self.vehicle}"}
-        order = [root]
-        for b in range(root + 1, m.nbody):  # MuJoCo orders bodies parent-before-child
-            p = int(m.body_parentid[b])
-            if p in paths:
-                paths[b] = f"{paths[p]}/{self._body_name(b)}"
-                order.append(b)
-        for b in order:
-            if b != root:  # a child body's offset from its parent never changes: logged once
-                self.rec.log(paths[b], rr.Transform3D(translation=m.body_pos[b]), static=True)
-            for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
-                self._log_geom(paths[b], g)
-        return [(b, paths[b]) for b in order]
-
-    def _log_geom(self, body_path: str, g: int) -> None:
-        m = self.model
-        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
-        path = f"{body_path}/geom/{name}"
-        color = (np.clip(m.geom_rgba[g], 0, 1) * 255).astype(np.uint8)
-        size = m.geom_size[g]
-        gtype = m.geom_type[g]
-        self.rec.log(path, rr.Transform3D(translation=m.geom_pos[g], quaternion=rr.Quaternion(xyzw=to_xyzw(m.geom_quat[g]))),
-                     static=True)
-        if gtype == mujoco.mjtGeom.mjGEOM_BOX:
-            shape = rr.Boxes3D(half_sizes=[size], colors=[color], fill_mode="solid")
-        elif gtype == mujoco.mjtGeom.mjGEOM_CYLINDER:
-            shape = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[color], fill_mode="solid")
-        elif gtype == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            shape = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], colors=[color])
-        elif gtype in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_ELLIPSOID):
-            half = [size[0]] * 3 if gtype == mujoco.mjtGeom.mjGEOM_SPHERE else size
-            shape = rr.Ellipsoids3D(half_sizes=[half], colors=[color], fill_mode="solid")
-        else:  # meshes, planes: not drawn (the pose still is)
-            return
-        self.rec.log(path, shape, static=True)
-
-    def _body_poses(self, qpos: np.ndarray) -> list[tuple[str, np.ndarray | None, np.ndarray]]:
-        """Per body entity: translation (None where it never changes: logged once, statically) and w-first
-        quaternion relative to its parent entity, from qpos rows (free joint on the root, hinges below;
-        other joints are drawn at their rest pose)."""
-        m = self.model
-        out = []
-        n = len(qpos)
-        for b, path in self._bodies:
-            pos = None
-            quat = np.tile(m.body_quat[b], (n, 1))
-            for j in range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]):
-                adr = m.jnt_qposadr[j]
-                if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
-                    pos, quat = qpos[:, adr:adr + 3], qpos[:, adr + 3:adr + 7]
-                elif m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE:
-                    ang = qpos[:, adr]
-                    axis = m.jnt_axis[j]
-                    rot = np.concatenate([np.cos(ang / 2)[:, None], np.sin(ang / 2)[:, None] * axis], axis=1)
-                    quat = qmul(quat, rot)
-            out.append((path, pos, quat))
-        return out
 
     # ---- columns --------------------------------------------------------------------------------
     def write(self, times_ns: np.ndarray, signals: dict[str, np.ndarray], qpos: np.ndarray) -> None:
@@ -180,10 +74,7 @@ class _Channel:
             col = arr if arr.ndim == 2 else arr[:, None]
             self.rec.send_columns(entity_of(self.vehicle, self.entities, sig), indexes=index,
                                   columns=rr.Scalars.columns(scalars=col))
-        for path, pos, quat in self._body_poses(qpos):
-            cols = (rr.Transform3D.columns(quaternion=to_xyzw(quat)) if pos is None else
-                    rr.Transform3D.columns(translation=pos, quaternion=to_xyzw(quat)))
-            self.rec.send_columns(path, indexes=index, columns=cols)
+        self.visuals.write(index, qpos)
 
 
 def _index(times_ns):
@@ -214,7 +105,7 @@ class Recorder:
         adapters = [v[0] for v in vehicles]
         telemetry = [[s for s in v[1] if s not in v[0].ENTITIES] for v in vehicles]
         self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
-        self.rec.save(str(self.path), default_blueprint=_blueprint(adapters, telemetry))
+        self.rec.save(str(self.path), default_blueprint=blueprint(adapters, telemetry))
         self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
         for name, text in (vehicle_scenarios or {}).items():  # a scene: each vehicle's resolved scenario
             self.rec.log(f"/{name}/scenario", rr.TextDocument(text, media_type="text/plain"), static=True)
