@@ -197,8 +197,21 @@ def euler_rates(euler, omega) -> np.ndarray:
 
 def state_vector(state: QuadrotorState) -> np.ndarray:
     """The 12-state x of eq 8: [x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇] (Euler rates by eq 3)."""
-    eul = quat_to_euler_zyx(state.quat)
-    return np.concatenate([state.pos, state.vel, eul, euler_rates(eul, state.omega)])
+    return np.array(_state_list(state))
+
+
+def _state_list(state: QuadrotorState) -> list[float]:
+    """:func:`state_vector` as Python floats: the arithmetic of :func:`quat_to_euler_zyx` and
+    :func:`euler_rates`, operation for operation (so the same values), without the small arrays."""
+    w, x, y, z = state.quat.tolist()
+    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    theta = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
+    psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    p, q, r = state.omega.tolist()
+    sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
+    tt = math.tan(theta)
+    return [*state.pos.tolist(), *state.vel.tolist(), phi, theta, psi,
+            p + sf * tt * q + cf * tt * r, cf * q - sf * r, (sf * q + cf * r) / ct]
 
 
 # ---- mixer (eq 4) and its inverse (eq 11) ----------------------------------------------------------------
@@ -516,6 +529,10 @@ class QuadSMC(_Cascade):
         self.telemetry["sliding"] = self._s.copy()
 
 
+_NO_SAT = np.zeros(4)
+_NO_SAT.setflags(write=False)
+
+
 class QuadLQR(_QuadLaw):
     """Full-state LQR, eq 7–9: f = m g/4 − K (x − x_ref); K published (eq 22–24) or from the CARE."""
 
@@ -543,20 +560,25 @@ class QuadLQR(_QuadLaw):
 
     def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
         ref = self.reference(t)
-        x = state_vector(state)
-        x_ref = np.zeros(12)
-        x_ref[0:3], x_ref[3:6], x_ref[8], x_ref[11] = ref.pos, ref.vel, ref.yaw, ref.yaw_rate
-        e = x - x_ref
-        e[8] = wrap_angle(float(e[8]))
+        x = _state_list(state)                                                   # eq 8
+        px, py, pz = ref.pos.tolist()
+        vx, vy, vz = ref.vel.tolist()
+        # e = x − x_ref, x_ref = [p_d, v_d, 0, 0, ψ_d, 0, 0, ψ̇_d] (x − 0.0 written as x: the same float)
+        e = np.array([x[0] - px, x[1] - py, x[2] - pz, x[3] - vx, x[4] - vy, x[5] - vz, x[6], x[7],
+                      wrap_angle(x[8] - ref.yaw), x[9], x[10], x[11] - ref.yaw_rate])
         f = self.hover_thrust - self.K @ e                                       # eq 9
-        f_demand = f.copy()
-        sat = np.zeros(4)
+        f_demand = f
+        sat = _NO_SAT
         if self.limits:
             lo, hi = self.kf * self.omega_min ** 2, self.kf * self.omega_max ** 2
-            sat = _flags(f, lo, hi)
-            f = np.minimum(np.maximum(f, lo), hi)
-        self.telemetry = {"euler": x[6:9], "state_error": e, "u_demand": f_demand, "u_alloc": self._M @ f,
-                          "sat_rotor": sat}
+            fl = f.tolist()
+            # inside the limits (the usual case) clipping returns f itself and flags nothing; a NaN that
+            # min/max skip stays NaN through the clip and flags 0 either way
+            if not (lo <= min(fl) and max(fl) <= hi):
+                sat = _flags(f, lo, hi)
+                f = np.minimum(np.maximum(f, lo), hi)
+        self.telemetry = {"euler": x[6:9], "state_error": e, "u_demand": f_demand,
+                          "u_alloc": self._M @ f, "sat_rotor": sat}
         return f
 
 

@@ -29,7 +29,7 @@ from functools import cached_property
 
 import numpy as np
 
-__all__ = ["TrajectoryPoint", "Hover", "Step", "Square", "TRAJECTORIES"]
+__all__ = ["TrajectoryPoint", "Hover", "Step", "Square", "Tabulated", "TRAJECTORIES"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,6 +55,46 @@ def _sample(ref, times) -> dict[str, np.ndarray]:
 
 
 _ZERO3 = np.zeros(3)
+
+
+class Tabulated:
+    """A reference evaluated once at a run's sample times, then read back by lookup.
+
+    ``table`` is ``ref.sample(times)``; a call at one of ``times`` (the exact float) returns that row, any
+    other time falls through to ``ref`` itself, so the values are those of ``ref`` in every case.  The
+    runner hands a law this in place of its trajectory: one evaluation per sample instead of two (one for
+    the recording, one for the law), and a row lookup in the loop.  The rows are read-only views.
+    """
+
+    __slots__ = ("ref", "_t", "_inv_dt", "_rows", "_n")
+    KEYS = ("pos", "vel", "acc", "yaw", "yaw_rate", "yaw_acc")
+
+    def __init__(self, ref, times, table: dict[str, np.ndarray]):
+        self.ref = ref
+        self._t = np.asarray(times, float)
+        self._n = len(self._t)
+        self._inv_dt = 1.0 / (self._t[1] - self._t[0]) if self._n > 1 else 0.0
+        rows = {}
+        for key in self.KEYS:
+            arr = np.array(table[key], float)
+            arr.setflags(write=False)
+            rows[key] = arr if arr.ndim == 2 else arr.tolist()
+        self._rows = (rows["pos"], rows["vel"], rows["acc"], rows["yaw"], rows["yaw_rate"], rows["yaw_acc"])
+
+    def __call__(self, t: float) -> TrajectoryPoint:
+        k = int(t * self._inv_dt + 0.5)
+        if 0 <= k < self._n and self._t[k] == t:
+            pos, vel, acc, yaw, yaw_rate, yaw_acc = self._rows
+            return TrajectoryPoint(pos[k], vel[k], acc[k], yaw[k], yaw_rate[k], yaw_acc[k])
+        return self.ref(t)
+
+    def sample(self, times) -> dict[str, np.ndarray]:
+        return self.ref.sample(times)
+
+    def __getattr__(self, name):  # the trajectory's own attributes (corners, duration, ...)
+        if name == "ref":  # not set yet (copy, unpickling): no recursion
+            raise AttributeError(name)
+        return getattr(self.ref, name)
 
 
 @dataclass(frozen=True)
@@ -127,10 +167,11 @@ class Square:
         """Time at which the last side has been flown and held [s]."""
         return self.start + 4 * self.laps * (self.leg_time + self.hold)
 
-    def _progress(self, tau: float) -> tuple[float, float, float]:
+    def _progress(self, tau):
+        """s(τ), ṡ, s̈ (floats or arrays alike)."""
         T = self.leg_time
         if self.profile == "linear":
-            return tau, 1.0 / T, 0.0
+            return tau, 1.0 / T + 0.0 * tau, 0.0 * tau
         t2, t3 = tau * tau, tau * tau * tau
         return (10 * t3 - 15 * t3 * tau + 6 * t3 * t2,
                 (30 * t2 - 60 * t3 + 30 * t2 * t2) / T,
@@ -152,7 +193,28 @@ class Square:
         return TrajectoryPoint(a + s * d, sd * d, sdd * d, float(self.yaw))
 
     def sample(self, times) -> dict[str, np.ndarray]:
-        return _sample(self, times)
+        """``__call__`` at every time, as arrays: the same IEEE operations element-wise (equal bit for bit,
+        tested), without a Python call per sample."""
+        t = np.asarray(times, float)
+        n = len(t)
+        c = self.corners
+        period = self.leg_time + self.hold
+        u = t - self.start
+        pos, vel, acc = np.tile(c[0], (n, 1)), np.zeros((n, 3)), np.zeros((n, 3))
+        inside = ~((u <= 0.0) | (u >= 4 * self.laps * period))
+        leg = np.floor(u[inside] / period)
+        r = u[inside] - leg * period
+        legi = leg.astype(np.int64)
+        a, b = c[legi % 4], c[(legi + 1) % 4]
+        moving = r < self.leg_time
+        rows = np.flatnonzero(inside)
+        pos[rows[~moving]] = b[~moving]  # holding at the corner reached
+        s, sd, sdd = self._progress(r[moving] / self.leg_time)
+        d = b[moving] - a[moving]
+        m = rows[moving]
+        pos[m], vel[m], acc[m] = a[moving] + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d
+        return {"pos": pos, "vel": vel, "acc": acc, "yaw": np.full(n, float(self.yaw)),
+                "yaw_rate": np.zeros(n), "yaw_acc": np.zeros(n)}
 
 
 #: scenario name → reference class

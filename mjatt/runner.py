@@ -38,6 +38,7 @@ from mjatt.disturbances import sample_all, split
 from mjatt.errors import ModelError, ScenarioError, SimulationDiverged
 from mjatt.models import load_model
 from mjatt.progress import Progress
+from mjatt.controllers.trajectories import Tabulated
 from mjatt.references import reference_signals
 from mjatt.scenario import Scenario
 
@@ -158,7 +159,9 @@ class VehicleRun:
         _, self.state_dist = split(disturbances)
         for sd in self.state_dist:
             sd.bind(adapter.inertia())  # the plant's J, after the scenario's changes
-        self.refs = reference_signals(scenario.make_reference(), self.times)  # e.g. ref_quat, ref_omega
+        reference = scenario.make_reference()
+        self.refs = reference_signals(reference, self.times)  # e.g. ref_quat, ref_omega
+        _share_reference(controller, reference, self.times, self.refs)
         rows = n + 1
         self.demand_name, self.cmd_name = f"{adapter.COMMAND}_demand", f"{adapter.COMMAND}_cmd"
         self.sig = {name: np.zeros((rows, w)) for name, w in adapter.SIGNALS.items()}
@@ -169,6 +172,7 @@ class VehicleRun:
         self.max_rate = scenario.limits["max_rate"]
         self.saturate = scenario.saturation
         self._state = None
+        self._derived_upto = 0  # rows [0, this) hold their derived signals
         # the hot path: buffers and views resolved once (no dict lookups or index arrays per period)
         self.demand, self.cmd = self.sig[self.demand_name], self.sig[self.cmd_name]
         self.omega = data.qvel[adapter.qvel_omega]  # a view: follows the MjData
@@ -202,7 +206,9 @@ class VehicleRun:
             u = self.adapter.limit(u)
         self.cmd[k] = u
         cmd = self.cmd[k].tolist()
-        if not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):  # NaN fails every comparison
+        # Σ|c| < bound implies every |c| < bound (and finite: NaN fails every comparison); only when the
+        # sum is not below it are the components checked one by one
+        if not sum(map(abs, cmd)) < MAX_COMMAND and not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):
             raise SimulationDiverged(t, f"the law's command {cmd} is not finite or beyond ±{MAX_COMMAND:g} "
                                         "(MuJoCo would drop it)")
         telemetry = self.ctrl.telemetry
@@ -233,9 +239,15 @@ class VehicleRun:
                 f"body rate {np.abs(qv).max():.3g} rad/s exceeds limits.max_rate = {lim:g}")
 
     def finish(self, s: slice) -> dict[str, np.ndarray]:
-        """Derived signals for rows ``s``; the rows' logged signals."""
-        for k, v in self.adapter.derived(self.sig, self.refs, s).items():
-            self.derived[k][s] = v
+        """Derived signals for rows ``s``; the rows' logged signals.  Derived signals are row by row
+        (each row from that row alone), so rows already derived for a recording chunk are not derived
+        again at the end."""
+        start = max(s.start, self._derived_upto) if s.start <= self._derived_upto else s.start
+        if s.stop > start:
+            for k, v in self.adapter.derived(self.sig, self.refs, slice(start, s.stop)).items():
+                self.derived[k][start:s.stop] = v
+            if start == self._derived_upto:
+                self._derived_upto = s.stop
         return _logged(self.sig, self.derived, self.telemetry, self.refs, self.dist, s)
 
     def result(self, done: int, status: str, message: str, wall: float) -> "RunResult":
@@ -243,6 +255,17 @@ class VehicleRun:
         signals = self.finish(slice(0, done))
         metrics = vehicle_metrics(self.scenario.vehicle, t_out, signals, self.scenario.raw) if done >= 2 else {}
         return RunResult(self.scenario, t_out, signals, metrics, status, message, None, wall)
+
+
+def _share_reference(controller, reference, times, refs: dict) -> None:
+    """Let a law whose trajectory equals the run's read it from the run's table (:class:`Tabulated`):
+    the same values, evaluated once per sample instead of twice."""
+    law_ref = getattr(controller, "reference", None)
+    if isinstance(law_ref, Tabulated):
+        law_ref = law_ref.ref
+    table = {k.removeprefix("ref_"): v for k, v in refs.items()}
+    if law_ref is not None and set(Tabulated.KEYS) <= set(table) and law_ref == reference:
+        controller.reference = Tabulated(law_ref, times, table)
 
 
 def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, recorder, progress,
@@ -262,7 +285,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
 
     def flush(upto: int, last: bool = False) -> None:
         nonlocal flushed
-        if upto <= flushed:
+        if upto <= flushed or recorder is None:  # without a recording, result() derives all rows once
             return
         s = slice(flushed, upto)
         logged = [v.finish(s) for v in vehicles]
@@ -294,16 +317,17 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
         k = 0
         try:
             t_list = times.tolist()  # Python floats: the same values, cheaper arithmetic in the laws
+            d_qpos, mj_step = d.qpos, mujoco.mj_step  # (d.qpos builds a new array object per access)
             for k in range(rows):
                 t = t_list[k]
                 for v in vehicles:
                     v.sample(d, k, t)
-                qpos[k] = d.qpos
+                qpos[k] = d_qpos
                 if k == n:
                     break
                 for v in vehicles:  # zero-order hold over one control period, stepped in C
                     v.apply(d, k, t)
-                mujoco.mj_step(m, d, steps)
+                mj_step(m, d, steps)
                 reason = ""
                 for v in vehicles:
                     if r := v.diverged(d):

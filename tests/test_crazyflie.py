@@ -456,3 +456,25 @@ def test_closed_loop_step_converges(model, law):
     assert err[-1] < 1e-3 and yaw_err < 1e-3
     assert err[3000:].max() < 0.1
     assert overshoot < 0.3
+
+
+@pytest.mark.parametrize("square", [
+    {}, {"profile": "linear", "laps": 2, "side": 0.7, "hold": 0.0, "origin": (0.3, -1.0)},
+    {"start": 0.0, "leg_time": 0.3, "hold": 0.1}])
+def test_square_sample_equals_its_calls_bit_for_bit(square):
+    """The vectorised Square.sample is the per-instant __call__, element for element (including the
+    corner, hold and end instants), and Tabulated gives back exactly what the trajectory gives."""
+    from mjatt.controllers.trajectories import Square, Tabulated
+    sq = Square(**square)
+    grid = np.round(np.arange(sq.duration * 200 + 400) * 5e6) / 1e9
+    edges = [sq.start, sq.start + sq.leg_time, sq.start + sq.leg_time + sq.hold, sq.duration, -1.0, 1e9]
+    times = np.concatenate([grid, edges])
+    table = sq.sample(times)
+    for k, arr in table.items():
+        per_call = np.array([getattr(sq(float(t)), k) for t in times])
+        assert arr.tobytes() == per_call.reshape(arr.shape).tobytes(), k
+    tab = Tabulated(sq, grid, sq.sample(grid))
+    for t in [0.0, 2.5, 3.0001, 17.3, 29.999, 0.007, 100.0, 0.00049]:
+        a, b = tab(t), sq(t)
+        for f in ("pos", "vel", "acc", "yaw", "yaw_rate", "yaw_acc"):
+            assert np.array_equal(getattr(a, f), getattr(b, f)), (t, f)

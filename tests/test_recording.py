@@ -5,6 +5,7 @@ import sys
 import textwrap
 
 import numpy as np
+import pytest
 
 from mjatt.inspect import read_recording
 from mjatt.runner import simulate
@@ -116,3 +117,16 @@ def test_decimated_recording(tmp_path):
     assert same(rec.stored_metrics, r.metrics)
     full = simulate(load_scenario("satellite-pd", overrides=["duration=2.05"]))
     assert same(full.metrics, r.metrics)
+
+
+@pytest.mark.parametrize("name", ["satellite-pd", "crazyflie-lqr-square", "hypersonic-ippdsc-small-platform"])
+def test_recorded_run_equals_unrecorded_run(tmp_path, name):
+    """Derived signals are computed chunk by chunk for a recording (small chunks here) and once for
+    the whole run without one: the run's signals and metrics are the same bits either way."""
+    over = ["duration=1.5", "recording.chunk=7"]
+    plain = simulate(load_scenario(name, overrides=over), out=None)
+    recorded = simulate(load_scenario(name, overrides=over), out=tmp_path / "r.rrd")
+    assert plain.signals.keys() == recorded.signals.keys()
+    for k, a in plain.signals.items():
+        assert a.tobytes() == recorded.signals[k].tobytes(), k
+    assert repr(plain.metrics) == repr(recorded.metrics)
