@@ -154,7 +154,9 @@ def wrap_angle(a):
 def quat_to_euler_zyx(q) -> np.ndarray:
     """(φ, θ, ψ) [rad] of a w-first body → world quaternion, R = R_z(ψ) R_y(θ) R_x(φ) (eq 13).
 
-    Works on (..., 4) arrays.  θ ∈ [−π/2, π/2] (asin, argument clipped); φ, ψ ∈ (−π, π].
+    Works on (..., 4) arrays.  θ ∈ [−π/2, π/2] (asin, argument clipped); φ, ψ ∈ (−π, π].  One sample
+    and many give the same bits: both take atan2/asin from the C library (numpy's own vectorised
+    arctan2 may differ in the last bit), so the angles a law saw are the angles a recording derives.
     """
     q = np.asarray(q, float)
     if q.ndim == 1:  # one sample: scalar arithmetic on Python floats (the same IEEE operations), ~10x faster
@@ -163,10 +165,21 @@ def quat_to_euler_zyx(q) -> np.ndarray:
                          math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z)))),
                          math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))])
     w, x, y, z = np.moveaxis(q, -1, 0)
-    phi = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    theta = np.arcsin(np.clip(2.0 * (w * y - x * z), -1.0, 1.0))
-    psi = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    phi = _libm_atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    theta = _libm_asin(np.minimum(1.0, np.maximum(-1.0, 2.0 * (w * y - x * z))))
+    psi = _libm_atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return np.stack([phi, theta, psi], axis=-1)
+
+
+def _libm_atan2(y, x) -> np.ndarray:
+    return np.asarray(_ATAN2(y, x), dtype=float)
+
+
+def _libm_asin(x) -> np.ndarray:
+    return np.asarray(_ASIN(x), dtype=float)
+
+
+_ATAN2, _ASIN = np.frompyfunc(math.atan2, 2, 1), np.frompyfunc(math.asin, 1, 1)
 
 
 def euler_zyx_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:

@@ -478,3 +478,16 @@ def test_square_sample_equals_its_calls_bit_for_bit(square):
         a, b = tab(t), sq(t)
         for f in ("pos", "vel", "acc", "yaw", "yaw_rate", "yaw_acc"):
             assert np.array_equal(getattr(a, f), getattr(b, f)), (t, f)
+
+
+def test_euler_angles_one_sample_and_many_are_the_same_bits():
+    """The law takes ZYX angles one sample at a time, the recording derives them for a whole chunk:
+    the two paths must agree exactly (both use the C library's atan2/asin)."""
+    from mjatt.controllers.quadrotor import quat_to_euler_zyx
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(20000, 4))
+    q[:500] = [1.0, 0.0, 0.0, 0.0] + 1e-4 * rng.normal(size=(500, 4))  # near hover, as flown
+    q[500:510] = [np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0]              # θ = π/2: asin at its edge
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    one_by_one = np.array([quat_to_euler_zyx(x) for x in q])
+    assert one_by_one.tobytes() == quat_to_euler_zyx(q).tobytes()

@@ -166,7 +166,7 @@ class CrazyflieAdapter(FreeBodyAdapter):
         """Position error p − p_d, ZYX Euler angles, tilt (body z from world z), yaw error, and the
         wrench [U1..U4] = M f the held thrust command asks for (eq 4)."""
         quat = sig["quat"][s]
-        euler = np.array([quat_to_euler_zyx(q) for q in quat]).reshape(-1, 3)
+        euler = quat_to_euler_zyx(quat).reshape(-1, 3)  # the same bits as the law's per-sample angles
         w, x, y, z = quat.T
         cos_tilt = 1.0 - 2.0 * (x * x + y * y)  # (R e_z) · e_z
         yaw_err = np.angle(np.exp(1j * (euler[:, 2] - refs["ref_yaw"][s])))
