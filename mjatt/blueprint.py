@@ -1,53 +1,192 @@
 """The default Rerun blueprint of a recording: time-series panels that mirror the papers' figures
-beside a 3-D view (one vehicle), or a 3-D view of all vehicles and one tab per vehicle (a scene).
+beside 3-D views (one vehicle), or a 3-D view of all vehicles and one tab per vehicle (a scene), and
+the look of each series (:func:`series_lines`).
 
-The panels come from each adapter's ``PANELS`` and ``SIDE_PANELS``: ``(origin, title, contents)``
-below ``/<vehicle>``.
+The panels come from each adapter's ``PANELS`` and ``SIDE_PANELS``: ``(origin, title, contents)`` below
+``/<vehicle>``; ``contents`` is None (everything below ``origin``) or a list of entries, each a path
+below ``/<vehicle>``, ``"telemetry:NAME"`` (the law's telemetry ``NAME``, logged at ``control/NAME``) or
+either with ``[i,j]`` appended: only those components of a multi-component series (one unit per panel
+where a signal mixes units, e.g. the winged cone's V, γ, χ, H).  A panel shows only what the run logged
+and is left out when it logged none of it (no flat-zero disturbance panel in an undisturbed run).
+The 3-D views come from the adapter's ``VIEW_3D`` (see :class:`mjatt.vehicles.base.VehicleAdapter`).
+
+Every time-series panel shows the whole run (0 … duration), with its legend in the top-right corner.
 """
 
 from __future__ import annotations
 
+import re
+
+import rerun as rr
 import rerun.blueprint as rrb
 
 SCENARIO_ENTITY = "/scenario"
 
-__all__ = ["SCENARIO_ENTITY", "blueprint"]
+__all__ = ["SCENARIO_ENTITY", "blueprint", "series_lines", "panel_entities"]
+
+# component colours: x/1 red, y/2 green, z/3 blue, 4th orange (the triads' axis colours); w grey
+_PALETTE = [(230, 75, 75), (60, 185, 90), (75, 135, 245), (240, 165, 40), (180, 110, 230)]
+_W = (200, 200, 200)
+_SECONDARY = ("_cmd", "_demand", "ref_", "ppf_")  # commands, references, bounds: drawn lighter and wider
 
 
-def blueprint(adapters: list, telemetry: list[list[str]]) -> rrb.Blueprint:
-    """One vehicle: its PANELS (time series, left) and SIDE_PANELS (right, under the 3-D view).
-    Several (a scene): the 3-D view of all of them, and one tab of PANELS per vehicle."""
-    if len(adapters) > 1:
-        tabs = [rrb.Vertical(*_views(a, tel, a.PANELS), name=a.name) for a, tel in zip(adapters, telemetry)]
+def series_lines(signal: str, names: list[str]) -> rr.SeriesLines:
+    """Names, colours and widths of one signal's series: component i keeps its colour in every panel;
+    a command, demand, reference or bound is a lighter, wider, translucent line under the thin
+    full-colour measured one, so that ``f1 cmd`` and ``f1`` read as a pair and never collide."""
+    base = [_W, *_PALETTE] if len(names) == 4 and names[0].startswith("w") else _PALETTE
+    colors = [base[i % len(base)] for i in range(len(names))]
+    if any(signal.endswith(s) or signal.startswith(s) for s in _SECONDARY):
+        fade = 0.35 if signal.endswith("_demand") else 0.5  # demand (before the limit) lightest
+        colors = [tuple(int(c + (255 - c) * fade) for c in col) + (170,) for col in colors]
+        widths = [3.0] * len(names)
+    else:
+        widths = [1.5] * len(names)
+    return rr.SeriesLines(names=names, colors=colors, widths=widths)
+
+
+def blueprint(adapters: list, logged: list[dict[str, int]], duration: float, scene: bool = False) -> rrb.Blueprint:
+    """One vehicle: its PANELS (time series, left), its 3-D views and SIDE_PANELS (right).
+    A scene: the 3-D view of all of them, and one tab of PANELS per vehicle.
+
+    ``logged``: per vehicle, entity path → number of components of what the recording holds;
+    ``duration``: the run's length [s], the time axis of every panel."""
+    span = _full_run(duration)
+    if scene or len(adapters) > 1:
+        tabs = [_grid(_views(a, log, a.PANELS + a.SIDE_PANELS, span), name=a.name) for a, log in zip(adapters, logged)]
+        grid = any(getattr(a, "VIEW_3D", {}).get("grid", True) for a in adapters)
+        world = rrb.Spatial3DView(origin="/world", name="3-D: all vehicles", line_grid=rrb.LineGrid3D(visible=grid),
+                                  overrides=_trails(adapters))
         return rrb.Blueprint(rrb.Horizontal(rrb.Tabs(*tabs), rrb.Vertical(
-            rrb.Spatial3DView(origin="/world", name="3-D"),
-            rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scene")), column_shares=[1, 1]),
-            collapse_panels=True)
-    adapter, telemetry = adapters[0], telemetry[0]
+            world, rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scene"), row_shares=[3, 1]),
+            column_shares=[1, 1]), _time_panel(), collapse_panels=True)
+    adapter, logged = adapters[0], logged[0]
+    panels = _views(adapter, logged, adapter.PANELS, span)
+    side = _views(adapter, logged, adapter.SIDE_PANELS, span)
+    spatial = _spatial_views(adapter, duration)
+    top = spatial[0] if len(spatial) == 1 else rrb.Horizontal(*spatial)
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(*_views(adapter, telemetry, adapter.PANELS)),
-            rrb.Vertical(
-                rrb.Spatial3DView(origin="/world", name="3-D"),
-                *_views(adapter, telemetry, adapter.SIDE_PANELS),
-                rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scenario"),
-            ),
-            column_shares=[2, 1],
+            _grid(panels),
+            rrb.Vertical(top, *side, rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scenario"),
+                         row_shares=[2.5] + [1] * len(side) + [0.8]),
+            column_shares=[1.6, 1],
         ),
+        _time_panel(),
         collapse_panels=True,
     )
 
 
-def _views(adapter, telemetry, panels) -> list:
-    """Time-series views for ``panels`` ((origin, title, contents) below /<vehicle>); a panel whose
-    contents is "telemetry:NAME" appears only when the law logs NAME."""
-    v = f"/{adapter.name}"
+def _time_panel() -> rrb.TimePanel:
+    """Collapsed, the cursor at the end of the run: the whole path drawn, the final pose."""
+    return rrb.TimePanel(state="collapsed", timeline="sim_time", play_state="following")
+
+
+def _grid(views: list, name: str | None = None) -> rrb.Grid:
+    """Panels in 2 or 3 columns (tall enough for their legends); a lone panel in the last row gets
+    less height."""
+    cols = 2 if len(views) <= 4 else 3
+    rows = -(-len(views) // cols)
+    shares = [1.0] * rows
+    if rows > 2 and len(views) % cols == 1:
+        shares[-1] = 0.6
+    return rrb.Grid(*views, grid_columns=cols, row_shares=shares, name=name)
+
+
+def _full_run(duration: float) -> dict:
+    """Time-series options showing 0 … duration on the sim_time axis (the viewer's default is a window
+    around the cursor), legend top-right (the t ≈ 0 transient sits at the left)."""
+    start = rrb.TimeRangeBoundary.absolute(seconds=0.0)
+    end = rrb.TimeRangeBoundary.absolute(seconds=float(duration))
+    return {"time_ranges": [rrb.VisibleTimeRange("sim_time", start=start, end=end)],  # the data drawn
+            "axis_x": rrb.TimeAxis(view_range=rrb.TimeRange(start=start, end=end)),  # the axis shown
+            "plot_legend": rrb.PlotLegend(corner=rrb.Corner2D.RightTop, visible=True)}
+
+
+_COMPONENTS = re.compile(r"^(.*)\[([\d,\s]+)\]$")
+
+
+def panel_entities(vehicle: str, panel, logged: dict[str, int]) -> tuple[list[str], dict[str, list[int]]]:
+    """The entity paths a panel ``(origin, title, contents)`` of ``/vehicle`` shows that the run logged,
+    and per path the components it shows (where a panel shows only some)."""
+    origin, _, contents = panel
+    v = f"/{vehicle}"
+    if contents is None:
+        root = f"{v}/{origin}"
+        return [p for p in logged if p == root or p.startswith(root + "/")], {}
+    paths, parts = [], {}
+    for entry in contents:
+        sel = None
+        if m := _COMPONENTS.match(entry):
+            entry, sel = m.group(1), [int(i) for i in m.group(2).split(",")]
+        if entry.startswith("telemetry:"):
+            entry = "control/" + entry.split(":", 1)[1]
+        path = f"{v}/{entry}"
+        if path in logged:
+            paths.append(path)
+            if sel is not None:
+                parts[path] = sel
+    return paths, parts
+
+
+def _views(adapter, logged: dict[str, int], panels, span: dict) -> list:
+    """Time-series views for ``panels``; a panel with nothing logged is left out."""
     out = []
-    for origin, title, contents in panels:
-        if isinstance(contents, str) and contents.startswith("telemetry:"):
-            if contents.split(":", 1)[1] not in telemetry:
-                continue
-            contents = None
-        kw = {"contents": [f"{v}/{c}" for c in contents]} if contents else {}
-        out.append(rrb.TimeSeriesView(origin=f"{v}/{origin}", name=title, **kw))
+    for panel in panels:
+        paths, parts = panel_entities(adapter.name, panel, logged)
+        if not paths:
+            continue
+        origin, title = f"/{adapter.name}/{panel[0]}", panel[1]
+        overrides = {p: rr.SeriesLines.from_fields(visible_series=[i in sel for i in range(logged[p])])
+                     for p, sel in parts.items()}
+        kw = {"contents": paths} if panel[2] is not None else {}
+        out.append(rrb.TimeSeriesView(origin=origin, name=title, overrides=overrides or None, **kw, **span))
     return out
+
+
+def _spatial_views(adapter, duration: float) -> list:
+    """The vehicle's 3-D views: the world around it (no ground grid in space, a camera that frames the
+    vehicle) and, where declared, a vehicle-centred attitude view and a trajectory view in km."""
+    spec, v = getattr(adapter, "VIEW_3D", {}), adapter.name
+    grid = rrb.LineGrid3D(visible=spec.get("grid", True))
+    views = []
+    if spec.get("centred"):  # the vehicle at the origin: its attitude, body axes and velocity
+        frame = f"/world/{v}_frame"
+        views.append(rrb.Spatial3DView(origin=frame, name="attitude (vehicle at origin)",
+                                       contents=[f"/world/{v}/**", f"{frame}/**"], line_grid=grid,
+                                       eye_controls=_eye(spec.get("eye"))))
+        views.append(rrb.Spatial3DView(origin=f"/trajectory_km/{v}", name="trajectory [km from start]",
+                                       line_grid=rrb.LineGrid3D(visible=True, spacing=10.0),
+                                       eye_controls=_eye(_km_framing(spec.get("km_per_s"), duration)),
+                                       overrides={f"/trajectory_km/{v}/path": _up_to_cursor()}))
+    else:
+        views.append(rrb.Spatial3DView(origin="/world", name="3-D", line_grid=grid, eye_controls=_eye(spec.get("eye")),
+                                       overrides=_trails([adapter])))
+    return views
+
+
+def _km_framing(km_per_s, duration: float):
+    """A side view of a path flown along +x at ``km_per_s`` for ``duration`` (None: the viewer's)."""
+    if not km_per_s:
+        return None
+    length = km_per_s * duration
+    return (0.5 * length, -1.1 * length, 0.35 * length), (0.5 * length, 0.0, 0.0)
+
+
+def _up_to_cursor() -> rrb.VisibleTimeRanges:
+    """0 … time cursor: a path logged one segment per row is drawn up to now."""
+    return rrb.VisibleTimeRanges(timeline="sim_time", start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
+                                 end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.0))
+
+
+def _trails(adapters) -> dict | None:
+    """The flown paths (see :class:`mjatt.visuals.Overlays`) drawn up to the time cursor."""
+    out = {f"/world/{a.name}_path": _up_to_cursor() for a in adapters if getattr(a, "VIEW_3D", {}).get("path")}
+    return out or None
+
+
+def _eye(eye):
+    """``eye = (position, look_target)`` [m] in the view's frame, z up; None: the viewer's framing."""
+    if eye is None:
+        return None
+    return rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=eye[0], look_target=eye[1], eye_up=(0, 0, 1))

@@ -1,7 +1,7 @@
 """Rerun recordings of runs: columns sent in chunks (blueprint in `blueprint.py`, 3-D in `visuals.py`).
 
 One run → one ``.rrd`` written through its own :class:`rerun.RecordingStream` (never the global one),
-timeline ``sim_time``.  Nothing is logged per physics step: the runner buffers samples in arrays and
+named after the scenario (the viewer's list of sources), timeline ``sim_time``.  Nothing is logged per physics step: the runner buffers samples in arrays and
 calls :meth:`Recorder.write` once per chunk, which sends each signal as one column batch and flushes,
 so a crash or Ctrl-C loses at most the chunk in progress and the file stays readable.
 
@@ -12,6 +12,8 @@ Layout (``V`` is the vehicle name, e.g. ``satellite``)::
     /V/reference/{quat,omega}      /V/wheels/{speed,momentum}
     /V/control/{torque_demand,torque_cmd,torque_applied,<telemetry>}   /V/disturbance
     /world/V                       pose of the root body; child bodies nested below, geoms static
+    /world/V_target, V_path, V_frame   target triad, flown path, velocity and label (mjatt.visuals.Overlays)
+    /trajectory_km/V               the path in km from the start (a vehicle whose VIEW_3D is centred)
     properties: "metrics" and "run" (status, message, end time)
 
 Quaternions are logged as scalar series in w-first order (w, x, y, z) and, for the 3-D pose, converted
@@ -20,14 +22,15 @@ to Rerun's xyzw at this boundary only.
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import rerun as rr
 
-from mjatt.blueprint import SCENARIO_ENTITY, blueprint
-from mjatt.visuals import BodyVisuals
+from mjatt.blueprint import SCENARIO_ENTITY, blueprint, series_lines
+from mjatt.visuals import BodyVisuals, Overlays
 
 __all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "series_names"]
 
@@ -48,7 +51,8 @@ def entity_of(vehicle: str, entities: dict, signal: str) -> str:
 class _Channel:
     """One vehicle's part of a recording: series names, its bodies and geoms, its columns."""
 
-    def __init__(self, rec, model: mujoco.MjModel, adapter, widths: dict[str, int], reference_path=None):
+    def __init__(self, rec, model: mujoco.MjModel, adapter, widths: dict[str, int], reference_path=None,
+                 duration: float = 1.0, label: bool = False):
         self.rec, self.model = rec, model
         self.vehicle = adapter.name
         self.prefix = getattr(adapter, "prefix", "")
@@ -56,8 +60,9 @@ class _Channel:
         self.widths = dict(widths)
         for sig, w in self.widths.items():
             self.rec.log(entity_of(self.vehicle, self.entities, sig),
-                         rr.SeriesLines(names=series_names(self.entities, sig, w)), static=True)
+                         series_lines(sig, series_names(self.entities, sig, w)), static=True)
         self.visuals = BodyVisuals(rec, model, self.vehicle, adapter.root_body, self.prefix)
+        self.overlays = Overlays(rec, self.visuals, adapter, self.widths, duration, label)
         if reference_path is not None and len(reference_path) > 1:
             self.rec.log(f"/world/{self.vehicle}_reference", rr.LineStrips3D(
                 [np.asarray(reference_path, float)], colors=[[255, 140, 0]], radii=[0.003]), static=True)
@@ -70,11 +75,12 @@ class _Channel:
             if sig not in self.widths:  # telemetry the controller did not declare up front
                 self.widths[sig] = arr.shape[1] if arr.ndim == 2 else 1
                 self.rec.log(entity_of(self.vehicle, self.entities, sig),
-                             rr.SeriesLines(names=series_names(self.entities, sig, self.widths[sig])), static=True)
+                             series_lines(sig, series_names(self.entities, sig, self.widths[sig])), static=True)
             col = arr if arr.ndim == 2 else arr[:, None]
             self.rec.send_columns(entity_of(self.vehicle, self.entities, sig), indexes=index,
                                   columns=rr.Scalars.columns(scalars=col))
         self.visuals.write(index, qpos)
+        self.overlays.write(index, times_ns, signals, qpos)
 
 
 def _index(times_ns):
@@ -103,13 +109,16 @@ class Recorder:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         adapters = [v[0] for v in vehicles]
-        telemetry = [[s for s in v[1] if s not in v[0].ENTITIES] for v in vehicles]
-        self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
-        self.rec.save(str(self.path), default_blueprint=blueprint(adapters, telemetry))
+        logged = [{entity_of(a.name, a.ENTITIES, s): w for s, w in v[1].items()} for a, v in zip(adapters, vehicles)]
+        head = tomllib.loads(scenario_toml)  # the viewer lists the recording under the scenario's name
+        duration = float(head.get("duration", 1.0))
+        self.rec = rr.RecordingStream(str(head.get("name", "mjatt")), recording_id=recording_id or self.path.stem)
+        self.rec.save(str(self.path), default_blueprint=blueprint(adapters, logged, duration, scene=len(vehicles) > 1))
         self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
         for name, text in (vehicle_scenarios or {}).items():  # a scene: each vehicle's resolved scenario
             self.rec.log(f"/{name}/scenario", rr.TextDocument(text, media_type="text/plain"), static=True)
-        self.channels = [_Channel(self.rec, model, a, w, ref) for a, w, ref in vehicles]
+        self.channels = [_Channel(self.rec, model, a, w, ref, duration, label=len(vehicles) > 1)
+                         for a, w, ref in vehicles]
         self.rec.flush()
 
     def write(self, times_ns: np.ndarray, signals, qpos: np.ndarray) -> None:

@@ -112,7 +112,15 @@ class VehicleAdapter(Protocol):
         DERIVED: signal → width, computed from the logged samples by :meth:`derived` (width 1: 1-D).
         INITIAL: the scenario's ``[initial]`` schema ``{key: (kind, default, doc)}``.
         ENTITIES: signal → (entity path below ``/<name>``, series names) in recordings.
-        PANELS, SIDE_PANELS: the default blueprint, ``(origin, title, contents)``.
+        PANELS, SIDE_PANELS: the default blueprint's time-series panels, ``(origin, title, contents)``
+            below ``/<name>``: contents None (all below origin) or a list of paths, ``"telemetry:NAME"``
+            (the law's telemetry, at ``control/NAME``), either with ``[i,j]`` for some components only;
+            a panel appears only when the run logged some of it (see :mod:`mjatt.blueprint`).
+        VIEW_3D (optional): the 3-D views, a dict: ``grid`` (ground grid, default True; False in
+            space), ``eye`` ((position, look_target) of the camera [m]), ``path`` (draw the flown
+            path), ``centred`` (a vehicle-centred attitude view beside a trajectory view in km, framed
+            for ``km_per_s``), ``velocity`` (a velocity arrow at the vehicle; see
+            :class:`mjatt.visuals.Overlays`).
     Instance attributes: ``model``, ``name``, ``prefix`` (name prefix inside a scene), ``root_body``
     (the free-jointed body whose pose is ``/world/<name>``), ``qvel_omega`` (the body rate's dofs).
     """

@@ -58,20 +58,23 @@ class CrazyflieAdapter(FreeBodyAdapter):
         "tilt": ("attitude/tilt", ["tilt [rad]"]),
         "yaw_error": ("attitude/yaw_error", ["ψ − ψ_d [rad]"]),
         "omega": ("rate/omega", ["p", "q", "r"]),
-        "thrust_demand": ("rotors/thrust_demand", ["f1", "f2", "f3", "f4"]),
-        "thrust_cmd": ("rotors/thrust_cmd", ["f1", "f2", "f3", "f4"]),
-        "thrust_applied": ("rotors/thrust_applied", ["f1", "f2", "f3", "f4"]),
+        "thrust_demand": ("rotors/thrust_demand", ["f1 demand", "f2 demand", "f3 demand", "f4 demand"]),
+        "thrust_cmd": ("rotors/thrust_cmd", ["f1 cmd", "f2 cmd", "f3 cmd", "f4 cmd"]),
+        "thrust_applied": ("rotors/thrust_applied", ["f1 applied", "f2 applied", "f3 applied", "f4 applied"]),
         "wrench_cmd": ("rotors/wrench_cmd", ["U1 [N]", "U2 [N m]", "U3 [N m]", "U4 [N m]"]),
         "disturbance": ("disturbance", ["d_φ", "d_θ", "d_ψ"]),
     }
+    #: default blueprint (see mjatt.blueprint): (origin below /crazyflie, title, contents)
     PANELS = [
-        ("position", "position and reference [m]", ["position/pos", "position/ref"]),
+        ("position", "position x, y, z and reference x_d (light) [m]", ["position/pos", "position/ref"]),
         ("position/error", "position error [m]", None),
-        ("attitude", "Euler angles (φ, θ, ψ) [rad]", ["attitude/euler", "attitude/ref_yaw"]),
-        ("rotors", "rotor thrusts [N]", ["rotors/thrust_cmd", "rotors/thrust_applied"]),
+        ("attitude", "Euler angles (φ, θ, ψ) and ψ_d (light) [rad]", ["attitude/euler", "attitude/ref_yaw"]),
+        ("rotors", "rotor thrusts: cmd (light) and applied [N]", ["rotors/thrust_cmd", "rotors/thrust_applied"]),
         ("disturbance", "moment disturbance [N m]", None),
     ]
     SIDE_PANELS = [("rate/omega", "body rate (p, q, r) [rad/s]", None)]
+    #: 3-D views: the ground grid, the flown path (the reference is drawn too); the viewer frames both
+    VIEW_3D = {"grid": True, "path": True}
 
     def __init__(self, model: mujoco.MjModel, prefix: str = "", name: str | None = None):
         """``prefix``: the name prefix of a vehicle attached into a scene; ``name``: its name in recordings."""

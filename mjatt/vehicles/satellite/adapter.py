@@ -228,24 +228,29 @@ class SatelliteAdapter(FreeBodyAdapter):
         "q_e": ("attitude/q_e", ["q_e,x", "q_e,y", "q_e,z"]),
         "omega": ("rate/omega", ["ω_x", "ω_y", "ω_z"]),
         "omega_error": ("rate/omega_error", ["ω_e,x", "ω_e,y", "ω_e,z"]),
-        "ref_quat": ("reference/quat", ["w", "x", "y", "z"]),
+        "ref_quat": ("reference/quat", ["w_r", "x_r", "y_r", "z_r"]),
         "ref_omega": ("reference/omega", ["ω_r,x", "ω_r,y", "ω_r,z"]),
         "wheel_speed": ("wheels/speed", ["Ω_x", "Ω_y", "Ω_z"]),
         "h_w": ("wheels/momentum", ["h_w,x", "h_w,y", "h_w,z"]),
-        "torque_demand": ("control/torque_demand", ["T_x", "T_y", "T_z"]),
-        "torque_cmd": ("control/torque_cmd", ["T_x", "T_y", "T_z"]),
-        "torque_applied": ("control/torque_applied", ["T_c,x", "T_c,y", "T_c,z"]),
+        "torque_demand": ("control/torque_demand", ["T_x demand", "T_y demand", "T_z demand"]),
+        "torque_cmd": ("control/torque_cmd", ["T_x cmd", "T_y cmd", "T_z cmd"]),
+        "torque_applied": ("control/torque_applied", ["T_x applied", "T_y applied", "T_z applied"]),
         "disturbance": ("disturbance", ["T_d,x", "T_d,y", "T_d,z"]),
     }
-    #: default blueprint: (origin below /satellite, title, contents or None); the thesis figure set
+    #: default blueprint (see mjatt.blueprint): (origin below /satellite, title, contents); the thesis
+    #: figure set, one unit per panel
     PANELS = [
         ("rate/omega", "angular velocity ω [rad/s]", None),
-        ("attitude/quat", "quaternion (w, x, y, z)", None),
-        ("control", "control torque [N m]", ["control/torque_cmd", "control/torque_applied"]),
-        ("control/sliding", "sliding variable S", "telemetry:sliding"),
+        ("attitude/quat", "quaternion q (w, x, y, z)", None),
+        ("control", "control torque: cmd (light) and applied [N m]", ["control/torque_cmd", "control/torque_applied"]),
+        ("control/sliding", "sliding variable S", ["telemetry:sliding"]),
         ("attitude/error_angle", "attitude error [rad]", None),
+        ("disturbance", "disturbance torque T_d [N m]", None),
     ]
-    SIDE_PANELS = [("wheels", "wheels: speed [rad/s], momentum [N m s]", None)]
+    SIDE_PANELS = [("wheels/speed", "wheel speed Ω [rad/s]", None),
+                   ("wheels/momentum", "wheel momentum h_w [N m s]", None)]
+    #: 3-D views: no ground grid in space; a camera 3-4 spans away (the panels span 4.4 m)
+    VIEW_3D = {"grid": False, "eye": ((4.0, -5.0, 2.8), (0.0, 0.0, 0.0))}
 
     def set_initial(self, data, initial: dict) -> None:
         """Scenario [initial] table (:attr:`INITIAL` keys) → :meth:`set_state`."""

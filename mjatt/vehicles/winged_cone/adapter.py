@@ -110,23 +110,35 @@ class WingedConeAdapter(FreeBodyAdapter):
         "flight": ("flight/state", ["V [m/s]", "γ [rad]", "χ [rad]", "H [m]"]),
         "pos": ("flight/pos", ["x", "y", "z"]),
         "quat": ("attitude/quat", ["w", "x", "y", "z"]),
-        "deflection": ("surfaces/actual", ["δe", "δa", "δr"]),
-        "deflection_demand": ("surfaces/demand", ["δe", "δa", "δr"]),
-        "deflection_cmd": ("surfaces/cmd", ["δe", "δa", "δr"]),
+        "deflection": ("surfaces/actual", ["δe actual", "δa actual", "δr actual"]),
+        "deflection_demand": ("surfaces/demand", ["δe demand", "δa demand", "δr demand"]),
+        "deflection_cmd": ("surfaces/cmd", ["δe cmd", "δa cmd", "δr cmd"]),
         "aero_force": ("aero/force", ["L [N]", "D [N]", "Y [N]"]),
         "aero_moment": ("aero/moment", ["l [N m]", "m [N m]", "n [N m]"]),
         "mach_qbar": ("aero/mach_qbar", ["Mach", "q̄ [Pa]"]),
         "disturbance": ("disturbance", ["d_l", "d_m", "d_n"]),
     }
+    #: default blueprint (see mjatt.blueprint): (origin below /winged_cone, title, contents); one unit
+    #: per panel (flight/state holds V [m/s], γ, χ [rad], H [m]: shown as three panels)
     PANELS = [
-        ("attitude", "attitude θ and command [rad]", ["attitude/theta", "attitude/ref"]),
-        ("attitude/error", "tracking error and PPF bounds [rad]",
+        ("attitude", "θ (α, β, μ), command light [rad]", ["attitude/theta", "attitude/ref"]),
+        ("attitude/error", "error, PPF bounds light [rad]",
          ["attitude/error", "telemetry:ppf_upper", "telemetry:ppf_lower"]),
-        ("surfaces", "surface deflections [rad]", ["surfaces/cmd", "surfaces/actual"]),
-        ("control/ndo", "NDO estimates", ["telemetry:ndo_outer", "telemetry:ndo_inner"]),
-        ("control/ppf_k", "PPF scaling k", "telemetry:ppf_k"),
+        ("rate/omega", "rates (q, r, p) [rad/s]", None),
+        ("surfaces", "deflection: cmd light, actual [rad]", ["surfaces/cmd", "surfaces/actual"]),
+        ("control/ndo_outer", "NDO estimate, outer [rad/s]", ["telemetry:ndo_outer"]),
+        ("control/ndo_inner", "NDO estimate, inner [rad/s²]", ["telemetry:ndo_inner"]),
+        ("control/ppf_k", "PPF scaling k", ["telemetry:ppf_k"]),
+        ("disturbance", "moment disturbance [N m]", None),
     ]
-    SIDE_PANELS = [("rate/omega", "rates (q, r, p) [rad/s]", None), ("flight/state", "V, γ, χ, H", None)]
+    SIDE_PANELS = [("flight", "airspeed V [m/s]", ["flight/state[0]"]),
+                   ("flight", "altitude H [m]", ["flight/state[3]"]),
+                   ("flight", "flight-path angles γ, χ [rad]", ["flight/state[1,2]"])]
+    #: 3-D views: the vehicle at the origin (body axes, velocity arrow: α and β are the angles between
+    #: them) beside its trajectory in km; the camera ~1.5 lengths off the 58 m airframe, from the right
+    #: rear; the trajectory view framed for ~4.6 km/s along +x (Mach 15 at 33 km, every shipped case)
+    VIEW_3D = {"grid": False, "centred": True, "velocity": True, "eye": ((-45.0, -75.0, 30.0), (0.0, 0.0, 0.0)),
+               "km_per_s": 4.6}
 
     def __init__(self, model: mujoco.MjModel, prefix: str = "", name: str | None = None):
         super().__init__(model, prefix, name)
