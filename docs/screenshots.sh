@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Regenerates the viewer screenshots in docs/img/ (shown in README.md): the default scenario of each
-# vehicle and one scene, recorded by mjatt and drawn by the native Rerun viewer of the venv
-# (`rerun FILE.rrd --screenshot-to PNG`) on a virtual X display with Mesa's software Vulkan.
+# vehicle, a satellite caught mid-slew (body axes vs target axes) and one scene, each recorded by mjatt
+# and drawn by the native Rerun viewer of the venv (`rerun FILE.rrd --screenshot-to PNG`) on a virtual
+# X display with Mesa's software Vulkan (llvmpipe).
 #
 # Needs (Debian/Ubuntu):  sudo apt-get install -y xvfb mesa-vulkan-drivers
-# Run from the repository root:  docs/screenshots.sh            (about 1 min per picture on 2 cores)
-# The viewer runs with a throw-away HOME, so its remembered window size and layouts (normally in
-# ~/.local/share/rerun) neither shape the pictures nor get touched.
+#                         .venv/bin/pip install -e '.[plots]'   (Pillow, to scale the pictures down)
+# Run from anywhere:      docs/screenshots.sh        (about 1 min per picture on 2 cores)
+# The viewer runs with a throw-away HOME: the window size and layouts it remembers (normally in
+# ~/.local/share/rerun) neither shape the pictures nor get touched.  It draws at 2 pixels per point;
+# the pictures are scaled down to SIZE.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${VENV:-.venv}/bin
@@ -14,23 +17,36 @@ OUT=docs/img
 SIZE=${SIZE:-1600x900}
 mkdir -p "$OUT"
 tmp=$(mktemp -d)
-trap 'kill "$xvfb" 2>/dev/null || true; rm -rf "$tmp"' EXIT
+xvfb=
+trap '[ -n "$xvfb" ] && kill "$xvfb" 2>/dev/null; rm -rf "$tmp"' EXIT
 
 display=:$((90 + RANDOM % 9))
 Xvfb "$display" -screen 0 "${SIZE}x24" -nolisten tcp >"$tmp/xvfb.log" 2>&1 &
 xvfb=$!
 sleep 2
 
-shot() {  # shot NAME COMMAND...: record with COMMAND (its --out is added), then screenshot it
+shot() {  # shot NAME COMMAND...: record with COMMAND (--out added), screenshot it to $OUT/NAME.png
     local name=$1; shift
-    "$@" --out "$tmp/$name.rrd" >/dev/null
-    HOME="$tmp/home" XDG_DATA_HOME="$tmp/home/.local/share" DISPLAY="$display" WINIT_X11_SCALE_FACTOR=1 \
-        timeout 300 "$BIN/rerun" "$tmp/$name.rrd" --window-size "$SIZE" --screenshot-to "$OUT/$name.png" \
+    "$@" --out "$tmp/$name.rrd" >"$tmp/$name.run.log" 2>&1 || { cat "$tmp/$name.run.log" >&2; exit 1; }
+    # --screenshot-to: the viewer loads the file, draws a few frames, saves the window and quits
+    HOME="$tmp/home" XDG_DATA_HOME="$tmp/home/.local/share" DISPLAY="$display" \
+        timeout 300 "$BIN/rerun" "$tmp/$name.rrd" --window-size "$SIZE" --screenshot-to "$tmp/$name.png" \
         >"$tmp/$name.log" 2>&1 || { cat "$tmp/$name.log" >&2; exit 1; }
+    "$BIN/python" - "$tmp/$name.png" "$OUT/$name.png" "$SIZE" <<'PY'
+import shutil, sys
+src, dst, size = sys.argv[1], sys.argv[2], tuple(int(v) for v in sys.argv[3].split("x"))
+try:
+    from PIL import Image
+except ImportError:  # no Pillow: the picture as the viewer saved it
+    shutil.copy(src, dst)
+else:
+    Image.open(src).convert("RGB").resize(size, Image.LANCZOS).save(dst, optimize=True)
+PY
     echo "$OUT/$name.png"
 }
 
-shot satellite-pd         "$BIN/mjatt" run satellite-pd
+shot satellite-pd               "$BIN/mjatt" run satellite-pd
+shot satellite-pd-midslew       "$BIN/mjatt" run satellite-pd --set duration=6
 shot crazyflie-smc-square-noise "$BIN/mjatt" run crazyflie-smc-square-noise
 shot hypersonic-ippdsc-platform "$BIN/mjatt" run hypersonic-ippdsc-platform
-shot constellation-8      "$BIN/mjatt" scene constellation-8
+shot constellation-8            "$BIN/mjatt" scene constellation-8

@@ -53,7 +53,8 @@ def blueprint(adapters: list, logged: list[dict[str, int]], duration: float, sce
     ``duration``: the run's length [s], the time axis of every panel."""
     span = _full_run(duration)
     if scene or len(adapters) > 1:
-        tabs = [_grid(_views(a, log, a.PANELS + a.SIDE_PANELS, span), name=a.name) for a, log in zip(adapters, logged)]
+        tabs = [_grid(_views(a, log, a.PANELS + a.SIDE_PANELS, span), name=a.name, cols=2)
+                for a, log in zip(adapters, logged)]
         grid = any(getattr(a, "VIEW_3D", {}).get("grid", True) for a in adapters)
         world = rrb.Spatial3DView(origin="/world", name="3-D: all vehicles", line_grid=rrb.LineGrid3D(visible=grid),
                                   overrides=_trails(adapters))
@@ -82,10 +83,10 @@ def _time_panel() -> rrb.TimePanel:
     return rrb.TimePanel(state="collapsed", timeline="sim_time", play_state="following")
 
 
-def _grid(views: list, name: str | None = None) -> rrb.Grid:
+def _grid(views: list, name: str | None = None, cols: int | None = None) -> rrb.Grid:
     """Panels in 2 or 3 columns (tall enough for their legends); a lone panel in the last row gets
     less height."""
-    cols = 2 if len(views) <= 4 else 3
+    cols = cols or (2 if len(views) <= 4 else 3)
     rows = -(-len(views) // cols)
     shares = [1.0] * rows
     if rows > 2 and len(views) % cols == 1:
@@ -170,7 +171,7 @@ def _km_framing(km_per_s, duration: float):
     if not km_per_s:
         return None
     length = km_per_s * duration
-    return (0.5 * length, -1.1 * length, 0.35 * length), (0.5 * length, 0.0, 0.0)
+    return (0.5 * length, -1.3 * length, 0.4 * length), (0.5 * length, 0.0, 0.0)
 
 
 def _up_to_cursor() -> rrb.VisibleTimeRanges:

@@ -66,10 +66,10 @@ class CrazyflieAdapter(FreeBodyAdapter):
     }
     #: default blueprint (see mjatt.blueprint): (origin below /crazyflie, title, contents)
     PANELS = [
-        ("position", "position x, y, z and reference x_d (light) [m]", ["position/pos", "position/ref"]),
+        ("position", "position, x_d light [m]", ["position/pos", "position/ref"]),
         ("position/error", "position error [m]", None),
-        ("attitude", "Euler angles (φ, θ, ψ) and ψ_d (light) [rad]", ["attitude/euler", "attitude/ref_yaw"]),
-        ("rotors", "rotor thrusts: cmd (light) and applied [N]", ["rotors/thrust_cmd", "rotors/thrust_applied"]),
+        ("attitude", "Euler angles, ψ_d light [rad]", ["attitude/euler", "attitude/ref_yaw"]),
+        ("rotors", "rotor thrust: cmd light [N]", ["rotors/thrust_cmd", "rotors/thrust_applied"]),
         ("disturbance", "moment disturbance [N m]", None),
     ]
     SIDE_PANELS = [("rate/omega", "body rate (p, q, r) [rad/s]", None)]

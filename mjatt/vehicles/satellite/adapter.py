@@ -242,7 +242,7 @@ class SatelliteAdapter(FreeBodyAdapter):
     PANELS = [
         ("rate/omega", "angular velocity ω [rad/s]", None),
         ("attitude/quat", "quaternion q (w, x, y, z)", None),
-        ("control", "control torque: cmd (light) and applied [N m]", ["control/torque_cmd", "control/torque_applied"]),
+        ("control", "torque: cmd light, applied [N m]", ["control/torque_cmd", "control/torque_applied"]),
         ("control/sliding", "sliding variable S", ["telemetry:sliding"]),
         ("attitude/error_angle", "attitude error [rad]", None),
         ("disturbance", "disturbance torque T_d [N m]", None),
@@ -250,7 +250,7 @@ class SatelliteAdapter(FreeBodyAdapter):
     SIDE_PANELS = [("wheels/speed", "wheel speed Ω [rad/s]", None),
                    ("wheels/momentum", "wheel momentum h_w [N m s]", None)]
     #: 3-D views: no ground grid in space; a camera 3-4 spans away (the panels span 4.4 m)
-    VIEW_3D = {"grid": False, "eye": ((4.0, -5.0, 2.8), (0.0, 0.0, 0.0))}
+    VIEW_3D = {"grid": False, "eye": ((5.0, -6.2, 3.4), (0.0, 0.0, 0.0))}
 
     def set_initial(self, data, initial: dict) -> None:
         """Scenario [initial] table (:attr:`INITIAL` keys) → :meth:`set_state`."""
