@@ -21,16 +21,19 @@ xvfb=
 trap '[ -n "$xvfb" ] && kill "$xvfb" 2>/dev/null; rm -rf "$tmp"' EXIT
 
 display=:$((90 + RANDOM % 9))
-Xvfb "$display" -screen 0 "${SIZE}x24" -nolisten tcp >"$tmp/xvfb.log" 2>&1 &
+# a screen twice the window: the viewer's window sits at its top-left corner, the pointer in the middle
+# (outside the window: no hover tooltip in the pictures)
+Xvfb "$display" -screen 0 3400x2000x24 -nolisten tcp >"$tmp/xvfb.log" 2>&1 &
 xvfb=$!
 sleep 2
 
 shot() {  # shot NAME COMMAND...: record with COMMAND (--out added), screenshot it to $OUT/NAME.png
+    # (with the recording's default blueprint, or the blueprint file $RBL when set)
     local name=$1; shift
     "$@" --out "$tmp/$name.rrd" >"$tmp/$name.run.log" 2>&1 || { cat "$tmp/$name.run.log" >&2; exit 1; }
     # --screenshot-to: the viewer loads the file, draws a few frames, saves the window and quits
     HOME="$tmp/home" XDG_DATA_HOME="$tmp/home/.local/share" DISPLAY="$display" \
-        timeout 300 "$BIN/rerun" "$tmp/$name.rrd" --window-size "$SIZE" --screenshot-to "$tmp/$name.png" \
+        timeout 300 "$BIN/rerun" "$tmp/$name.rrd" ${RBL:+"$RBL"} --window-size "$SIZE" --screenshot-to "$tmp/$name.png" \
         >"$tmp/$name.log" 2>&1 || { cat "$tmp/$name.log" >&2; exit 1; }
     "$BIN/python" - "$tmp/$name.png" "$OUT/$name.png" "$SIZE" <<'PY'
 import shutil, sys
@@ -50,3 +53,18 @@ shot satellite-pd-midslew       "$BIN/mjatt" run satellite-pd --set duration=6
 shot crazyflie-smc-square-noise "$BIN/mjatt" run crazyflie-smc-square-noise
 shot hypersonic-ippdsc-platform "$BIN/mjatt" run hypersonic-ippdsc-platform
 shot constellation-8            "$BIN/mjatt" scene constellation-8
+
+# a close-up of the Crazyflie in its body frame: arms from the hub to the rotors (MuJoCo's capsules are
+# centred on their frame; drawn from one end they would stick out half a length)
+"$BIN/python" - "$tmp/closeup.rbl" <<'PY'
+import sys
+import rerun.blueprint as rrb
+def view(name, eye, up=(0.0, 0.0, 1.0)):  # the Crazyflie in its body frame, from eye [m]
+    return rrb.Spatial3DView(origin="/world/crazyflie", name=name, contents=["/world/crazyflie/**"],
+                             eye_controls=rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=eye,
+                                                            look_target=(0.0, 0.0, 0.0), eye_up=up))
+# two views side by side: the window's middle (where the viewer puts the pointer) is their border
+rrb.Blueprint(rrb.Horizontal(view("Crazyflie, body frame", (0.09, -0.13, 0.11)), view("from above", (0.0, 0.0, 0.2), up=(0.0, 1.0, 0.0))),
+              collapse_panels=True).save("crazyflie-lqr-hover", sys.argv[1])
+PY
+RBL="$tmp/closeup.rbl" SIZE=1200x500 shot crazyflie-closeup "$BIN/mjatt" run crazyflie-lqr-hover --set duration=0.1
