@@ -2,10 +2,11 @@
 
     mjatt list [--json]
     mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd] [--json]
+    mjatt run --from RUN.rrd [--set KEY=VALUE ...] [--out FILE.rrd] [--json]   (again, from the file alone)
     mjatt scene SCENE [--out FILE.rrd] [--json]
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
                            [--record] [--limit N] [--json]
-    mjatt inspect FILE.rrd [--json]
+    mjatt inspect FILE.rrd [--json | --model]
     mjatt crosscheck VEHICLE [--json]          (every vehicle with an analytic model: mjatt list)
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
@@ -27,7 +28,10 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["main"]
+from mjatt.errors import MjattInputError
+from mjatt.progress import Heartbeat
+
+__all__ = ["main", "viewer_hint"]
 
 EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 2, 3, 130
 
@@ -49,7 +53,9 @@ def _parser() -> argparse.ArgumentParser:
     ls.add_argument("--json", action="store_true", help="machine-readable output")
 
     run = sub.add_parser("run", help="run a scenario and record it")
-    run.add_argument("scenario", help="shipped scenario name (mjatt list) or a path to a .toml file")
+    run.add_argument("scenario", nargs="?", help="shipped scenario name (mjatt list) or a path to a .toml file")
+    run.add_argument("--from", metavar="RUN.rrd", dest="from_rrd",
+                     help="run again what a recording ran: its scenario and its embedded MJCF (instead of SCENARIO)")
     run.add_argument("--controller", metavar="NAME", help="replace the scenario's law (its defaults)")
     run.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                      help="override a scenario value, e.g. --set controller.kp=[10,20,30] (repeatable)")
@@ -74,6 +80,7 @@ def _parser() -> argparse.ArgumentParser:
     ins = sub.add_parser("inspect", help="read a recording back and recompute its metrics")
     ins.add_argument("file", help="an .rrd written by mjatt run")
     ins.add_argument("--json", action="store_true")
+    ins.add_argument("--model", action="store_true", help="print only the MJCF the run compiled (as stored)")
 
     cc = sub.add_parser("crosscheck", help="compare the MuJoCo model with the analytic model")
     cc.add_argument("vehicle", help="vehicle to check (every vehicle with an analytic model; mjatt list)")
@@ -154,7 +161,12 @@ def _cmd_list(args) -> int:
                  "params": {k: {"default": (list(p.default) if isinstance(p.default, tuple) else plain(p.default)),
                                 "doc": p.doc, "allowed": p.allowed()} for k, p in cls.PARAMS.items()}}
              for n, (cls, d) in sorted(controllers.REGISTRY.items())}
-    models = model_names()
+    from mjatt.models import model_description
+    from mjatt.resources import model_path
+
+    flown_by = {v.model: n for n, v in vehicles.registry().items()}
+    models = {n: {"vehicle": flown_by.get(n), "file": str(model_path(n)),
+                  "description": model_description(model_path(n))} for n in model_names()}
     scenes = {p.stem: load_scene(p.stem).description for p in sorted(scenes_dir().glob("*.toml"))}
     if args.json:
         print(json.dumps({"vehicles": fleet, "scenarios": scen, "controllers": ctrls, "models": models,
@@ -173,14 +185,19 @@ def _cmd_list(args) -> int:
         print(f"  {n:<{width}}  {d}")
     print("controllers (--controller NAME, parameters for --set controller.KEY=VALUE):")
     cw = max(map(len, ctrls), default=0)
+    # one column layout for every law: the widest name and default (up to 34 characters) set it
+    kw = max((len(k) for c in ctrls.values() for k in c["params"]), default=0)
+    dw = min(34, max((len(str(p["default"])) for c in ctrls.values() for p in c["params"].values()), default=0))
     for n, c in ctrls.items():
         print(f"  {n:<{cw}}  [{c['vehicle']}] {c['description']}")
-        kw = max(map(len, c["params"]), default=0)
         for k, p in c["params"].items():
-            print(f"      {k:<{kw}}  default {p['default']!s:<34} {p['doc']}")
-    print("models (scenario key 'model'):")
-    for n in models:
-        print(f"  {n}")
+            default = str(p["default"])
+            print(f"      {k:<{kw}}  default {default:<{dw}}  {p['doc']}" if len(default) <= dw else
+                  f"      {k:<{kw}}  default {default}\n      {'':<{kw}}          {'':<{dw}}  {p['doc']}")
+    print("models (scenario key 'model': a name below, or an MJCF path; docs/models.md says what it must contain):")
+    mw = max(map(len, models), default=0)
+    for n, m in models.items():
+        print(f"  {n:<{mw}}  [{m['vehicle'] or '-'}] {m['description']}")
     print("scenes (mjatt scene NAME):")
     for n, d in scenes.items():
         print(f"  {n:<{width}}  {d}")
@@ -188,41 +205,87 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from mjatt.models import ModelLoadError, load_model
     from mjatt.runner import simulate
-    from mjatt.scenario import ScenarioError, load_scenario
 
-    try:
-        scenario = load_scenario(args.scenario, overrides=args.overrides, controller=args.controller)
-    except ScenarioError as e:
-        raise BadInput(str(e)) from None
-    try:
-        model = load_model(scenario.model)
-    except ModelLoadError as e:
-        raise BadInput(f"{scenario.source}: model = {scenario.model!r}: {e}") from None
+    if (args.scenario is None) == (args.from_rrd is None):
+        raise BadInput("run: a SCENARIO or --from RUN.rrd is required (one of them; see 'mjatt run --help')")
+    scenario, model, model_xml, model_label = (_from_recording(args) if args.from_rrd else _from_scenario(args))
     out = _out_path(args.out, scenario.name)
+    if args.from_rrd and out.resolve() == Path(args.from_rrd).resolve():
+        raise BadInput(f"--out {str(out)!r}: that is the recording being reproduced; give another --out FILE.rrd")
     try:
-        result = simulate(scenario, out=out, model=model)
-    except ScenarioError as e:
-        raise BadInput(str(e)) from None
+        result = simulate(scenario, out=out, model=model, model_xml=model_xml)
     except KeyboardInterrupt:
         print(f"mjatt: interrupted; partial recording kept: {out}", file=sys.stderr)
         return EXIT_INTERRUPTED
     if args.json:
-        print(json.dumps(_jsonable({"scenario": scenario.name, "status": result.status, "message": result.message,
+        print(json.dumps(_jsonable({"scenario": scenario.name, "scenario_file": scenario.source, "model": model_label,
+                                    "status": result.status, "message": result.message,
                                     "recording": str(out), "metrics": result.metrics,
                                     "sim_time": float(result.times[-1]), "wall_time": result.wall_time}), indent=2))
     else:
-        print(f"scenario {scenario.name}: {scenario.description}")
+        print(f"scenario {scenario.name}: {scenario.description}" if scenario.description else f"scenario {scenario.name}")
+        print(f"  from {scenario.source}\n  model {model_label}")
         print(f"{result.status}: {result.times[-1]:g} s simulated in {result.wall_time:.2f} s wall")
         if result.metrics:
             print(_metrics_table(result.metrics, scenario.vehicle))
         print(f"\nrecording: {out}")
-        print(f"open it with:  rerun {out}        (viewer; or: mjatt inspect {out})")
+        print(viewer_hint(out))
     if result.status == "diverged":
         print(f"mjatt: {result.message}; partial recording kept: {out}", file=sys.stderr)
         return EXIT_DIVERGED
     return 0
+
+
+def _from_scenario(args):
+    """(scenario, compiled model, its MJCF text, how the header names the model) of ``mjatt run SCENARIO``."""
+    from mjatt.models import load_model, model_source
+    from mjatt.resources import model_path
+    from mjatt.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario, overrides=args.overrides, controller=args.controller)
+    try:
+        model, text, path = load_model(scenario.model), model_source(scenario.model), model_path(scenario.model)
+    except MjattInputError as e:
+        raise BadInput(f"{scenario.source}: model = {scenario.model!r}: {e}") from None
+    label = str(path) if str(path) == scenario.model else f"{scenario.model} ({path})"
+    return scenario, model, text, label
+
+
+def _from_recording(args):
+    """The same four for ``mjatt run --from RUN.rrd``: the recording's scenario (``--set`` applies on top)
+    and the MJCF it embeds."""
+    from mjatt.inspect import read_recording
+    from mjatt.models import model_from_source
+    from mjatt.recording import MODEL_ENTITY
+    from mjatt.scenario import scenario_from_toml
+
+    rec = read_recording(args.from_rrd)
+    if rec.is_scene:
+        raise BadInput(f"--from {args.from_rrd}: a scene recording; run it again with mjatt scene")
+    text = rec.documents.get(MODEL_ENTITY)
+    if text is None:
+        raise BadInput(f"--from {args.from_rrd}: the file embeds no {MODEL_ENTITY} (written by an older mjatt); "
+                       "run its scenario with mjatt run SCENARIO")
+    where = f"{args.from_rrd}:{MODEL_ENTITY}"
+    scenario = scenario_from_toml(rec.scenario_toml, f"{args.from_rrd}:/scenario", args.overrides, args.controller)
+    return scenario, model_from_source(text, where), text, f"{where} (the run's {scenario.model!r})"
+
+
+def viewer_hint(out: Path) -> str:
+    """How to open ``out``, as commands that work when pasted: the ``rerun`` and ``mjatt`` next to the
+    running interpreter (a virtual environment's, which need not be on PATH), else the bare names."""
+    import shlex
+
+    def exe(name: str) -> str:
+        here = Path(sys.executable).parent / name
+        return shlex.quote(str(here)) if here.is_file() else name
+
+    f = shlex.quote(str(out))
+    return (f"open it with:  {exe('rerun')} {f}\n"
+            f"  (joins a Rerun viewer already running on port 9876, if there is one; add --new for a window of its own)\n"
+            f"headless:      {exe('rerun')} --serve-web {f}   (a web viewer: open the :9090 address it prints)\n"
+            f"read it back:  {exe('mjatt')} inspect {f}")
 
 
 RUNS_DIR = Path("mjatt-runs")
@@ -244,6 +307,14 @@ def _out_path(arg, name: str) -> Path:
         raise BadInput(f"--out {str(out)!r}: cannot create its folder ({e.strerror})") from None
     if out.is_dir() or not os.access(out.parent, os.W_OK):
         raise BadInput(f"--out {str(out)!r}: not a writable file path")
+    existed = out.exists()
+    try:  # a folder can look writable and still refuse a new file (e.g. /proc): try, without truncating
+        with open(out, "ab"):
+            pass
+    except OSError as e:
+        raise BadInput(f"--out {str(out)!r}: cannot create the file ({e.strerror}); give a writable FILE.rrd") from None
+    if not existed:
+        out.unlink()
     return out
 
 
@@ -271,7 +342,7 @@ def _cmd_scene(args) -> int:
         for name, run in result.runs.items():
             print(f"\n{name} ({run.scenario.vehicle}, {run.scenario.controller['name']}):")
             print(_metrics_table(run.metrics, run.scenario.vehicle))
-        print(f"\nrecording: {out}\nopen it with:  rerun {out}")
+        print(f"\nrecording: {out}\n{viewer_hint(out)}")
     if result.status == "diverged":
         print(f"mjatt: {result.message}; partial recording kept: {out}", file=sys.stderr)
         return EXIT_DIVERGED
@@ -288,8 +359,9 @@ def _cmd_sweep(args) -> int:
     try:
         spec = load_sweep(args.spec)
         out = Path(args.out) if args.out else default_out_dir(args.spec)
-        summary = run_sweep(spec, out, backend=args.backend, workers=args.workers, address=args.address,
-                            record=True if args.record else None, limit=args.limit)
+        with Heartbeat(f"sweep {spec.name}"):
+            summary = run_sweep(spec, out, backend=args.backend, workers=args.workers, address=args.address,
+                                record=True if args.record else None, limit=args.limit)
     except ScenarioError as e:
         raise BadInput(" ".join(str(e).split())) from None
     except KeyboardInterrupt:
@@ -306,6 +378,13 @@ def _cmd_inspect(args) -> int:
         rec = read_recording(args.file)
     except RecordingError as e:
         raise BadInput(str(e)) from None
+    if args.model:
+        from mjatt.recording import MODEL_ENTITY
+
+        if MODEL_ENTITY not in rec.documents:
+            raise BadInput(f"{args.file}: the recording embeds no {MODEL_ENTITY} (a scene, or written by an older mjatt)")
+        print(rec.documents[MODEL_ENTITY], end="" if rec.documents[MODEL_ENTITY].endswith("\n") else "\n")
+        return 0
     tracks = []
     for tr in rec.tracks:
         recomputed = tr.recompute_metrics()
@@ -364,7 +443,8 @@ def _cmd_crosscheck(args) -> int:
         raise BadInput(f"crosscheck: {e}") from None
     if vehicle.crosscheck is None:
         raise BadInput(f"crosscheck: vehicle {vehicle.name!r} has no analytic model; allowed: {', '.join(checkable)}")
-    result = vehicle.get("crosscheck")()
+    with Heartbeat(f"crosscheck {vehicle.name}", enabled=True if sys.stderr.isatty() else None):  # no bar of its own
+        result = vehicle.get("crosscheck")()
     print(json.dumps(_jsonable(result), indent=2) if args.json else vehicle.get("crosscheck_format")(result))
     return 0 if result.get("passed", True) else 1
 
@@ -424,7 +504,8 @@ def _cmd_compare(args) -> int:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BadInput(f"--out {str(out)!r}: cannot create the folder ({e.strerror})") from None
-    result = study.run(out, record=not args.no_record)
+    with Heartbeat(f"compare {args.study}"):
+        result = study.run(out, record=not args.no_record)
     print(json.dumps(_jsonable(result), indent=2) if args.json else study.format(result))
     print(f"\nreport: {out / 'report.md'}", file=sys.stderr)
     return 0

@@ -63,6 +63,8 @@ class Recording:
     entities: list[str]
     run_info: dict
     tracks: list[Track]
+    #: every text document by entity path (``/scenario``, ``/model``, a scene's ``/<name>/scenario``)
+    documents: dict[str, str] = field(default_factory=dict)
 
     @property
     def is_scene(self) -> bool:
@@ -178,7 +180,7 @@ def read_recording(path: str | Path) -> Recording:
         _restore_unrecorded(desc, sc, signals, len(times))
         every = int(sc.get("recording", {}).get("every", 1))
         tracks.append(Track(name, desc.name, sc, times, signals, {k: float(v) for k, v in metrics.items()}, every))
-    return Recording(path, text, scenario, sorted(entities), props.get("run", {}), tracks)
+    return Recording(path, text, scenario, sorted(entities), props.get("run", {}), tracks, documents=docs)
 
 
 def _restore_unrecorded(desc, scenario: dict, signals: dict, n: int) -> None:

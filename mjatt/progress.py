@@ -1,12 +1,30 @@
-"""A small progress bar on stderr for long runs: silent when stderr is not a terminal, and silent
-for the first ``delay`` seconds so that short runs print nothing."""
+"""Progress on stderr for long work.
+
+* :class:`Progress` — a bar for one run, redrawn in place: only on a terminal, and silent for the first
+  ``delay`` seconds so that short runs print nothing.
+* :class:`Heartbeat` — for the long commands (``crosscheck``, ``compare``, ``sweep``) when stderr is
+  *not* a terminal (a pipe, a log file, CI): one plain line every ``every`` seconds, with the elapsed
+  time and the latest :func:`status` (which run is going, how far).  A bar drawn with ``\\r`` is
+  unreadable in a log; a command silent for minutes looks hung.
+"""
 
 from __future__ import annotations
 
+import os
 import sys
+import threading
 import time
 
-__all__ = ["Progress"]
+__all__ = ["Heartbeat", "Progress", "status"]
+
+#: what the work is doing now, for the heartbeat line (set by :func:`status`; a str, replaced whole)
+_status = ""
+
+
+def status(text: str) -> None:
+    """Say what the work is doing now (shown by a running :class:`Heartbeat`; costs one assignment)."""
+    global _status
+    _status = text
 
 
 class Progress:
@@ -21,6 +39,7 @@ class Progress:
         self.shown = False
 
     def update(self, done: float, unit: str = "s sim") -> None:
+        status(f"{self.label}: {done:g}/{self.total:g} {unit}")
         if not self.enabled:
             return
         elapsed = time.perf_counter() - self.start
@@ -38,3 +57,46 @@ class Progress:
         if self.shown:
             self.stream.write("\n")
             self.stream.flush()
+
+
+class Heartbeat:
+    """A context manager: while it is open, a background thread writes ``mjatt LABEL: N s elapsed — STATUS``
+    every ``every`` seconds to ``stream`` (default stderr).
+
+    Args:
+        label: the command, e.g. ``"crosscheck satellite"``.
+        every: seconds between lines (default: ``$MJATT_PROGRESS_EVERY``, else 5).
+        enabled: None — only when the stream is not a terminal (a terminal has the bars); True/False force it.
+    """
+
+    def __init__(self, label: str, every: float | None = None, enabled: bool | None = None, stream=None):
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.every = float(os.environ.get("MJATT_PROGRESS_EVERY", 5.0)) if every is None else every
+        isatty = getattr(self.stream, "isatty", lambda: False)()
+        self.enabled = (not isatty) if enabled is None else enabled
+        self._stop = threading.Event()
+        self._thread = None
+
+    def __enter__(self) -> Heartbeat:
+        status("")
+        if self.enabled and self.every > 0:
+            self.start = time.perf_counter()
+            self._thread = threading.Thread(target=self._beat, name="mjatt-heartbeat", daemon=True)
+            self._thread.start()
+        return self
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self.every):
+            now = _status
+            try:
+                self.stream.write(f"mjatt {self.label}: {time.perf_counter() - self.start:.0f} s elapsed"
+                                  + (f" — {now}" if now else "") + "\n")
+                self.stream.flush()
+            except (OSError, ValueError):  # the reader went away: stop beating, the work goes on
+                return
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()

@@ -8,6 +8,7 @@ so a crash or Ctrl-C loses at most the chunk in progress and the file stays read
 Layout (``V`` is the vehicle name, e.g. ``satellite``)::
 
     /scenario                      the resolved scenario, TOML (TextDocument, static)
+    /model                         the MJCF the run compiled (TextDocument, static; see docs/recordings.md)
     /V/attitude/{quat,error_angle,q_e}   /V/rate/{omega,omega_error}
     /V/reference/{quat,omega}      /V/wheels/{speed,momentum}
     /V/control/{torque_demand,torque_cmd,torque_applied,<telemetry>}   /V/disturbance
@@ -29,7 +30,10 @@ import rerun as rr
 from mjatt.blueprint import SCENARIO_ENTITY, blueprint
 from mjatt.visuals import BodyVisuals
 
-__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "series_names"]
+__all__ = ["Recorder", "SCENARIO_ENTITY", "MODEL_ENTITY", "entity_of", "series_names"]
+
+#: where a run's MJCF text is stored (``mjatt inspect FILE --model``; ``mjatt run --from FILE``)
+MODEL_ENTITY = "/model"
 
 
 def series_names(entities: dict, signal: str, width: int) -> list[str]:
@@ -96,10 +100,13 @@ class Recorder:
         recording_id: a stable id (defaults to the file stem).
         vehicle_scenarios: a scene's per-vehicle resolved scenarios (name → TOML), stored at
             ``/<name>/scenario`` so that inspect can recompute each vehicle's metrics.
+        model_xml: the MJCF text of the model the run compiled (:func:`mjatt.models.model_source`), stored
+            at ``/model`` so that the file alone reproduces the run; None stores none.
     """
 
     def __init__(self, path, vehicles: list, scenario_toml: str, model: mujoco.MjModel,
-                 recording_id: str | None = None, vehicle_scenarios: dict[str, str] | None = None):
+                 recording_id: str | None = None, vehicle_scenarios: dict[str, str] | None = None,
+                 model_xml: str | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         adapters = [v[0] for v in vehicles]
@@ -107,6 +114,8 @@ class Recorder:
         self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
         self.rec.save(str(self.path), default_blueprint=blueprint(adapters, telemetry))
         self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
+        if model_xml is not None:
+            self.rec.log(MODEL_ENTITY, rr.TextDocument(model_xml, media_type="text/plain"), static=True)
         for name, text in (vehicle_scenarios or {}).items():  # a scene: each vehicle's resolved scenario
             self.rec.log(f"/{name}/scenario", rr.TextDocument(text, media_type="text/plain"), static=True)
         self.channels = [_Channel(self.rec, model, a, w, ref) for a, w, ref in vehicles]

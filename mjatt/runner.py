@@ -36,7 +36,7 @@ from threadpoolctl import threadpool_limits
 from mjatt import vehicles
 from mjatt.disturbances import sample_all, split
 from mjatt.errors import ModelError, ScenarioError, SimulationDiverged
-from mjatt.models import load_model
+from mjatt.models import load_model, model_source
 from mjatt.progress import Progress
 from mjatt.references import reference_signals
 from mjatt.scenario import Scenario
@@ -99,7 +99,8 @@ def apply_plant(scenario: Scenario, adapter) -> None:
 
 
 def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
-             progress: bool | None = None, model: mujoco.MjModel | None = None) -> RunResult:
+             progress: bool | None = None, model: mujoco.MjModel | None = None,
+             model_xml: str | None = None) -> RunResult:
     """Run ``scenario`` and return its samples and metrics; write a recording to ``out`` if given.
 
     Args:
@@ -108,6 +109,8 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         out: ``.rrd`` path, or None for no recording.
         progress: progress bar on stderr (None: only when stderr is a terminal).
         model: an already compiled model to use instead of ``scenario.model``.
+        model_xml: the MJCF text the recording stores at ``/model`` (that of ``model``); default: the text
+            of ``scenario.model`` when no ``model`` is given, else none.
 
     A divergence stops the run: the samples up to it are returned and recorded, ``status`` is
     ``"diverged"`` and ``message`` names the simulation time.  Ctrl-C, or an exception raised by the
@@ -122,7 +125,9 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     if out is not None:
         from mjatt.recording import Recorder
 
-        recorder = Recorder(out, [vehicle.recording_spec()], scenario.to_toml(), m)
+        if model_xml is None and model is None:
+            model_xml = model_source(scenario.model)
+        recorder = Recorder(out, [vehicle.recording_spec()], scenario.to_toml(), m, model_xml=model_xml)
     status, message, done, wall = run_loop(m, d, [vehicle], scenario, steps, recorder, progress)
     result = vehicle.result(done, status, message, wall)
     if recorder is not None:

@@ -5,7 +5,7 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
     name = "satellite-pd"          # free text id, used for the recording's file name
     description = "..."
     vehicle = "satellite"          # a registered vehicle (mjatt.vehicles; `mjatt list`), or an alias
-    model = "satellite"            # shipped model name or a path to an MJCF file
+    model = "satellite"            # shipped model name or a path to an MJCF file (relative to this file)
     duration = 200.0               # s
     control_rate = 100.0           # Hz; must divide the model's physics rate
     seed = 0                       # master seed for every random input
@@ -47,7 +47,8 @@ from mjatt.resources import scenario_path
 from mjatt.schema import Field, check_table, plain, suggest, to_toml
 from mjatt.schema import field as schema_field
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_from_dict", "to_toml", "parse_override"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_from_dict", "scenario_from_toml", "to_toml",
+           "parse_override"]
 
 
 
@@ -61,7 +62,8 @@ TOP = {
     # a file without `vehicle` is a satellite scenario: the project's first vehicle, kept so that older
     # scenario files still mean what they meant
     "vehicle": ("str", "satellite", "a registered vehicle (mjatt list) or one of its aliases"),
-    "model": ("str", None, "shipped model name or MJCF path (default: the vehicle's own)"),
+    "model": ("str", None, "shipped model name or MJCF path, relative to the scenario file (--set: to the "
+              "working directory); default: the vehicle's own"),
     "duration": ("pos", 200.0, "simulated time [s]"),
     "control_rate": ("pos", 100.0, "controller sample rate [Hz]"),
     "seed": ("int", 0, "master seed"),
@@ -164,6 +166,22 @@ def load_scenario(name_or_path: str | Path, overrides: list[str] | tuple[str, ..
     return scenario_from_dict(data, source=str(path))
 
 
+def scenario_from_toml(text: str, source: str, overrides: list[str] | tuple[str, ...] = (),
+                       controller: str | None = None) -> Scenario:
+    """A resolved scenario's TOML (e.g. a recording's ``/scenario``) with overrides, validated as
+    :func:`load_scenario` does; ``source`` names the text in errors."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{source}: not valid TOML: {e}") from None
+    if controller is not None:
+        data["controller"] = {"name": controller}
+    for item in overrides:
+        key, value = parse_override(item, source)
+        _set_path(data, key, value, source)
+    return scenario_from_dict(data, source=source)
+
+
 def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: Path | None = None) -> tuple[dict, Path]:
     """The raw table of a scenario file with its ``extends`` chain merged in (base first)."""
     candidate = Path(name_or_path)
@@ -184,6 +202,7 @@ def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: P
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    _resolve_paths(data, path)
     base = data.pop("extends", None)
     if base is None:
         return data, path
@@ -191,6 +210,33 @@ def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: P
         raise ScenarioError(f"{path}: extends = {base!r} is not allowed: expected a scenario name or path")
     parent, _ = _read_table(base, chain + (str(path.resolve()),), relative_to=path.parent)
     return _merge(parent, data), path
+
+
+#: keys of a scenario file that name files; a relative path is relative to the file's own folder
+PATH_KEYS = ("model",)
+
+
+def _resolve_paths(data: dict, path: Path) -> None:
+    """Each :data:`PATH_KEYS` value of the file ``path`` made independent of the working directory: a
+    relative path becomes ``path.parent / value``; a shipped name (no folder, not a file there) stays."""
+    from mjatt.resources import model_names
+
+    for key in PATH_KEYS:
+        value = data.get(key)
+        if not isinstance(value, str) or not value or Path(value).is_absolute():
+            continue
+        beside = path.parent / value
+        if beside.is_file():
+            data[key] = str(beside)
+            continue
+        v = Path(value)
+        if v.parent == Path(".") and (v.stem if v.suffix == ".xml" else v.name) in model_names():
+            continue  # a shipped (or plug-in) model's name
+        hint = (" (there is one relative to the working directory, but a scenario file's paths are relative to "
+                "its own folder: write the path from there, or an absolute one)" if v.is_file() else "")
+        raise ScenarioError(f"{path}: {key} = {value!r}: no file {str(beside)!r}{hint}; expected a shipped model "
+                            f"({', '.join(model_names())}) or an MJCF path relative to the scenario's folder "
+                            f"{str(path.parent)!r}")
 
 
 def _merge(base: dict, over: dict) -> dict:

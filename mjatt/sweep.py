@@ -95,6 +95,7 @@ from typing import Any
 import numpy as np
 
 from mjatt.errors import ParamError, ScenarioError
+from mjatt.progress import status
 from mjatt.scenario import load_scenario
 from mjatt.schema import Field, plain, suggest, toml_value
 
@@ -1015,6 +1016,7 @@ class _Bar:
         self.shown = False
 
     def update(self, done: int, failed: int, force: bool = False) -> None:
+        status(f"{done}/{self.total} cases" + (f", {failed} failed" if failed else ""))  # the heartbeat's line
         if not self.enabled:
             return
         now = time.perf_counter()

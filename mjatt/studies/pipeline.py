@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
+from mjatt.progress import status
 from mjatt.studies.report import NO_MATPLOTLIB, FigureSaver, clean
 
 __all__ = ["Case", "Context", "Study", "run_case", "run_study"]
@@ -121,6 +122,7 @@ def _run_all(study: Study, ctx: Context, workers: int) -> dict[str, dict]:
 
     def note(n, rec):
         runs[rec["id"]] = rec
+        status(f"{n}/{len(plan)} runs done, the last {rec['id']} ({rec['status']})")  # the heartbeat's line
         if ctx.show:
             extra = study.progress(rec) if rec["metrics"] else rec["message"]
             sys.stderr.write(f"[{n}/{len(plan)}] {rec['id']:28s} {rec['scenario']} "

@@ -193,8 +193,23 @@ class FreeBodyAdapter:
         i = mujoco.mj_name2id(self.model, kind, self.prefix + name)
         if i < 0:
             noun = kind.name.removeprefix("mjOBJ_").lower()
-            raise self.fail(f"no {noun} named {self.prefix + name!r} (the {self.vehicle} needs it; see docs/models.md)")
+            raise self.fail(f"no {noun} named {self.prefix + name!r} (the {self.vehicle} needs it; see docs/models.md)"
+                            + (self._other_vehicle() if kind == mujoco.mjtObj.mjOBJ_BODY else ""))
         return i
+
+    def _other_vehicle(self) -> str:
+        """A hint when the model is another registered vehicle's (it has that vehicle's body)."""
+        import mujoco
+
+        from mjatt import vehicles
+
+        for v in vehicles.registry().values():
+            body = getattr(v.adapter_cls, "BODY", "")
+            if v.name != self.vehicle and body and mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY,
+                                                                     self.prefix + body) >= 0:
+                return (f"; this is a {v.name} model (it has body {self.prefix + body!r}): a {self.vehicle} "
+                        f"scenario needs a {self.vehicle} model, e.g. model = {vehicles.get(self.vehicle).model!r}")
+        return ""
 
     def actuators(self, names) -> np.ndarray:
         import mujoco

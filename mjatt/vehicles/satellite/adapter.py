@@ -62,8 +62,11 @@ class SatelliteAdapter(FreeBodyAdapter):
         self.wheel_qpos = np.array([model.jnt_qposadr[j] for j in joints])
         self.wheel_qvel = np.array([model.jnt_dofadr[j] for j in joints])
         axes = np.array([model.jnt_axis[j] for j in joints])
-        if not np.allclose(axes, np.eye(3)):
-            raise self.fail(f"wheel axes must be the bus x, y, z axes, got {axes.tolist()}")
+        for name, axis, want in zip(WHEELS, axes, np.eye(3)):
+            if not np.allclose(axis, want):
+                raise self.fail(f"joint {self.prefix + name!r} has axis ({', '.join(f'{a:.6g}' for a in axis)}); "
+                                f"expected the bus {name[-1]} axis, axis=\"{' '.join(f'{a:g}' for a in want)}\" "
+                                "(in a wheel body that is not rotated relative to the bus)")
         wheel_bodies = [model.jnt_bodyid[j] for j in joints]
         for b in wheel_bodies:
             if model.body_parentid[b] != bus or not np.allclose(model.body_iquat[b], [1, 0, 0, 0]):
@@ -72,9 +75,12 @@ class SatelliteAdapter(FreeBodyAdapter):
         self.spin_inertia = np.array([model.body_inertia[b][i] for i, b in enumerate(wheel_bodies)])
         self.wheel_act = self.actuators(WHEELS)
         lag_types = (mujoco.mjtDyn.mjDYN_FILTER, mujoco.mjtDyn.mjDYN_FILTEREXACT)
-        if not np.all(np.isin(model.actuator_dyntype[self.wheel_act], lag_types)):
-            raise self.fail("wheel actuators need a first-order lag: dyntype='filter' (exact to RK4 order "
-                            "under integrator='RK4') or 'filterexact' (exact under Euler/implicit)")
+        for name, a in zip(WHEELS, self.wheel_act):
+            if int(model.actuator_dyntype[a]) not in {int(t) for t in lag_types}:
+                dyn = mujoco.mjtDyn(int(model.actuator_dyntype[a])).name.removeprefix("mjDYN_").lower()
+                raise self.fail(f"actuator {self.prefix + name!r} has dyntype={dyn!r}; a wheel actuator needs a "
+                                "first-order lag: dyntype='filter' (exact to RK4 order under integrator='RK4') or "
+                                "'filterexact' (exact under Euler/implicit), dynprm = tau_w [s]")
         self.act_adr = np.array([model.actuator_actadr[a] for a in self.wheel_act])
         self.dist_act = self.actuators(DISTURBANCES)
         self.wheel_tau = model.actuator_dynprm[self.wheel_act, 0].copy()

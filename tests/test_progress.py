@@ -1,0 +1,61 @@
+"""Long commands say they are alive when stderr is not a terminal: a plain line every few seconds."""
+
+import io
+import os
+import re
+import subprocess
+import time
+
+from mjatt.progress import Heartbeat, status
+
+
+class _Pipe(io.StringIO):
+    def isatty(self):
+        return False
+
+
+class _Tty(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_heartbeat_writes_lines_with_the_status():
+    out = _Pipe()
+    with Heartbeat("compare demo", every=0.05, stream=out):
+        status("run 1 of 2")
+        time.sleep(0.3)
+        status("run 2 of 2")
+        time.sleep(0.3)
+    lines = out.getvalue().splitlines()
+    assert len(lines) >= 4, lines
+    assert all(re.fullmatch(r"mjatt compare demo: \d+ s elapsed( — run [12] of 2)?", line) for line in lines), lines
+    assert any(line.endswith("run 1 of 2") for line in lines) and lines[-1].endswith("run 2 of 2")
+    n = len(lines)
+    time.sleep(0.2)
+    assert len(out.getvalue().splitlines()) == n  # nothing after the block ends
+
+
+def test_heartbeat_is_quiet_on_a_terminal_unless_asked():
+    tty = _Tty()
+    with Heartbeat("sweep x", every=0.05, stream=tty):
+        time.sleep(0.2)
+    assert tty.getvalue() == ""
+    with Heartbeat("crosscheck x", every=0.05, stream=tty, enabled=True):
+        time.sleep(0.2)
+    assert tty.getvalue().startswith("mjatt crosscheck x: ")
+
+
+def test_sweep_reports_progress_on_a_pipe(mjatt_cmd, tmp_path):
+    """The real command, stderr a pipe: heartbeat lines with the case count; stdout is the summary alone."""
+    spec = tmp_path / "hb.toml"
+    spec.write_text('name = "hb"\nbase = "satellite-pd"\ncases = 4\nseed = 1\noverrides = ["duration=20"]\n'
+                    'backend = "serial"\n[dispersions]\nattitude = { kind = "uniform" }\n')
+    env = dict(os.environ, MJATT_PROGRESS_EVERY="0.2")
+    p = subprocess.run(mjatt_cmd + ["sweep", str(spec), "--out", str(tmp_path / "out")], capture_output=True,
+                       text=True, env=env, timeout=600)
+    assert p.returncode == 0, p.stderr
+    lines = p.stderr.splitlines()
+    assert len(lines) >= 2, p.stderr
+    assert all(re.fullmatch(r"mjatt sweep hb: \d+ s elapsed( — \d/4 cases)?", line) for line in lines), lines
+    assert any(line.endswith("/4 cases") for line in lines)
+    assert "mjatt sweep" not in p.stdout and p.stdout.startswith("sweep hb: 4 of 4 cases")
