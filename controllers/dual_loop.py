@@ -47,12 +47,13 @@ The paper's eq 12 has a switching term; the linear term K s and the boundary lay
 formula.  A PD on the Euler error applied straight as body torque, u = −Kp e − Kd ė (``form = "euler"``),
 is wrong-axis feedback: at Θ = 0, R⁻¹ = [[1, 0, 0], [0, 0, 1], [0, 1, 0]] — the yaw error e₂ is a rotation
 about body z (axis 3), the pitch error e₃ one about body y — so the yaw torque goes to the pitch axis and
-vice versa; the spec reports that it diverged.  The default ``form = "rate"`` maps the errors to the body
+vice versa, and it diverges (measured: ``mjatt run dual-loop-pd --set controller.form=euler`` stops at
+t = 0.77 s with |ω| beyond 5 rad/s).  The default ``form = "rate"`` maps the errors to the body
 frame first::
 
     u = −Kp R(Θ)⁻¹ e − Kd (ω − R(Θ)⁻¹ Θ̇_d)
 
-(no model, no feedforward), which the spec found stable.
+(no model, no feedforward), which completes the same run (``mjatt run dual-loop-pd``).
 
 J in every law is the controller's nominal inertia (``inertia`` diagonal, ``inertia_products`` =
 (J23, J13, J12)), not the plant's.  References with :meth:`euler` (``euler_cosine``) give Θ_d, Θ̇_d, Θ̈_d
@@ -199,8 +200,8 @@ class _EulerLaw(DeclaredParams):
 class DualLoopISMC(_EulerLaw):
     """Dual-loop integral SMC (eq 15–25): outer s1 = e + C1∫e, ω_c = R⁻¹(Θ̇_d − C1 e − k1 s1); inner
     s2 = ω̃ + C2∫ω̃, u = ω×(Jω + h_w) + J(ω̇_c − C2 ω̃ − k2 s2 − η sat(s2/Δ)).  ω̇_c analytic, integrals by
-    the trapezoid rule.  Defaults: the spec's reconstruction (C1 = 2, k1 = 3, C2 = 10, k2 = 20, η = 1,
-    Δ = 0.05) — RECONSTRUCTION (ours), the paper's Table 1 values were lost."""
+    the trapezoid rule.  Defaults (C1 = 2, k1 = 3, C2 = 10, k2 = 20, η = 1, Δ = 0.05) — RECONSTRUCTION (ours): the
+    paper's Table 1 values were lost; these follow its rule that the inner loop is the faster one."""
 
     TELEMETRY = {"omega_c": 3, "s1": 3, "s2": 3, **_EULER_TELEMETRY}
     PARAMS = {
@@ -264,7 +265,8 @@ class EulerSMC(_EulerLaw):
 class EulerRatePD(_EulerLaw):
     """PD comparison law.  ``form = "rate"`` (default): u = −Kp R(Θ)⁻¹ e − Kd (ω − R(Θ)⁻¹ Θ̇_d);
     ``form = "euler"``: u = −Kp e − Kd ė straight as body torque (wrong axes; kept to show that it fails).
-    Defaults Kp = 200 N m/rad, Kd = 100 N m s/rad (the spec's stable set; RECONSTRUCTION, ours)."""
+    Defaults Kp = 200 N m/rad, Kd = 100 N m s/rad (RECONSTRUCTION, ours: the paper prints no PD gains;
+    with these the rate form is stable on dual-loop-pd)."""
 
     USES_MODEL = False
     PARAMS = {

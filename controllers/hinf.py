@@ -90,10 +90,11 @@ __all__ = [
     "paper_quaternion", "hinf_law", "RECONSTRUCTED_INERTIA", "DECODED",
 ]
 
-#: RECONSTRUCTION (ours, spec §B): ROCSAT-3-like ~60 kg disc-shaped microsatellite, J = diag(4, 4, 7) kg m².
+#: RECONSTRUCTION (ours): ROCSAT-3-like ~60 kg disc-shaped microsatellite, J = diag(4, 4, 7) kg m².
 #: The paper's matrix did not survive extraction.
 RECONSTRUCTED_INERTIA = (4.0, 4.0, 7.0)
-#: Decoded design values (spec §B; medium confidence for γ, a, b1, b2; ρ, ρ1, ρ2 low confidence, 2 possible).
+#: Design values decoded from paper 003's text, whose extraction lost every digit 1 and 2 (so a printed
+#: "80" may be 80, 180, ...): medium confidence for γ, a, b1, b2; ρ, ρ1, ρ2 low confidence (2 possible).
 DECODED = {"gamma": 8.0, "rho": 1.0, "rho1": 1.0, "rho2": 1.0, "a": 80.0, "b1": 20.0, "b2": 10.0}
 
 

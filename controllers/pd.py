@@ -4,7 +4,7 @@
 
 with q_e the vector part of q_er = q_s⁻¹ ⊗ q_r (eq 16), ω_e = ω_r − ω_s, and T the desired body
 torque.  K_P = diag(Kp_i); K_D = diag(Kp_i · Kd_i) — the thesis's per-axis PD G_c = Kp (1 + Kd s)
-(eq 17) written with the products, which is how the spec lists them:
+(eq 17) written with the products:
 K_P = diag(16.6086, 20.9914, 43.3096), K_D = diag(99.0545, 149.493, 196.867).
 
 Departure from the printed text: q_er is taken with a non-negative scalar part (short-way error,

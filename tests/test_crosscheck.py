@@ -1,4 +1,4 @@
-"""Analytic cross-check of the satellite (issue "spine" §6): MuJoCo vs thesis eq 11 integrated by scipy.
+"""Analytic cross-check of the satellite (the targets in mjatt.vehicles.satellite.crosscheck.TARGETS): MuJoCo vs thesis eq 11 integrated by scipy.
 
 The analytic model is first checked on its own against closed forms, then against MuJoCo.
 """

@@ -230,3 +230,20 @@ def test_satellite_example_runs_and_slows_the_slew(tmp_path):
     assert custom["control_effort"] > 1.2 * shipped["control_effort"]
     assert custom["peak_torque"] == pytest.approx(shipped["peak_torque"], rel=1e-9)  # "the same"
 
+
+
+def test_minimal_satellite_flies_like_the_shipped_one(tmp_path):
+    """The doc's minimal model (only the contract's elements) gives the shipped model's metrics bit for bit,
+    through the command the doc prints and with the wheel limit enforced."""
+    from mjatt.models import load_model
+    from mjatt.runner import simulate
+    from mjatt.scenario import load_scenario
+
+    (tmp_path / "min_sat.xml").write_text(_block("satellite/minimal"), encoding="utf-8")
+    argv = shlex.split(_block("satellite/minimal-run"))
+    assert argv[:3] == ["mjatt", "run", "satellite-pd"] and "model=min_sat.xml" in argv, argv
+    assert _mjatt_run(argv[1:], tmp_path) == _mjatt_run(["run", "satellite-pd"], tmp_path)
+    minimal = load_model(tmp_path / "min_sat.xml")
+    assert minimal.ngeom == 0 and minimal.nbody == 5
+    sc = load_scenario("satellite-pd-saturation", overrides=["duration=20"])
+    assert simulate(sc, model=minimal).metrics == simulate(sc).metrics

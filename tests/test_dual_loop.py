@@ -59,7 +59,7 @@ def test_quat_euler_round_trip():
 
 
 def test_R_against_finite_difference_rotation():
-    """Θ̇ = R(Θ) ω (paper eq 4–5, the spec's matrix) against Θ of the rotation propagated by ω."""
+    """Θ̇ = R(Θ) ω (paper eq 4–5, R(Θ) of mjatt/euler.py) against Θ of the rotation propagated by ω."""
     h = 1e-6
     for e in _rand_euler(50):
         w = RNG.normal(size=3)

@@ -1,5 +1,5 @@
 """Winged-cone hypersonic vehicle (paper 004): aerodynamics against an independent transcription of the
-spec's polynomials, frame and sign conventions, the per-run passive callback (install/remove, also on
+Keshmiri polynomials (aero.py), frame and sign conventions, the per-run passive callback (install/remove, also on
 errors), the NDO test of eq 51, the PPF transformation and the adaptive-scaling logic, the laws under the
 runner, and the MuJoCo-vs-analytic cross-check targets."""
 

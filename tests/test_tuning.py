@@ -58,7 +58,7 @@ def test_plant_is_the_quaternion_output_lagged_double_integrator():
 def test_kp_reproduces_the_thesis_within_half_a_percent(design):
     for a, kp_thesis, kp_spec in zip(design["axes"], THESIS_KP, (16.619, 20.962, 43.186)):
         assert abs(a["kp"] / kp_thesis - 1) < 0.005, a["axis"]
-        assert a["kp"] == pytest.approx(kp_spec, abs=6e-4)  # the spec's figures
+        assert a["kp"] == pytest.approx(kp_spec, abs=6e-4)  # the crossover magnitude condition evaluated independently of this code
         assert a["K_D"] == pytest.approx(a["kp"] * a["kd"], rel=1e-15)  # K_D is the product
         assert abs(a["rel_diff"]["kp"]) < 0.005 and abs(a["rel_diff"]["K_D"]) < 0.005
 

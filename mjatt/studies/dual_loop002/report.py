@@ -123,7 +123,7 @@ def _sec_setup(w, facts) -> None:
         ["single-loop SMC", f"Λ = {smc['lam']}, K = {smc['k']}, η = {smc['eta']}, Δ = {smc['delta']}",
          "ours: nominal error poles −2, −3 as the dual-loop outer loop; η, Δ as the inner loop"],
         ["PD", f"u = −Kp R⁻¹ e − Kd (ω − R⁻¹ Θ̇_d), Kp = {pd['kp']}, Kd = {pd['kd']}",
-         "RECONSTRUCTION (ours): the paper's PD [46] is not printed; the spec's stable rate-space form"],
+         "RECONSTRUCTION (ours): the paper's PD [46] is not printed; our rate-space form (stable here; the Euler-error form diverges)"],
         ["duration", f"{recon['duration']:g} s", "RECONSTRUCTION (ours)"],
         ["control rate", f"{recon['control_rate']:g} Hz (physics 1 ms RK4)", "ours (the paper: continuous Simulink)"],
         ["actuator", f"3 reaction wheels, first-order lag τ_w = {recon['wheel_tau']:g} s",

@@ -79,7 +79,7 @@ def _sec_reconstructions(w, facts) -> None:
       "x; the others are set to 0.\n"
       "- **Weights** ρ = ρ1 = ρ2 = 1 (decoded, low confidence); ρ = 2 is run as the alternative reading. "
       "γ = 8, a = 80, b1 = 20, b2 = 10 are decoded (medium confidence: any could have lost a 1 or 2).\n"
-      "- **Orbit**: 400 km circular parking orbit, n = 1.1314e-3 rad/s (the paper's orbit; n from the spec); "
+      "- **Orbit**: 400 km circular parking orbit, n = 1.1314e-3 rad/s (the paper's orbit; n = √(μ/r³), r = 6378 + 400 km); "
       "geometry ours: at t = 0 the nadir is world −z, the orbit normal world +y, target attitude = identity "
       "(the local orbit frame at t = 0, held inertially fixed). Gravity gradient T_gg = 3n² ĉ × (Jĉ).\n"
       f"- **Duration** {dur:g} s (shipped 150 s: the specification's 100 s plus 50 s to show the response stays "
@@ -198,7 +198,7 @@ def _sec_saturation(w, facts) -> None:
             f"{_f(m['last_sat'], 3)} s)" for lbl, m in over) + ". The limit clips only the first instants of the "
             "slew (the ε term at full error, before the rate term builds up); the difference it makes to the "
             "settling times and ∫|u| is the shipped-vs-unlimited difference above. At ρ = 1 a 60° slew asks for "
-            "≈ 3–5 N m; the spec's ±1 N m would be met without clipping only by ρ = 2 (or a smaller slew), "
+            "≈ 3–5 N m; the paper's ±1 N m specification would be met without clipping only by ρ = 2 (or a smaller slew), "
             "which is some evidence for the ρ = 2 reading.\n")
     within = [lbl for lbl, m in sat_rows if m["demand_within_limit"]]
     if within:

@@ -9,7 +9,7 @@ Per axis the design plant is the quaternion-output, wheel-lagged double integrat
 
     G_i(s) = 1 / (2 J_i s² (τ_w s + 1)),      J = diag(50, 75, 100) kg m²,  τ_w = 0.1 s
 
-(the spec's reading; ``1/(J s²)`` doubles the loop gain and without the lag the isodamping
+(our reading of the thesis's plant, the one that reproduces its gains; ``1/(J s²)`` doubles the loop gain and without the lag the isodamping
 condition has no solution).  The thesis's three frequency-domain specifications are::
 
     Arg[G(jω_gc) G_c(jω_gc)] + π < φ_m                       (eq 13, φ_m an *upper* limit)

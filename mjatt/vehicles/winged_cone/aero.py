@@ -22,7 +22,7 @@ Frames
 
 Aerodynamics
 ------------
-The Keshmiri hypersonic polynomials (:func:`coefficients`, every coefficient of the spec in full,
+The Keshmiri hypersonic polynomials (:func:`coefficients`, every coefficient of the database in full,
 float64, not simplified), arguments ``alpha_deg`` = the polynomials' α argument (see α scale below),
 deflections in **degrees**, β in **radians**, rates non-dimensionalised with b/2V, c/2V.  Positive
 elevon = trailing edge up (C_Lδ < 0, C_mδ > 0); U = (δe, δa, δr) = (left elevon, right elevon, rudder):
@@ -197,9 +197,9 @@ PART_NAMES = ("CLa", "CL_RE", "CL_LE", "CDa", "CD_RE", "CD_LE", "CD_RUD", "CYb",
 
 def coefficient_parts(alpha_deg: float, M: float, le_deg: float = 0.0, re_deg: float = 0.0,
                       rud_deg: float = 0.0) -> dict[str, float]:
-    """Every named polynomial of the spec at (A, M, LE, RE, RUD): CLa, CL_RE, CL_LE, CDa, …, Cnr.
+    """Every named polynomial of the database at (A, M, LE, RE, RUD): CLa, CL_RE, CL_LE, CDa, …, Cnr.
 
-    CYb, Clb, Cnb are per radian of β; the *_LE entries of CY, Cl, Cn carry the spec's leading minus.
+    CYb, Clb, Cnb are per radian of β; the *_LE entries of CY, Cl, Cn carry the database's leading minus.
     """
     return dict(zip(PART_NAMES, _parts(float(alpha_deg), float(M), le_deg, re_deg, float(rud_deg))))
 
@@ -290,7 +290,7 @@ class Coefficients:
 
 def coefficients(alpha_deg: float, M: float, beta: float, de_deg: float = 0.0, da_deg: float = 0.0,
                  dr_deg: float = 0.0, p_hat: float = 0.0, q_hat: float = 0.0, r_hat: float = 0.0) -> Coefficients:
-    """C_L, C_D, C_Y, C_l, C_m, C_n of the spec's composition.
+    """C_L, C_D, C_Y, C_l, C_m, C_n of the database's composition (how paper 004 sums the parts).
 
     Args:
         alpha_deg: the polynomials' α argument A (= alpha_scale · α[rad]).

@@ -162,7 +162,7 @@ if AVAILABLE:
 
     @numba.njit(cache=True)
     def coefficients(A, M, beta, le, re, rud, ph, qh, rh):
-        """aero.coefficients: the spec's composition of the parts (same order of the sums)."""
+        """aero.coefficients: the database's composition of the parts (same order of the sums)."""
         (CLa, CL_RE, CL_LE, CDa, CD_RE, CD_LE, CD_RUD, CYb, CY_RE, CY_LE, CY_RUD, Clb, Cl_RE, Cl_LE, Cl_RUD,
          Clp, Clr, Cma, Cm_RE, Cm_LE, Cm_RUD, Cmq, Cnb, Cn_RE, Cn_LE, Cn_RUD, Cnp, Cnr) = parts(A, M, le, re, rud)
         return (CLa + CL_RE + CL_LE,
