@@ -37,7 +37,7 @@ import mujoco
 import numpy as np
 
 from mjatt import vehicles
-from mjatt.errors import ModelLoadError, ResourceError, ScenarioError
+from mjatt.errors import ModelError, ModelLoadError, ResourceError, ScenarioError
 from mjatt.resources import model_path, scenes_dir
 from mjatt.runner import RunResult, VehicleRun, apply_plant, control_steps, run_loop
 from mjatt.scenario import check_value, load_scenario
@@ -198,7 +198,10 @@ def simulate_scene(scene: Scene, out=None, progress: bool | None = None) -> Scen
     members = []
     for v in scene.vehicles:
         sc = v["scenario"]
-        adapter = vehicles.adapter(sc.vehicle)(model, prefix=f"{v['name']}/", name=v["name"])
+        try:
+            adapter = vehicles.adapter(sc.vehicle)(model, prefix=f"{v['name']}/", name=v["name"])
+        except ModelError as e:  # name the scene file, the vehicle and its model file
+            raise ModelError(f"{scene.source}: vehicle {v['name']!r}: model = {sc.model!r}: {e}") from None
         adapter.set_saturation(sc.saturation)
         apply_plant(sc, adapter)
         members.append((sc, adapter))

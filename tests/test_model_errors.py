@@ -118,3 +118,16 @@ def test_docs_quote_the_messages(case):
     doc = (Path(__file__).resolve().parent.parent / "docs" / "models.md").read_text(encoding="utf-8")
     quoted = [re.escape(q).replace(r"\(\.\.\.\)", r"\(.*\)") for q in re.findall(r"^\* `([^`]+)`", doc, re.M)]
     assert any(re.fullmatch(q, str(err.value)) for q in quoted), str(err.value)
+
+
+def test_scene_model_error_names_the_scene_and_the_vehicle(mjatt_cmd, tmp_path):
+    (tmp_path / "my.xml").write_text(_edited("satellite", _drop_actuator("disturbance_z")), encoding="utf-8")
+    scene = tmp_path / "two.toml"
+    scene.write_text('name = "two"\nduration = 1.0\ncontrol_rate = 100.0\n'
+                     f'[[vehicles]]\nname = "a"\nscenario = "satellite-pd"\nset = [\'model="{tmp_path / "my.xml"}"\']\n'
+                     '[[vehicles]]\nname = "b"\nscenario = "satellite-pd"\nposition = [5.0, 0.0, 0.0]\n')
+    p = subprocess.run(mjatt_cmd + ["scene", str(scene), "--out", str(tmp_path / "x.rrd")],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    line = _one_line_exit_2(p)
+    assert line.startswith(f"mjatt: error: {scene}: vehicle 'a': model = '{tmp_path / 'my.xml'}': "
+                           "satellite model: no actuator named 'a/disturbance_z'"), line

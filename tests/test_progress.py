@@ -59,3 +59,40 @@ def test_sweep_reports_progress_on_a_pipe(mjatt_cmd, tmp_path):
     assert all(re.fullmatch(r"mjatt sweep hb: \d+ s elapsed( — \d/4 cases)?", line) for line in lines), lines
     assert any(line.endswith("/4 cases") for line in lines)
     assert "mjatt sweep" not in p.stdout and p.stdout.startswith("sweep hb: 4 of 4 cases")
+
+
+def _slow(seconds, result):
+    def work(*args, **kwargs):
+        status("working")
+        time.sleep(seconds)
+        return result
+    return work
+
+
+def test_crosscheck_and_compare_beat_on_a_pipe(monkeypatch, capsys, tmp_path):
+    """The CLI wraps crosscheck and compare in a heartbeat (their work replaced here by a 0.6 s stand-in;
+    the real commands take minutes)."""
+    import importlib
+
+    from mjatt import cli, vehicles
+    from mjatt.studies import REGISTRY
+
+    monkeypatch.setenv("MJATT_PROGRESS_EVERY", "0.1")
+    sat = vehicles.get("satellite")
+    for field, fake in (("crosscheck", _slow(0.6, {"passed": True})), ("crosscheck_format", lambda r: "table")):
+        module, attr = getattr(sat, field).split(":")
+        monkeypatch.setattr(importlib.import_module(module), attr, fake)
+    assert cli.main(["crosscheck", "satellite"]) == 0
+    out = capsys.readouterr()
+    assert out.out == "table\n"
+    beats = out.err.splitlines()
+    assert len(beats) >= 3 and all(re.fullmatch(r"mjatt crosscheck satellite: \d+ s elapsed — working", b)
+                                   for b in beats), beats
+
+    study = REGISTRY["hinf"]
+    monkeypatch.setattr(importlib.import_module(study.module), study.run_function, _slow(0.6, {}))
+    monkeypatch.setattr(importlib.import_module(study.module), study.format_function, lambda r: "report")
+    assert cli.main(["compare", "hinf", "--out", str(tmp_path / "c"), "--no-record"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    beats = [line for line in err if line.startswith("mjatt compare hinf: ")]
+    assert len(beats) >= 3 and all(b.endswith("s elapsed — working") for b in beats), err
