@@ -409,6 +409,12 @@ def _cmd_inspect(args) -> int:
     print(f"duration {rec.duration:g} s, {len(rec.times)} samples, {kind}")
     print("\nscenario:")
     print("  " + rec.scenario_toml.strip().replace("\n", "\n  "))
+    from mjatt.recording import MODEL_ENTITY
+
+    text = rec.documents.get(MODEL_ENTITY)
+    print(f"\nmodel: the MJCF the run compiled, {len(text.splitlines())} lines at {MODEL_ENTITY} "
+          f"(mjatt inspect {args.file} --model; mjatt run --from {args.file})" if text is not None
+          else "\nmodel: not embedded (a scene, or a recording of an older mjatt)")
     print("\nentities:")
     for e in rec.entities:
         print(f"  {e}")

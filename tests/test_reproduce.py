@@ -107,6 +107,8 @@ def test_run_from_recording_reproduces_bit_for_bit(mjatt_cmd, tmp_path):
     assert first.returncode == 0, first.stderr
     shown = run(mjatt_cmd, "inspect", str(tmp_path / "a.rrd"), "--model", cwd=tmp_path)
     assert shown.returncode == 0 and shown.stdout == (tmp_path / "case" / "models" / "my_sat.xml").read_text()
+    summary = run(mjatt_cmd, "inspect", str(tmp_path / "a.rrd"), cwd=tmp_path).stdout
+    assert f"model: the MJCF the run compiled, {len(shown.stdout.splitlines())} lines at /model" in summary
     for f in (scenario, tmp_path / "case" / "models" / "my_sat.xml"):
         f.unlink()  # the recording alone from here on
     again = run(mjatt_cmd, "run", "--from", str(tmp_path / "a.rrd"), "--out", str(tmp_path / "b.rrd"), "--json",
