@@ -141,9 +141,16 @@ def test_viewer_hint_commands_exist(mjatt_cmd, tmp_path):
     commands = [shlex.split(line.split(":", 1)[1].split("(")[0]) for line in p.stdout.splitlines()
                 if line.startswith(("open it with:", "headless:", "read it back:"))]
     assert len(commands) == 3, p.stdout
-    for argv in commands:
-        assert Path(argv[0]).is_file(), argv
+    import shutil
+    import sys
+
+    for argv, name in zip(commands, ("rerun", "rerun", "mjatt")):
+        beside = Path(sys.executable).parent / name  # a venv's, used when it is there, whatever PATH says
+        assert argv[0] == (str(beside) if beside.is_file() else name), argv
         assert argv[-1] == "a.rrd"
     assert "port 9876" in p.stdout and "--new" in p.stdout
-    rerun_help = subprocess.run([commands[0][0], "--help"], capture_output=True, text=True, timeout=60).stdout
+    rerun = shutil.which(commands[0][0])
+    if rerun is None:
+        pytest.skip("no rerun executable next to this interpreter or on PATH")
+    rerun_help = subprocess.run([rerun, "--help"], capture_output=True, text=True, timeout=60).stdout
     assert "--serve-web" in commands[1] and "--serve-web" in rerun_help and "--new" in rerun_help
