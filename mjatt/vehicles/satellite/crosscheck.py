@@ -8,7 +8,7 @@ disturbance table and limits, and with J and τ_w taken from the compiled MJCF t
 * ``closed_loop_pd``: the shipped scenario ``satellite-pd`` (thesis PD law, eq 18).
 
 Per case: max over the samples of |ω_mj − ω_an| [rad/s], of the angle of q_mj⁻¹ ⊗ q_an [rad] and of
-|h_w,mj − h_w,an| [N m s], against the targets in :data:`TARGETS`.  The CLI lives elsewhere; the
+|h_w,mj − h_w,an| [N m s], against the targets of issue "spine" §6.  The CLI lives elsewhere; the
 result is a plain JSON-serialisable dict.
 
 Each case also records MuJoCo's integrator, timestep and the wheel lag's ``dyntype``, because they
