@@ -6,7 +6,7 @@
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
                            [--record] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json]
-    mjatt crosscheck VEHICLE [--json]          (every vehicle with an analytic model: mjatt list)
+    mjatt crosscheck VEHICLE [--perturb KEY=VALUE] [--json]   (every vehicle with an analytic model: mjatt list)
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
                          [--duration S] [--json]
@@ -77,6 +77,9 @@ def _parser() -> argparse.ArgumentParser:
 
     cc = sub.add_parser("crosscheck", help="compare the MuJoCo model with the analytic model")
     cc.add_argument("vehicle", help="vehicle to check (every vehicle with an analytic model; mjatt list)")
+    cc.add_argument("--perturb", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scenario override applied to the MuJoCo side only (a deliberate modelling error the "
+                         "cross-check must catch), e.g. plant.aero_offsets=[0,0,0,0,1.92e-3,0]; repeatable")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -364,7 +367,8 @@ def _cmd_crosscheck(args) -> int:
         raise BadInput(f"crosscheck: {e}") from None
     if vehicle.crosscheck is None:
         raise BadInput(f"crosscheck: vehicle {vehicle.name!r} has no analytic model; allowed: {', '.join(checkable)}")
-    result = vehicle.get("crosscheck")()
+    check = vehicle.get("crosscheck")
+    result = check(perturb=list(args.perturb)) if args.perturb else check()
     print(json.dumps(_jsonable(result), indent=2) if args.json else vehicle.get("crosscheck_format")(result))
     return 0 if result.get("passed", True) else 1
 

@@ -178,6 +178,7 @@ SHORT = {
     "nonneg": Field("float", low=0.0),
     "vec2": Field("vec", size=2),
     "vec3": Field("vec", size=3),
+    "vec6": Field("vec", size=6),
     "vec3pos": Field("vec", size=3, low=0.0, strict_low=True),
     "vec3nonneg": Field("vec", size=3, low=0.0),
     "vec4nonneg": Field("vec", size=4, low=0.0),

@@ -30,33 +30,34 @@ def _run(name, *overrides, out=None):
 
 # ---- cross-check -------------------------------------------------------------------------------------------
 
-def _within_targets(row):
-    return {q: (row[f"max_{q}_diff"], tgt) for q, tgt in TARGETS.items() if not row[f"max_{q}_diff"] <= tgt}
+def _within_targets(row, case):
+    return {q: (row[f"max_{q}_diff"], tgt) for q, tgt in TARGETS[case].items() if not row[f"max_{q}_diff"] <= tgt}
 
 
 def test_crosscheck_open_loop_within_targets_and_detects_the_omega_lag():
     sc = open_loop_scenario(1.0)
     row = compare_crazyflie_engines(sc)
     print(f"\nopen loop 1 s: excursion {row['excursion']:.2f} m, tilt {row['max_tilt_deg']:.0f} deg; "
-          + ", ".join(f"{q} {row[f'max_{q}_diff']:.1e}" for q in TARGETS))
+          + ", ".join(f"{q} {row[f'max_{q}_diff']:.1e}" for q in TARGETS["open_loop"]))
     assert row["excursion"] > 0.5 and row["max_tilt_deg"] > 20  # the nonlinear terms are exercised
-    assert not _within_targets(row)
+    assert not _within_targets(row, "open_loop")
     assert row["disturbance_table_diff"] == 0.0 and row["samples"] == 1001
     # the targets separate integration error from a modelling difference: the paper's Ω lag
     om = compare_crazyflie_engines(sc, lag="omega")
-    assert om["max_pos_diff"] > 1e3 * TARGETS["pos"] and om["max_rate_diff"] > 1e2 * TARGETS["rate"]
+    tg = TARGETS["open_loop"]
+    assert om["max_pos_diff"] > 1e3 * tg["pos"] and om["max_rate_diff"] > 1e2 * tg["rate"]
 
 
 def test_crosscheck_pd_square_within_targets():
     """The shipped PD square, first 3 s (hover, then the first second of the first side; the CLI runs all 30 s)."""
     sc = load_scenario("crazyflie-pd-square", overrides=["duration=3.0"])
     row = compare_crazyflie_engines(sc)
-    print("\nPD square 3 s: " + ", ".join(f"{q} {row[f'max_{q}_diff']:.1e}" for q in TARGETS))
+    print("\nPD square 3 s: " + ", ".join(f"{q} {row[f'max_{q}_diff']:.1e}" for q in TARGETS["closed_loop_pd_square"]))
     assert row["excursion"] > 0.03
-    assert not _within_targets(row)
+    assert not _within_targets(row, "closed_loop_pd_square")
     assert row["params"]["thrust_limit"][1] == pytest.approx(0.14977, rel=1e-4)
     # the formatter takes a crosscheck_crazyflie-shaped result
-    row.update(targets=dict(TARGETS), failures=[], passed=True)
+    row.update(targets=dict(TARGETS["closed_loop_pd_square"]), failures=[], passed=True)
     text = format_crosscheck_crazyflie({"vehicle": "crazyflie", "passed": True, "targets": dict(TARGETS),
                                         "cases": {"closed_loop_pd_square": row}})
     assert "closed_loop_pd_square" in text and "overall: pass" in text
@@ -115,6 +116,10 @@ def test_noise_case_is_seeded():
 
 
 # ---- the measured claim outcomes (full-length runs, seed 0) -------------------------------------------------------
+# The thresholds below are REGRESSION PINS: they come from this project's own seed-0 runs (the measured
+# figures are in the comments), not from the paper, which prints no such numbers.  The independent check
+# beside them: the noise verdict is recomputed on another noise realisation (seed 1), so it is a property
+# of the laws, not of the one realisation the pins were read from.
 
 @pytest.fixture(scope="module")
 def measured():
@@ -135,7 +140,7 @@ def measured():
     return out
 
 
-def test_claim_pd_and_lqr_acceptable_without_disturbance(measured):
+def test_regression_pin_seed0_pd_and_lqr_acceptable_without_disturbance(measured):
     for law in ("pd", "lqr"):
         m = measured[f"{law}/square"]
         print(f"\n{law} square: RMS {m['rms_pos_error']:.4f} m, max {m['max_pos_error']:.4f} m")
@@ -144,7 +149,7 @@ def test_claim_pd_and_lqr_acceptable_without_disturbance(measured):
         assert m["time_saturated_any"] == 0.0
 
 
-def test_claim_smc_best_under_noise_holds_against_pd_only(measured):
+def test_regression_pin_seed0_smc_best_under_noise_holds_against_pd_only(measured):
     pd, smc, lqr = (measured[f"{k}/noise"]["rms_pos_error"] for k in ("pd", "smc", "lqr"))
     print(f"\nnoise seed 0 RMS: PD {pd:.4f}, SMC {smc:.4f}, LQR {lqr:.4f} m")
     assert smc < 0.3 * pd       # measured 0.045 vs 0.446: SMC far better than PD
@@ -152,7 +157,21 @@ def test_claim_smc_best_under_noise_holds_against_pd_only(measured):
     assert measured["lqr/noise"]["max_pos_error"] < measured["smc/noise"]["max_pos_error"]
 
 
-def test_pd_degradation_is_not_the_angle_clip(measured):
+def test_noise_verdict_is_the_same_on_another_noise_realisation():
+    """Independent of the seed-0 pins: seed 1 (measured: PD 0.291, SMC 0.037, LQR 0.028 m RMS) gives the same
+    order — SMC far better than PD, LQR better than SMC in RMS and in peak error."""
+    m = {}
+    for law in ("pd", "smc", "lqr"):
+        sc = load_scenario(f"crazyflie-{law}-square-noise", overrides=["seed=1"])
+        r = simulate(sc, progress=False)
+        assert r.status == "completed"
+        m[law] = run_metrics(r.times, r.signals, sc)
+    assert m["smc"]["rms_pos_error"] < 0.3 * m["pd"]["rms_pos_error"]
+    assert m["lqr"]["rms_pos_error"] < m["smc"]["rms_pos_error"]
+    assert m["lqr"]["max_pos_error"] < m["smc"]["max_pos_error"]
+
+
+def test_regression_pin_seed0_pd_degradation_is_not_the_angle_clip(measured):
     clip, noclip = measured["pd/noise"], measured["pd_noclip/noise"]
     print(f"\nPD noise: clip RMS {clip['rms_pos_error']:.3f} m ({clip['time_saturated_angle']:.2f} s clipped), "
           f"clip 1.5 rad {noclip['rms_pos_error']:.3f} m ({noclip['time_saturated_angle']:.2f} s)")

@@ -98,15 +98,15 @@ def result():
 
 def test_open_loop_meets_target(result):
     c = result["cases"]["open_loop"]
-    assert c["max_omega_diff"] <= TARGETS["open_loop"][0], c
-    assert c["max_angle_diff"] <= TARGETS["open_loop"][1], c
+    for q in ("omega", "angle", "h_w"):
+        assert c[f"max_{q}_diff"] <= TARGETS["open_loop"][q], c
     assert c["passed"]
 
 
 def test_closed_loop_pd_meets_target(result):
     c = result["cases"]["closed_loop_pd"]
-    assert c["max_omega_diff"] <= TARGETS["closed_loop_pd"][0], c
-    assert c["max_angle_diff"] <= TARGETS["closed_loop_pd"][1], c
+    for q in ("omega", "angle", "h_w"):
+        assert c[f"max_{q}_diff"] <= TARGETS["closed_loop_pd"][q], c
     assert c["passed"]
 
 
@@ -115,6 +115,8 @@ def test_result_is_json_and_formats(result):
     assert back == result
     text = format_crosscheck(result)
     assert "open_loop" in text and "closed_loop_pd" in text and "overall" in text
+    assert "h_w [N m s]" in text and "target = 10 ×" in text   # every figure beside its target, with units
+    assert result["units"]["h_w"] == "N m s" and result["targets"]["closed_loop_pd"]["h_w"] > 0
 
 
 PLANT_VARIANTS = {

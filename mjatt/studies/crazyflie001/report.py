@@ -346,19 +346,18 @@ def _sec_cross_check(w, facts) -> None:
     elif "error" in cc:
         w(f"The cross-check failed to run: {cc['error']}\n")
     else:
-        from mjatt.vehicles.crazyflie.crosscheck import TARGETS
+        from mjatt.analytic import TARGET_RULE
 
         w("`mjatt.vehicles.crazyflie.crosscheck`: same sample instants, initial state, a fresh controller per engine, the "
-          "same disturbance table (`sample_all`), parameters read from the prepared MJCF. Targets (every case): "
-          + ", ".join(f"{k} {v:g}" for k, v in TARGETS.items())
-          + " (m, m/s, rad, rad/s, N) — both engines integrate the same equations, so only integration error is "
-            "left (MuJoCo RK4 at 1 ms vs DOP853 at rtol 1e-12); the targets sit ≥ 40× above the worst measured "
-            "deviation and ≥ 4 orders below the smallest modelling error tried (module docstring).\n")
+          "same disturbance table (`sample_all`), parameters read from the prepared MJCF. Each figure is shown as "
+          f"figure / target; {TARGET_RULE} — both engines integrate the same equations, so only integration error "
+          "is left (MuJoCo RK4 at 1 ms vs DOP853 at rtol 1e-12).\n")
         rows = []
         for name, c in cc["cases"].items():
-            rows.append([name, c["scenario"], _f(c["duration"]), f"{c['max_pos_diff']:.2e}", f"{c['max_vel_diff']:.2e}",
-                         f"{c['max_angle_diff']:.2e}", f"{c['max_rate_diff']:.2e}", f"{c['max_thrust_diff']:.2e}",
-                         "pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"])
+            t = c["targets"]
+            rows.append([name, c["scenario"], _f(c["duration"])]
+                        + [f"{c[f'max_{k}_diff']:.2e} / {t[k]:.2g}" for k in ("pos", "vel", "angle", "rate", "thrust")]
+                        + ["pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"])
         w(_md_table(["case", "scenario", "T [s]", "max ‖Δp‖ [m]", "max ‖Δv‖ [m/s]", "max angle [rad]",
                      "max ‖Δω‖ [rad/s]", "max |Δf| [N]", "result"], rows) + "\n")
         ol = cc["cases"].get("open_loop", {})

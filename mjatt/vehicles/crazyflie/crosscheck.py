@@ -20,19 +20,16 @@ the runner builds it) and the plant parameters read from the model the runner fl
 Per case: max over the samples of ‖Δp‖ [m], ‖Δv‖ [m/s], the angle of q_mj⁻¹ ⊗ q_an [rad], ‖Δω‖ [rad/s]
 and max |Δf| of the actual (lagged) rotor thrusts [N].
 
-**Targets** (:data:`TARGETS`, the same for every case).  Both engines integrate the same equations
-(the MJCF reproduces eq 4 exactly and lags thrust with ``dyntype="filter"``, which RK4 integrates at
-4th order), so what is left is integration error: MuJoCo's fixed-step RK4 at h = 1 ms against DOP853
-at rtol 1e-12.  Measured (MuJoCo 4.0.1, this machine): open loop ≤ 6e-13 m, 6e-12 m/s, 1e-11 rad,
-2e-10 rad/s; PD square (30 s) ≤ 4e-13 m, 2e-12 m/s, 1.1e-12 rad, 5e-12 rad/s; SMC under noise (30 s)
-≤ 1.7e-10 m, 3.1e-10 m/s, 2.4e-10 rad, 4.7e-9 rad/s, 8e-11 N (the SMC uses second differences of
-the desired angles, ×1/h² = 1e6, and the noise drives rates of ~1 rad/s, so its difference is the
-largest).  The targets — 1e-8 m, 1e-7 m/s, 1e-8 rad, 1e-6 rad/s, 1e-8 N — sit at least 40× above the
-worst measured deviation (so a different libm or BLAS cannot fail them) and at least four orders below
-the smallest *modelling* error we tried on the open loop: inertia +0.01 % → 1e-4 m, mass +0.01 % →
-4e-4 m, T_rot +0.1 % → 1.7e-4 m, and the paper's Ω lag (eq 6) instead of the MJCF's thrust lag →
-6e-4 m.  The open-loop case re-runs that last one (``sensitivity_omega_lag``) every time, to show the
-targets would catch it.
+**Targets** (:data:`TARGETS`, per case): :data:`mjatt.analytic.TARGET_RULE` applied to :data:`MEASURED`,
+the shipped model's deviations.  Both engines integrate the same equations (the MJCF reproduces eq 4
+exactly and lags thrust with ``dyntype="filter"``, which RK4 integrates at 4th order), so what is left is
+integration error: MuJoCo's fixed-step RK4 at h = 1 ms against DOP853 at rtol 1e-12 (the SMC uses second
+differences of the desired angles, ×1/h² = 1e6, and the noise drives rates of ~1 rad/s, so its deviation
+is the largest).  Modelling errors tried on the open loop change it by far more: inertia +0.01 % → 1e-4 m,
+mass +0.01 % → 4e-4 m, T_rot +0.1 % → 1.7e-4 m, and the paper's Ω lag (eq 6) instead of the MJCF's thrust
+lag → 6e-4 m.  The open-loop case re-runs that last one (``sensitivity_omega_lag``) every time: it must
+exceed the targets, or the cross-check fails.  ``perturb`` (CLI ``--perturb KEY=VALUE``) applies scenario
+overrides to the MuJoCo side only (the analytic side keeps the nominal model's parameters).
 """
 
 from __future__ import annotations
@@ -44,22 +41,23 @@ import numpy as np
 
 from mjatt.controllers.quadrotor import mixer_matrix
 from mjatt.vehicles.crazyflie.analytic import simulate_quadrotor
-from mjatt.analytic import mujoco_reference
+from mjatt.analytic import TARGET_RULE, judge, mujoco_reference, perturbed, target_from
 from mjatt.rotations import attitude_error, error_angle
 from mjatt.runner import prepare_plant
 from mjatt.scenario import load_scenario, scenario_from_dict
 
-__all__ = ["TARGETS", "OPEN_LOOP_AMPLITUDE", "open_loop_scenario", "model_params", "compare_crazyflie_engines",
+__all__ = ["TARGETS", "MEASURED", "UNITS", "OPEN_LOOP_AMPLITUDE", "open_loop_scenario", "model_params", "compare_crazyflie_engines",
            "crosscheck_crazyflie", "format_crosscheck_crazyflie"]
 
-#: quantity → target on its max deviation over the samples (module docstring: why these)
-TARGETS = {
-    "pos": 1e-8,      # m, ‖p_mj − p_an‖
-    "vel": 1e-7,      # m/s, ‖v_mj − v_an‖
-    "angle": 1e-8,    # rad, angle of q_mj⁻¹ ⊗ q_an
-    "rate": 1e-6,     # rad/s, ‖ω_mj − ω_an‖
-    "thrust": 1e-8,   # N, max_i |f_mj − f_an| of the lagged rotor thrusts
+#: max deviation of the shipped model per case (`mjatt crosscheck crazyflie --json`, shipped durations)
+MEASURED = {
+    "open_loop": {"pos": 6.39e-13, "vel": 5.59e-12, "angle": 9.8e-12, "rate": 1.92e-10, "thrust": 6.77e-13},
+    "closed_loop_pd_square": {"pos": 4.2e-13, "vel": 1.96e-12, "angle": 1.15e-12, "rate": 5.23e-12, "thrust": 1.15e-14},
+    "closed_loop_smc_square_noise": {"pos": 1.7e-10, "vel": 3.11e-10, "angle": 2.38e-10, "rate": 4.74e-09,
+                                     "thrust": 7.73e-11},
 }
+#: case → quantity → target (:data:`mjatt.analytic.TARGET_RULE`)
+TARGETS = {case: {k: target_from(v) for k, v in m.items()} for case, m in MEASURED.items()}
 UNITS = {"pos": "m", "vel": "m/s", "angle": "rad", "rate": "rad/s", "thrust": "N"}
 
 #: rotor sinusoid amplitudes of the open-loop case [N] (as in tests/test_crazyflie.py)
@@ -124,18 +122,19 @@ def _deviations(s: dict, an) -> dict:
     return d
 
 
-def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, lag: str = "thrust") -> dict:
+def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, lag: str = "thrust",
+                              perturb=()) -> dict:
     """Run ``scenario`` in MuJoCo and in the analytic model; the maximum deviations and the setup.
 
     ``model``: an already compiled model instead of ``scenario.model`` (parameters come from it after
     the scenario's [plant] changes).  ``lag``: the analytic rotor lag ("omega" = the paper's eq 6, a
-    sensitivity check; MuJoCo always lags thrust).
+    sensitivity check; MuJoCo always lags thrust).  ``perturb``: scenario overrides for the MuJoCo side only.
     """
     if scenario.vehicle != "crazyflie":
         raise ValueError(f"scenario {scenario.name!r} flies the {scenario.vehicle}, not the crazyflie")
     prepared, adapter = prepare_plant(scenario, model)
     params = model_params(prepared, adapter, scenario.saturation)
-    mj, mj_wall, times, dist = mujoco_reference(scenario, model)
+    mj, mj_wall, times, dist = mujoco_reference(perturbed(scenario, perturb), model)
     t1 = time.perf_counter()
     ini = scenario.initial
     an = simulate_quadrotor(scenario.make_controller(), times, pos0=ini["pos"], vel0=ini["vel"], quat0=ini["quat"],
@@ -174,21 +173,14 @@ def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, 
     return row
 
 
-def _judge(row: dict) -> None:
-    fails = [k for k, tgt in TARGETS.items() if not row[f"max_{k}_diff"] <= tgt]
-    row["targets"] = dict(TARGETS)
-    row["margins"] = {k: (tgt / row[f"max_{k}_diff"] if row[f"max_{k}_diff"] > 0 else None) for k, tgt in TARGETS.items()}
-    row["failures"] = fails
-    row["passed"] = not fails
-
-
 def crosscheck_crazyflie(open_loop_duration: float = 1.0, closed_loop_duration: float | None = None,
-                         sensitivity: bool = True) -> dict:
+                         sensitivity: bool = True, perturb=()) -> dict:
     """All three cases; ``{"vehicle", "passed", "targets", "cases": {name: {...}}}`` (JSON-serialisable).
 
     ``closed_loop_duration``: shorten both closed-loop scenarios [s] (None: as shipped, 30 s — about
     45 s of analytic integration each).  ``sensitivity``: also run the open loop with the paper's Ω lag
-    in the analytic model (informational; expected to *exceed* the targets by orders of magnitude).
+    in the analytic model (it must exceed the targets, or the case fails).  ``perturb``: MuJoCo-side
+    overrides (a deliberate modelling error).  Targets hold for the shipped durations.
     """
     cases = {}
     for name, (scn, desc) in CASES.items():
@@ -197,43 +189,50 @@ def crosscheck_crazyflie(open_loop_duration: float = 1.0, closed_loop_duration: 
         else:
             sc = load_scenario(scn, overrides=[] if closed_loop_duration is None
                                else [f"duration={float(closed_loop_duration)!r}"])
-        row = compare_crazyflie_engines(sc)
+        row = compare_crazyflie_engines(sc, perturb=perturb)
         row["description"] = desc
-        _judge(row)
+        tg = TARGETS[name]
+        judge(row, tg)
         if name == "open_loop" and sensitivity:
-            om = compare_crazyflie_engines(sc, lag="omega")
+            om = compare_crazyflie_engines(sc, lag="omega", perturb=perturb)
+            detected = bool(any(om[f"max_{k}_diff"] > tg[k] for k in ("pos", "vel", "angle", "rate")))
             row["sensitivity_omega_lag"] = {
-                **{f"max_{k}_diff": om[f"max_{k}_diff"] for k in TARGETS if k != "thrust"},
-                "detected": bool(any(om[f"max_{k}_diff"] > TARGETS[k] for k in ("pos", "vel", "angle", "rate"))),
+                **{f"max_{k}_diff": om[f"max_{k}_diff"] for k in tg if k != "thrust"}, "detected": detected,
                 "note": "analytic model with the paper's eq 6 (lag on Ω, f = K_F Ω²) against MuJoCo's thrust "
-                        "lag: a modelling difference the targets must detect",
+                        "lag: a modelling difference the targets must detect (the case fails if they do not)",
             }
+            if not detected:
+                row["failures"].append("Omega lag not detected")
+                row["passed"] = False
         cases[name] = row
-    return {"vehicle": "crazyflie", "passed": all(c["passed"] for c in cases.values()), "targets": dict(TARGETS),
-            "units": dict(UNITS), "cases": cases}
+    return {"vehicle": "crazyflie", "passed": all(c["passed"] for c in cases.values()),
+            "targets": {k: TARGETS[k] for k in cases}, "measured_reference": {k: MEASURED[k] for k in cases},
+            "units": dict(UNITS), "target_rule": TARGET_RULE, "perturb": list(perturb), "cases": cases}
 
 
 def format_crosscheck_crazyflie(result: dict) -> str:
-    """A plain-text table of :func:`crosscheck_crazyflie`'s result."""
-    head = (f"{'case':<30}{'T [s]':>6}{'max|dp| m':>11}{'max|dv| m/s':>12}{'angle rad':>11}{'|dw| rad/s':>11}"
-            f"{'|df| N':>10}  result")
-    lines = ["cross-check crazyflie: MuJoCo vs analytic paper 001 eq 1-6 (scipy DOP853)", head, "-" * len(head)]
+    """A plain-text table of :func:`crosscheck_crazyflie`'s result: per case each figure beside its target."""
+    keys = list(UNITS)
+    head = f"{'case':<30}{'T [s]':>6}{'':<8}" + "".join(f"{k + ' [' + UNITS[k] + ']':>13}" for k in keys) + "  result"
+    lines = ["cross-check crazyflie: MuJoCo vs analytic paper 001 eq 1-6 (scipy DOP853); max |difference| over "
+             "the samples (norms for pos, vel, rate; attitude error angle; max rotor for thrust)",
+             result.get("target_rule", TARGET_RULE)]
+    if result.get("perturb"):
+        lines.append("MuJoCo side perturbed: " + "; ".join(result["perturb"]))
+    lines += [head, "-" * len(head)]
     for name, c in result["cases"].items():
-        lines.append(f"{name:<30}{c['duration']:>6g}{c['max_pos_diff']:>11.2e}{c['max_vel_diff']:>12.2e}"
-                     f"{c['max_angle_diff']:>11.2e}{c['max_rate_diff']:>11.2e}{c['max_thrust_diff']:>10.2e}  "
-                     + ("pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"))
-    t = result["targets"]
-    lines.append(f"{'target (every case)':<30}{'':>6}{t['pos']:>11.0e}{t['vel']:>12.0e}{t['angle']:>11.0e}"
-                 f"{t['rate']:>11.0e}{t['thrust']:>10.0e}")
+        lines.append(f"{name:<30}{c['duration']:>6g}{'figure':<8}" + "".join(f"{c[f'max_{k}_diff']:>13.2e}" for k in keys)
+                     + "  " + ("pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"))
+        lines.append(f"{'':<36}{'target':<8}" + "".join(f"{c['targets'][k]:>13.2g}" for k in keys))
+        sens = c.get("sensitivity_omega_lag")
+        if sens:
+            lines.append(f"{'':<36}{'Ω lag':<8}" + "".join(f"{sens[f'max_{k}_diff']:>13.2e}" for k in keys if k != "thrust")
+                         + f"{'':>13}  " + ("detected (required)" if sens["detected"] else "NOT detected: FAIL"))
     ol = result["cases"].get("open_loop", {})
-    sens = ol.get("sensitivity_omega_lag")
-    if sens:
-        lines.append(f"{'open loop, paper Omega lag':<30}{'':>6}{sens['max_pos_diff']:>11.2e}{sens['max_vel_diff']:>12.2e}"
-                     f"{sens['max_angle_diff']:>11.2e}{sens['max_rate_diff']:>11.2e}{'':>10}  "
-                     + ("detected (informational)" if sens["detected"] else "NOT detected"))
     c = next(iter(result["cases"].values()))
     lines.append(f"MuJoCo {c['integrator']}, h = {c['timestep']:g} s, control {c['control_rate']:g} Hz, rotor lag "
                  f"dyntype {c['rotor_dyntype']}; open loop: excursion {ol.get('excursion', float('nan')):.2f} m, "
                  f"max tilt {ol.get('max_tilt_deg', float('nan')):.0f} deg")
+    lines.append("Ω lag: the analytic model with the paper's eq 6 rotor lag, a modelling error the targets must detect")
     lines.append("overall: " + ("pass" if result["passed"] else "FAIL"))
     return "\n".join(lines)

@@ -8,8 +8,11 @@ disturbance table and limits, and with J and τ_w taken from the compiled MJCF t
 * ``closed_loop_pd``: the shipped scenario ``satellite-pd`` (thesis PD law, eq 18).
 
 Per case: max over the samples of |ω_mj − ω_an| [rad/s], of the angle of q_mj⁻¹ ⊗ q_an [rad] and of
-|h_w,mj − h_w,an| [N m s], against the targets of issue "spine" §6.  The CLI lives elsewhere; the
-result is a plain JSON-serialisable dict.
+|h_w,mj − h_w,an| [N m s], each against its target (:data:`TARGETS`: :data:`mjatt.analytic.TARGET_RULE`
+applied to :data:`MEASURED`, the shipped model's deviations).  The result is a plain JSON-serialisable dict.
+``perturb`` (CLI ``--perturb KEY=VALUE``) applies scenario overrides to the MuJoCo side only while the
+analytic model keeps the nominal J and τ_w: e.g. the wheels' spin inertia 0.7259e-4 kg m² left inside J,
+``--perturb plant.inertia=[50.00007259,75.00007259,100.00007259]``, fails the closed-loop case.
 
 Each case also records MuJoCo's integrator, timestep and the wheel lag's ``dyntype``, because they
 decide the result: under RK4, MuJoCo 4.0.1 advances a ``filterexact`` activation with the RK4-averaged
@@ -26,17 +29,23 @@ import time
 import mujoco
 import numpy as np
 
-from mjatt.analytic import mujoco_reference
+from mjatt.analytic import TARGET_RULE, judge, mujoco_reference, perturbed, target_from
 from mjatt.vehicles.satellite.analytic import simulate_analytic
 from mjatt.models import load_model
 from mjatt.rotations import error_angle, qconj, qmul
 from mjatt.runner import prepare_plant
 from mjatt.scenario import load_scenario, scenario_from_dict
 
-__all__ = ["TARGETS", "crosscheck_satellite", "format_crosscheck", "compare_satellite"]
+__all__ = ["TARGETS", "MEASURED", "UNITS", "crosscheck_satellite", "format_crosscheck", "compare_satellite"]
 
-#: case → (max |Δω| [rad/s], max attitude angle [rad])
-TARGETS = {"open_loop": (1e-6, 1e-5), "closed_loop_pd": (1e-5, 1e-4)}
+UNITS = {"omega": "rad/s", "angle": "rad", "h_w": "N m s"}
+#: max deviation of the shipped model per case (`mjatt crosscheck satellite --json`; open loop 20 s, PD 200 s)
+MEASURED = {
+    "open_loop": {"omega": 9.67e-16, "angle": 2.83e-14, "h_w": 3.58e-14},
+    "closed_loop_pd": {"omega": 2.76e-11, "angle": 1.85e-11, "h_w": 2.57e-9},
+}
+#: case → quantity → target (:data:`mjatt.analytic.TARGET_RULE`)
+TARGETS = {case: {k: target_from(v) for k, v in m.items()} for case, m in MEASURED.items()}
 
 
 def open_loop_scenario(duration: float = 20.0):
@@ -48,14 +57,15 @@ def open_loop_scenario(duration: float = 20.0):
     })
 
 
-def compare_satellite(scenario, model=None) -> dict:
+def compare_satellite(scenario, model=None, perturb=()) -> dict:
     """Run ``scenario`` in MuJoCo and in the analytic model; return the maximum deviations.
 
     ``model``: an already compiled model instead of ``scenario.model`` (J and τ_w come from it).
+    ``perturb``: scenario overrides for the MuJoCo side only (:func:`mjatt.analytic.perturbed`).
     """
     base = model if model is not None else load_model(scenario.model)
     model, adapter = prepare_plant(scenario, base)  # the same plant the runner builds from `base`
-    mj, mj_wall, _times, _dist = mujoco_reference(scenario, base)
+    mj, mj_wall, _times, _dist = mujoco_reference(perturbed(scenario, perturb), base)
     t1 = time.perf_counter()
     an = simulate_analytic(scenario, inertia=adapter.inertia(), wheel_tau=adapter.wheel_tau,
                            torque_limit=adapter.torque_limit)
@@ -80,28 +90,33 @@ def compare_satellite(scenario, model=None) -> dict:
     }
 
 
-def crosscheck_satellite(open_loop_duration: float = 20.0, closed_loop_duration: float = 200.0) -> dict:
-    """Both cases; a JSON-serialisable dict ``{"vehicle", "passed", "cases": {name: {...}}}``."""
+def crosscheck_satellite(open_loop_duration: float = 20.0, closed_loop_duration: float = 200.0, perturb=()) -> dict:
+    """Both cases; a JSON-serialisable dict ``{"vehicle", "passed", "targets", "units", "target_rule", "cases"}``.
+    Targets hold for the default durations; ``perturb``: MuJoCo-side overrides (a deliberate modelling error)."""
     pd = load_scenario("satellite-pd", overrides=[f"duration={closed_loop_duration!r}"])
     cases = {}
     for name, scenario in (("open_loop", open_loop_scenario(open_loop_duration)), ("closed_loop_pd", pd)):
-        row = compare_satellite(scenario)
-        tw, ta = TARGETS[name]
-        row.update(target_omega=tw, target_angle=ta,
-                   passed=bool(row["max_omega_diff"] <= tw and row["max_angle_diff"] <= ta))
+        row = compare_satellite(scenario, perturb=perturb)
+        judge(row, TARGETS[name])
         cases[name] = row
-    return {"vehicle": "satellite", "passed": all(c["passed"] for c in cases.values()), "cases": cases}
+    return {"vehicle": "satellite", "passed": all(c["passed"] for c in cases.values()),
+            "targets": {k: TARGETS[k] for k in cases}, "measured_reference": {k: MEASURED[k] for k in cases},
+            "units": dict(UNITS), "target_rule": TARGET_RULE, "perturb": list(perturb), "cases": cases}
 
 
 def format_crosscheck(result: dict) -> str:
-    """A plain-text table of :func:`crosscheck_satellite`'s result."""
-    head = f"{'case':<16}{'T [s]':>7}{'max|dw| rad/s':>15}{'target':>9}{'max angle rad':>15}" \
-           f"{'target':>9}{'max|dh_w| Nms':>15}  result"
-    lines = [f"cross-check {result['vehicle']}: MuJoCo vs analytic thesis eq 11", head, "-" * len(head)]
+    """A plain-text table of :func:`crosscheck_satellite`'s result: each figure beside its target."""
+    cols = [(k, f"{k} [{u}]") for k, u in UNITS.items()]
+    head = f"{'case':<16}{'T [s]':>7}" + "".join(f"{t:>16}{'target':>10}" for _, t in cols) + "  result"
+    lines = [f"cross-check {result['vehicle']}: MuJoCo vs analytic thesis eq 11 (max |difference| over the samples)",
+             result.get("target_rule", TARGET_RULE)]
+    if result.get("perturb"):
+        lines.append("MuJoCo side perturbed: " + "; ".join(result["perturb"]))
+    lines += [head, "-" * len(head)]
     for name, c in result["cases"].items():
-        lines.append(f"{name:<16}{c['duration']:>7g}{c['max_omega_diff']:>15.3e}{c['target_omega']:>9.0e}"
-                     f"{c['max_angle_diff']:>15.3e}{c['target_angle']:>9.0e}{c['max_h_w_diff']:>15.3e}  "
-                     + ("pass" if c["passed"] else "FAIL"))
+        lines.append(f"{name:<16}{c['duration']:>7g}" + "".join(f"{c[f'max_{k}_diff']:>16.3e}{c['targets'][k]:>10.2g}"
+                                                           for k, _ in cols) + "  "
+                     + ("pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"))
     c = next(iter(result["cases"].values()))
     lines.append(f"MuJoCo {c['integrator']}, h = {c['timestep']:g} s, wheel lag dyntype {c['wheel_dyntype']}")
     lines.append("overall: " + ("pass" if result["passed"] else "FAIL"))

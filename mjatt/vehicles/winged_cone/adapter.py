@@ -26,6 +26,7 @@ keys in [initial]; they are still accepted there and moved to [plant].)
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -73,11 +74,13 @@ PLANT = {
     "uncertainty_stop": ("pos", 30.0, "end of the uncertainty window [s]"),
     "uncertainty_gain": ("nonneg", 1.0, "factor on the case's biases and amplitudes"),
     "aero": ("str", "compiled", "passive-force backend: 'compiled' (numba, default) or 'python' (the reference)"),
+    "aero_offsets": ("vec6", [0.0] * 6, "added to the plant's (C_L, C_D, C_Y, C_l, C_m, C_n): a deliberate "
+                     "modelling error (cross-check tests); the laws never see it"),
 }
 #: the values of plant.aero
 AERO_BACKENDS = ("compiled", "python")
 #: configuration keys older scenario files set in [initial]
-MOVED_KEYS = {f"initial.{k}": f"plant.{k}" for k in PLANT if k not in ("inertia", "inertia_scale", "aero")}
+MOVED_KEYS = {f"initial.{k}": f"plant.{k}" for k in PLANT if k not in ("inertia", "inertia_scale", "aero", "aero_offsets")}
 
 
 class WingedConeAdapter(FreeBodyAdapter):
@@ -157,7 +160,7 @@ class WingedConeAdapter(FreeBodyAdapter):
             raise ValueError(f"plant.transfer = {transfer!r} is not allowed: expected one of "
                              + ", ".join(repr(c) for c in aero.TRANSFER_MODES))
         self.config = aero.AeroConfig(alpha_scale=float(initial.get("alpha_scale", aero.PHYSICAL_ALPHA_SCALE)),
-                                      transfer=transfer)
+                                      transfer=transfer, offsets=tuple(initial.get("aero_offsets", [0.0] * 6)))
         unc = aero.UNCERTAINTY_CASES[case].scaled(float(initial.get("uncertainty_gain", 1.0))).window(
             float(initial.get("uncertainty_start", 20.0)), float(initial.get("uncertainty_stop", 30.0)))
         if unc.stop <= unc.start:
@@ -172,6 +175,8 @@ class WingedConeAdapter(FreeBodyAdapter):
             raise ValueError("plant.aero = 'compiled' needs numba (a dependency of mjatt: pip install numba); "
                              "or set plant.aero = 'python'")
         self.uncertainty = unc
+        # what the laws see of the airframe: its configuration without the deliberate coefficient offsets
+        self.airframe = dataclasses.replace(self.config, offsets=(0.0,) * 6) if any(self.config.offsets) else self.config
         self.flight_mode = mode
         self.aero_backend = backend
         cls = compiled.CompiledWingedConeAero if backend == "compiled" else WingedConeAero
@@ -245,7 +250,7 @@ class WingedConeAdapter(FreeBodyAdapter):
         H = float(data.qpos[self.qpos_pos][2])
         defl = data.act[self.act_adr].copy()
         st = HypersonicState(t, np.array([fs["alpha"], fs["beta"], fs["mu"]]), np.array([q, r, p]), fs["V"],
-                             fs["gamma"], fs["chi"], H, defl, quat, self.config)
+                             fs["gamma"], fs["chi"], H, defl, quat, self.airframe)
         return st, fs
 
     def read(self, data, t: float, buffers: dict, k: int) -> HypersonicState:

@@ -99,13 +99,20 @@ class AeroConfig:
     alpha_scale: polynomial argument per radian of α (180/π physical, 5 the authors' platform).
     transfer: ``"site"`` (force at x_cg ahead of the CoM), ``"eq1"`` (eq 1's terms by hand) or ``"none"``.
     x_cg: the lever [m].
+    offsets: additive (ΔC_L, ΔC_D, ΔC_Y, ΔC_l, ΔC_m, ΔC_n) on the plant's coefficients, at every deflection —
+    a deliberate modelling error for the cross-check's tests (``[plant] aero_offsets``; e.g. ΔC_m = +1.92e-3
+    is Cma's constant term −2.192e-2 → −2.0e-2).  Zero (the default) leaves every number untouched.
     """
 
     alpha_scale: float = PHYSICAL_ALPHA_SCALE
     transfer: str = "site"
     x_cg: float = X_CG
+    offsets: tuple = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def __post_init__(self):
+        object.__setattr__(self, "offsets", tuple(float(v) for v in self.offsets))
+        if len(self.offsets) != 6 or not all(math.isfinite(v) for v in self.offsets):
+            raise ValueError(f"offsets = {self.offsets!r}: expected 6 finite numbers (ΔC_L, ΔC_D, ΔC_Y, ΔC_l, ΔC_m, ΔC_n)")
         if self.transfer not in TRANSFER_MODES:
             raise ValueError(f"transfer = {self.transfer!r}: expected one of {', '.join(TRANSFER_MODES)}")
         if not (math.isfinite(self.alpha_scale) and self.alpha_scale > 0):
@@ -115,7 +122,9 @@ class AeroConfig:
     def label(self) -> str:
         scale = ("physical degrees" if abs(self.alpha_scale - DEG) < 1e-9 else
                  "platform factor 5" if self.alpha_scale == PLATFORM_ALPHA_SCALE else f"α × {self.alpha_scale:g}")
-        return f"{scale}, transfer {self.transfer}"
+        off = "" if not any(self.offsets) else ", coefficient offsets " + " ".join(
+            f"Δ{k}={v:+g}" for k, v in zip(("CL", "CD", "CY", "Cl", "Cm", "Cn"), self.offsets) if v)
+        return f"{scale}, transfer {self.transfer}{off}"
 
     @property
     def site_lever(self) -> float:
@@ -496,6 +505,10 @@ class Wrench:
     coeffs: Coefficients
 
 
+def _offset(c: Coefficients, off) -> Coefficients:
+    return Coefficients(c.CL + off[0], c.CD + off[1], c.CY + off[2], c.Cl + off[3], c.Cm + off[4], c.Cn + off[5])
+
+
 def aero_wrench(alpha: float, beta: float, V: float, H: float, pqr, deflection, config: AeroConfig = PHYSICAL,
                 factors: dict | None = None) -> Wrench:
     """The aerodynamic wrench on the vehicle at (α, β [rad], V [m/s], H [m], (p, q, r) [rad/s], deflections
@@ -507,8 +520,13 @@ def aero_wrench(alpha: float, beta: float, V: float, H: float, pqr, deflection, 
     half_v = 0.5 / V
     A, ph, qh, rh = config.alpha_scale * alpha, p * SPAN * half_v, q * CHORD * half_v, r * SPAN * half_v
     c = coefficients(A, M, beta, DEG * deflection[0], DEG * deflection[1], DEG * deflection[2], ph, qh, rh)
+    off = config.offsets
+    if any(off):
+        c = _offset(c, off)
     if factors:
         z = coefficients(A, M, beta, 0.0, 0.0, 0.0, ph, qh, rh)
+        if any(off):
+            z = _offset(z, off)
         fc = factors["control"]
         c = Coefficients(factors["CL"] * (z.CL + fc * (c.CL - z.CL)), factors["CD"] * (z.CD + fc * (c.CD - z.CD)),
                          factors["CY"] * (z.CY + fc * (c.CY - z.CY)), factors["Cl"] * z.Cl + fc * (c.Cl - z.Cl),

@@ -76,7 +76,9 @@ P_AMP = P_BIAS + 9           # 9 entries
 P_UMOM = P_AMP + 9           # uncertainty case's external moment (l, m, n) [N m]
 P_EXT = P_UMOM + 3           # the runner's disturbance moment (l, m, n) [N m], FRD
 P_CALLS = P_EXT + 3          # calls counted (float: exact up to 2^53)
-NP = P_CALLS + 1
+P_HAS_OFF = P_CALLS + 1      # 1.0 when the coefficient offsets below are not all zero
+P_OFF = P_HAS_OFF + 1        # aero.AeroConfig.offsets: (ΔC_L, ΔC_D, ΔC_Y, ΔC_l, ΔC_m, ΔC_n)
+NP = P_OFF + 6
 K_CL, K_CD, K_CY, K_Cl, K_Cm, K_Cn, K_CONTROL, K_RHO, K_J = range(9)
 assert tuple(aero.UNCERTAIN_KEYS) == ("CL", "CD", "CY", "Cl", "Cm", "Cn", "control", "rho", "J")
 TRANSFER_CODE = {"site": 0.0, "eq1": 1.0, "none": 2.0}
@@ -197,8 +199,15 @@ if AVAILABLE:
         half_v = 0.5 / V
         A, ph, qh, rh = par[P_ALPHA_SCALE] * alpha, p * SPAN * half_v, q * CHORD * half_v, r * SPAN * half_v
         CL, CD, CY, Cl, Cm, Cn = coefficients(A, M, beta, DEG * d0, DEG * d1, DEG * d2, ph, qh, rh)
+        off = par[P_HAS_OFF] != 0.0
+        if off:
+            CL, CD, CY = CL + par[P_OFF], CD + par[P_OFF + 1], CY + par[P_OFF + 2]
+            Cl, Cm, Cn = Cl + par[P_OFF + 3], Cm + par[P_OFF + 4], Cn + par[P_OFF + 5]
         if have:
             zL, zD, zY, zl, zm, zn = coefficients(A, M, beta, 0.0, 0.0, 0.0, ph, qh, rh)
+            if off:
+                zL, zD, zY = zL + par[P_OFF], zD + par[P_OFF + 1], zY + par[P_OFF + 2]
+                zl, zm, zn = zl + par[P_OFF + 3], zm + par[P_OFF + 4], zn + par[P_OFF + 5]
             fc = fk[K_CONTROL]
             CL, CD, CY, Cl, Cm, Cn = (fk[K_CL] * (zL + fc * (CL - zL)), fk[K_CD] * (zD + fc * (CD - zD)),
                                       fk[K_CY] * (zY + fc * (CY - zY)), fk[K_Cl] * zl + fc * (Cl - zl),
@@ -423,6 +432,8 @@ class CompiledWingedConeAero(WingedConeAero):
         p = np.zeros(NP)
         p[P_ALPHA_SCALE], p[P_X_CG], p[P_MASS] = config.alpha_scale, config.x_cg, self.mass
         p[P_TRANSFER] = TRANSFER_CODE[config.transfer]
+        p[P_HAS_OFF] = 1.0 if any(config.offsets) else 0.0
+        p[P_OFF:P_OFF + 6] = config.offsets
         p[P_FROZEN] = 1.0 if flight_mode == "frozen" else 0.0
         p[P_UNC] = 1.0 if uncertainty.active_any else 0.0
         p[P_START], p[P_STOP], p[P_RAMP] = uncertainty.start, uncertainty.stop, uncertainty.ramp

@@ -19,37 +19,52 @@ exercised; IPPDSC-NDO, the authors' α factor 5 — the configuration that can h
 Per case the maximum over the samples of |Δα|, |Δβ|, |Δμ| [rad], |Δq|, |Δr|, |Δp| [rad/s], |ΔV| [m/s],
 |Δγ| [rad], |ΔH| [m] and |Δδ| [rad] of the actual deflections.
 
-**Targets** (:data:`TARGETS`).  The two engines integrate the same physics in different variables, so
-the difference is integration error: MuJoCo's fixed-step RK4 at h = 1 ms (the surface lag τ_a = 20 h;
-the aerodynamics re-evaluated at every stage) against DOP853.  The targets sit well above the measured
-deviations (see :func:`format_crosscheck_hypersonic` output and the report) and far below the effect
-of a modelling change: the site on the wrong side of the CoM, x_cg ± 1 %, or the yaw transfer sign of
-eq 1, each changes the trajectories by orders of magnitude more (``sensitivity`` runs the x_cg + 1 %
-case every time to show the targets would catch it).
+**Independent aerodynamics.**  The analytic side evaluates its own transcription of the paper's
+polynomials (:mod:`mjatt.vehicles.winged_cone.aero_data`, tables of monomials) with its own atmosphere,
+Table 1 constants (mass, inertia, S, c, b, x_cg) and force composition; it never imports ``aero``.
+A changed coefficient, reference area or MJCF inertia on the MuJoCo side therefore makes the cross-check
+fail.  ``perturb`` (CLI ``--perturb KEY=VALUE``) applies scenario overrides to the MuJoCo side only:
+``--perturb plant.aero_offsets=[0,0,0,0,1.92e-3,0]`` is Cma's constant −2.192e-2 → −2.0e-2.
+
+**Targets** (:data:`TARGETS`, per case): :data:`mjatt.analytic.TARGET_RULE` applied to :data:`MEASURED`,
+the deviations of the shipped model (integration error only: MuJoCo's fixed-step RK4 at h = 1 ms against
+DOP853 at rtol 1e-11; the surface lag τ_a = 20 h).  Every run also flies the analytic model with x_cg
+1 % longer (``sensitivity``, the free case): that modelling difference **must** exceed the targets, or the
+cross-check fails (a check that could not see it would be too loose).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import mujoco
 import numpy as np
 
-from mjatt.vehicles.winged_cone.analytic import simulate_hypersonic
-from mjatt.analytic import mujoco_reference
-from mjatt.vehicles.winged_cone import aero
+from mjatt.vehicles.winged_cone.analytic import INERTIA, simulate_hypersonic
+from mjatt.vehicles.winged_cone import aero_data
+from mjatt.analytic import TARGET_RULE, judge, mujoco_reference, perturbed, target_from
 from mjatt.runner import prepare_plant
 from mjatt.scenario import scenario_from_dict
 
 __all__ = ["crosscheck_hypersonic", "format_crosscheck_hypersonic", "compare_hypersonic_engines", "TARGETS",
-           "UNITS", "manoeuvre_scenario"]
+           "MEASURED", "UNITS", "manoeuvre_scenario", "QUANTITIES"]
 
-#: max |Δ| per quantity (every case)
-TARGETS = {"alpha": 1e-7, "beta": 1e-7, "mu": 1e-7, "q": 1e-6, "r": 1e-6, "p": 1e-6, "V": 1e-5, "gamma": 1e-8,
-           "H": 1e-3, "deflection": 1e-7}
+QUANTITIES = ("alpha", "beta", "mu", "q", "r", "p", "V", "gamma", "H", "deflection")
+#: max |Δ| of the shipped model per case and quantity (4 s manoeuvre; `mjatt crosscheck winged_cone --json`,
+#: MuJoCo 3.x RK4, this project's CI machine kind)
+MEASURED = {
+    "free": {"alpha": 1.87e-10, "beta": 8.54e-11, "mu": 2.57e-11, "q": 6.1e-10, "r": 2.62e-10, "p": 3.36e-10,
+             "V": 1.99e-08, "gamma": 7.42e-12, "H": 1.06e-07, "deflection": 4.57e-09},
+    "frozen": {"alpha": 1.88e-10, "beta": 8.58e-11, "mu": 2.61e-11, "q": 6.48e-10, "r": 2.69e-10, "p": 3.49e-10,
+               "V": 2.73e-12, "gamma": 3.15e-20, "H": 0.0, "deflection": 5.75e-09},
+    "free_eq1": {"alpha": 9.41e-11, "beta": 1.16e-11, "mu": 4.32e-11, "q": 3.85e-10, "r": 3.13e-11, "p": 1.65e-10,
+                 "V": 3.74e-09, "gamma": 2.34e-12, "H": 2.67e-08, "deflection": 3.67e-09},
+}
+#: case → quantity → target (:data:`mjatt.analytic.TARGET_RULE`)
+TARGETS = {case: {k: target_from(v) for k, v in m.items()} for case, m in MEASURED.items()}
 UNITS = {"alpha": "rad", "beta": "rad", "mu": "rad", "q": "rad/s", "r": "rad/s", "p": "rad/s", "V": "m/s",
          "gamma": "rad", "H": "m", "deflection": "rad"}
+PLATFORM_ALPHA_SCALE = 5.0  # the authors' platform's α factor (spec: trimmable within ±20° with it)
 CASES = {
     "free": ("free", "site", "6-DOF free flight, force at the site x_cg ahead of the CoM"),
     "frozen": ("frozen", "site", "flight path held (V, γ, χ constant), moment only"),
@@ -64,7 +79,7 @@ def manoeuvre_scenario(flight_mode: str = "free", transfer: str = "site", durati
         "name": f"crosscheck-hypersonic-{flight_mode}-{transfer}", "vehicle": "winged_cone",
         "duration": float(duration), "control_rate": float(control_rate), "saturation": True,
         "initial": {"attitude": [0.14, 0.01, 0.02], "rates": [0.005, -0.005, 0.01]},
-        "plant": {"flight_mode": flight_mode, "alpha_scale": aero.PLATFORM_ALPHA_SCALE, "transfer": transfer,
+        "plant": {"flight_mode": flight_mode, "alpha_scale": PLATFORM_ALPHA_SCALE, "transfer": transfer,
                   "uncertainty": "small", "uncertainty_start": 1.0, "uncertainty_stop": 3.0},
         "reference": {"type": "hypersonic_attitude", "alpha_start": 0.14, "alpha_end": 0.12, "t_start": 0.5,
                       "t_ramp": 2.0},
@@ -80,25 +95,33 @@ def _deviations(s: dict, an) -> dict:
             "deflection": np.abs(s["deflection"] - an.deflection).max(axis=1)}
 
 
-def compare_hypersonic_engines(scenario, *, x_cg_scale: float = 1.0) -> dict:
+def _analytic_inertia(scenario) -> tuple:
+    """Table 1's principal inertia, changed as the scenario's [plant] asks (the manoeuvre asks nothing)."""
+    plant = scenario.raw.get("plant", {})
+    J = np.asarray(INERTIA, float)
+    if plant.get("inertia") is not None:
+        J = np.diag(np.asarray(plant["inertia"], float)) if np.ndim(plant["inertia"]) == 2 else np.asarray(plant["inertia"])
+    return tuple(J * np.asarray(plant.get("inertia_scale", [1.0, 1.0, 1.0]), float))
+
+
+def compare_hypersonic_engines(scenario, *, x_cg_scale: float = 1.0, perturb=()) -> dict:
     """Run ``scenario`` in MuJoCo and in the analytic model; the maximum deviations and the setup.
 
-    ``x_cg_scale`` ≠ 1 changes the analytic model's lever only (a sensitivity check)."""
+    ``x_cg_scale`` ≠ 1 changes the analytic model's lever only (a sensitivity check); ``perturb``: scenario
+    overrides for the MuJoCo side only (:func:`mjatt.analytic.perturbed`)."""
     if scenario.vehicle != "winged_cone":
         raise ValueError(f"scenario {scenario.name!r} flies the {scenario.vehicle}, not the winged_cone")
-    model, adapter = prepare_plant(scenario)
-    d = mujoco.MjData(model)
-    adapter.set_initial(d, scenario.initial)  # the configuration the run will use
-    mj, mj_wall, times, dist = mujoco_reference(scenario)
+    model, adapter = prepare_plant(scenario)   # the nominal plant: the analytic side's configuration
+    mj, mj_wall, times, dist = mujoco_reference(perturbed(scenario, perturb))
     t1 = time.perf_counter()
     ini = scenario.initial
-    config = adapter.config if x_cg_scale == 1.0 else dataclasses.replace(adapter.config,
-                                                                           x_cg=adapter.config.x_cg * x_cg_scale)
+    cfg = adapter.config
     an = simulate_hypersonic(scenario.make_controller(), times, attitude=ini["attitude"], rates=ini["rates"],
                              speed=ini["speed"], altitude=ini["altitude"], gamma=ini["gamma"], chi=ini["chi"],
-                             deflection=ini["deflection"], config=config, uncertainty=adapter.uncertainty,
-                             flight_mode=adapter.flight_mode, mass=float(model.body_subtreemass[adapter.body]),
-                             inertia=np.diag(adapter.inertia()), tau_a=adapter.surface_tau,
+                             deflection=ini["deflection"], alpha_scale=cfg.alpha_scale, transfer=cfg.transfer,
+                             x_cg=aero_data.X_CG * x_cg_scale, airframe=adapter.airframe,
+                             uncertainty=adapter.uncertainty, flight_mode=adapter.flight_mode, mass=aero_data.MASS,
+                             inertia=_analytic_inertia(scenario), tau_a=adapter.surface_tau,
                              rate_limit=adapter.rate_limit, delta_max=float(adapter.surface_range[0, 1]),
                              saturation=scenario.saturation, moment_disturbance=dist)
     t2 = time.perf_counter()
@@ -108,7 +131,8 @@ def compare_hypersonic_engines(scenario, *, x_cg_scale: float = 1.0) -> dict:
     dev = _deviations(s, an)
     return {
         "scenario": scenario.name, "controller": scenario.controller["name"], "duration": float(scenario.duration),
-        "samples": int(len(times)), "flight_mode": adapter.flight_mode, "aero": adapter.config.label,
+        "samples": int(len(times)), "flight_mode": adapter.flight_mode, "aero": cfg.label,
+        "perturb": list(perturb),
         "uncertainty": f"{adapter.uncertainty.name} on [{adapter.uncertainty.start:g}, {adapter.uncertainty.stop:g}] s",
         **{f"max_{k}_diff": float(v.max()) for k, v in dev.items()},
         "excursion": {"alpha_range": [float(s["attitude"][:, 0].min()), float(s["attitude"][:, 0].max())],
@@ -126,54 +150,52 @@ def compare_hypersonic_engines(scenario, *, x_cg_scale: float = 1.0) -> dict:
     }
 
 
-def _judge(row: dict) -> None:
-    fails = [k for k, tgt in TARGETS.items() if not row[f"max_{k}_diff"] <= tgt]
-    row["targets"] = dict(TARGETS)
-    row["margins"] = {k: (tgt / row[f"max_{k}_diff"] if row[f"max_{k}_diff"] > 0 else None)
-                      for k, tgt in TARGETS.items()}
-    row["failures"] = fails
-    row["passed"] = not fails
-
-
-def crosscheck_hypersonic(duration: float = 4.0, sensitivity: bool = True, cases=None) -> dict:
-    """Every case of :data:`CASES` (or those named in ``cases``);
-    ``{"vehicle", "passed", "targets", "units", "cases": {name: {...}}}`` (JSON-serialisable)."""
+def crosscheck_hypersonic(duration: float = 4.0, sensitivity: bool = True, cases=None, perturb=()) -> dict:
+    """Every case of :data:`CASES` (or those named in ``cases``); ``perturb``: MuJoCo-side overrides (a
+    deliberate modelling error).  ``{"vehicle", "passed", "targets", "units", "target_rule", "cases"}``
+    (JSON-serialisable).  Targets hold for the 4 s manoeuvre (shorter runs deviate less)."""
     out = {}
     for name, (mode, transfer, desc) in CASES.items():
         if cases is not None and name not in cases:
             continue
         sc = manoeuvre_scenario(mode, transfer, duration)
-        row = compare_hypersonic_engines(sc)
+        row = compare_hypersonic_engines(sc, perturb=perturb)
         row["description"] = desc
-        _judge(row)
+        judge(row, TARGETS[name])
         if name == "free" and sensitivity:
-            sens = compare_hypersonic_engines(sc, x_cg_scale=1.01)
+            sens = compare_hypersonic_engines(sc, x_cg_scale=1.01, perturb=perturb)
+            detected = bool(any(sens[f"max_{k}_diff"] > TARGETS[name][k] for k in QUANTITIES))
             row["sensitivity_x_cg_plus_1pct"] = {
-                **{f"max_{k}_diff": sens[f"max_{k}_diff"] for k in TARGETS},
-                "detected": bool(any(sens[f"max_{k}_diff"] > TARGETS[k] for k in TARGETS)),
-                "note": "analytic model with x_cg 1 % longer: a modelling difference the targets must detect",
-            }
+                **{f"max_{k}_diff": sens[f"max_{k}_diff"] for k in QUANTITIES}, "detected": detected,
+                "note": "analytic model with x_cg 1 % longer: a modelling difference the targets must detect "
+                        "(the case fails if they do not)"}
+            if not detected:
+                row["failures"].append("x_cg+1% not detected")
+                row["passed"] = False
         out[name] = row
-    return {"vehicle": "winged_cone", "passed": all(c["passed"] for c in out.values()), "targets": dict(TARGETS),
-            "units": dict(UNITS), "cases": out}
+    return {"vehicle": "winged_cone", "passed": all(c["passed"] for c in out.values()),
+            "targets": {k: TARGETS[k] for k in out}, "measured_reference": {k: MEASURED[k] for k in out},
+            "units": dict(UNITS), "target_rule": TARGET_RULE, "perturb": list(perturb), "cases": out}
 
 
 def format_crosscheck_hypersonic(result: dict) -> str:
-    """A plain-text table of :func:`crosscheck_hypersonic`'s result."""
-    keys = list(TARGETS)
-    head = f"{'case':<10}{'T [s]':>6}" + "".join(f"{k:>11}" for k in keys) + "  result"
-    lines = ["cross-check winged cone: MuJoCo (Cartesian, RK4) vs analytic flight-path 6-DOF (scipy DOP853)",
-             "max |difference| over the samples; units: " + ", ".join(f"{k} {u}" for k, u in UNITS.items()),
-             head, "-" * len(head)]
+    """A plain-text table of :func:`crosscheck_hypersonic`'s result: per case each figure beside its target."""
+    keys = list(QUANTITIES)
+    head = f"{'case':<10}{'':<8}" + "".join(f"{k + ' [' + UNITS[k] + ']':>17}" for k in keys) + "  result"
+    lines = ["cross-check winged cone: MuJoCo (Cartesian, RK4, aero callback) vs analytic flight-path 6-DOF "
+             "(own polynomial tables, scipy DOP853)",
+             "max |difference| over the samples; " + result.get("target_rule", TARGET_RULE)]
+    if result.get("perturb"):
+        lines.append("MuJoCo side perturbed: " + "; ".join(result["perturb"]))
+    lines += [head, "-" * len(head)]
     for name, c in result["cases"].items():
-        lines.append(f"{name:<10}{c['duration']:>6g}" + "".join(f"{c[f'max_{k}_diff']:>11.2e}" for k in keys) + "  "
+        lines.append(f"{name:<10}{'figure':<8}" + "".join(f"{c[f'max_{k}_diff']:>17.2e}" for k in keys) + "  "
                      + ("pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"))
-    lines.append(f"{'target':<10}{'':>6}" + "".join(f"{result['targets'][k]:>11.0e}" for k in keys))
-    free = result["cases"].get("free", {})
-    sens = free.get("sensitivity_x_cg_plus_1pct")
-    if sens:
-        lines.append(f"{'x_cg+1%':<10}{'':>6}" + "".join(f"{sens[f'max_{k}_diff']:>11.2e}" for k in keys) + "  "
-                     + ("detected (informational)" if sens["detected"] else "NOT detected"))
+        lines.append(f"{'':<10}{'target':<8}" + "".join(f"{c['targets'][k]:>17.2g}" for k in keys))
+        sens = c.get("sensitivity_x_cg_plus_1pct")
+        if sens:
+            lines.append(f"{'':<10}{'x_cg+1%':<8}" + "".join(f"{sens[f'max_{k}_diff']:>17.2e}" for k in keys) + "  "
+                         + ("detected (required)" if sens["detected"] else "NOT detected: FAIL"))
     if result["cases"]:
         c = next(iter(result["cases"].values()))
         ex = c["excursion"]
@@ -183,5 +205,6 @@ def format_crosscheck_hypersonic(result: dict) -> str:
                      f"|μ| ≤ {ex['max_abs_mu']:.3f} rad, |ω| ≤ {ex['max_abs_rate']:.3f} rad/s, δ "
                      f"{ex['deflection_range_deg'][0]:.1f}…{ex['deflection_range_deg'][1]:.1f}°, ΔV {ex['V_change']:.1f} m/s, "
                      f"ΔH {ex['H_change']:.1f} m")
+    lines.append("x_cg+1%: the analytic model with a 1 % longer lever, a modelling error the targets must detect")
     lines.append("overall: " + ("pass" if result["passed"] else "FAIL"))
     return "\n".join(lines)

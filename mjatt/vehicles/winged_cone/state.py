@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mjatt.vehicles.winged_cone import aero
+if TYPE_CHECKING:  # a type only: the analytic model imports this module and must not import aero
+    from mjatt.vehicles.winged_cone import aero
 
 __all__ = ["HypersonicState", "sample_state"]
 
