@@ -59,7 +59,9 @@ class BodyVisuals:
         elif gtype == mujoco.mjtGeom.mjGEOM_CYLINDER:
             shape = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[color], fill_mode="solid")
         elif gtype == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            shape = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], colors=[color])
+            # Rerun puts one end of a capsule at the origin, MuJoCo centres it: shift by half its length
+            shape = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[[0.0, 0.0, -size[1]]],
+                                  colors=[color])
         elif gtype in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_ELLIPSOID):
             half = [size[0]] * 3 if gtype == mujoco.mjtGeom.mjGEOM_SPHERE else size
             shape = rr.Ellipsoids3D(half_sizes=[half], colors=[color], fill_mode="solid")
