@@ -269,7 +269,12 @@ def test_hamiltonian_sign_follows_the_conditions():
 def test_linearised_gain_is_below_gamma():
     lin = linear_hinf_norm(J, 1.0, 1.0, 1.0, 80.0, 30.0)
     assert 1.0 < lin["norm"] < 1.1 < D["gamma"]
-    assert lin["slowest_pole"] == pytest.approx(0.191, abs=2e-3)
+    # closed form: per axis J_i ω̇ = −k(a ω + b ε), ε̇ = ω/2, k = 1/(2ρ²) → J_i s² + k a s + k b / 2 = 0; the
+    # slowest pole is the smaller root magnitude over the axes (k = 1/2, a = 80, b = 30: 0.19115 at J_i = 4)
+    k, a, b = 0.5, 80.0, 30.0
+    slow = min((k * a - math.sqrt((k * a) ** 2 - 2 * Ji * k * b)) / (2 * Ji) for Ji in J)
+    assert lin["slowest_pole"] == pytest.approx(slow, rel=1e-9)
+    assert slow == pytest.approx(0.191, abs=5e-4)   # the figure the report prints
 
 
 # ------------------------------------------------------------------ scenarios and MuJoCo
