@@ -213,7 +213,7 @@ def crosscheck_crazyflie(open_loop_duration: float = 1.0, closed_loop_duration: 
 def format_crosscheck_crazyflie(result: dict) -> str:
     """A plain-text table of :func:`crosscheck_crazyflie`'s result: per case each figure beside its target."""
     keys = list(UNITS)
-    head = f"{'case':<30}{'T [s]':>6}{'':<8}" + "".join(f"{k + ' [' + UNITS[k] + ']':>13}" for k in keys) + "  result"
+    head = f"{'case':<30}{'T [s]':>6} {'':<8}" + "".join(f"{k + ' [' + UNITS[k] + ']':>13}" for k in keys) + "  result"
     lines = ["cross-check crazyflie: MuJoCo vs analytic paper 001 eq 1-6 (scipy DOP853); max |difference| over "
              "the samples (norms for pos, vel, rate; attitude error angle; max rotor for thrust)",
              result.get("target_rule", TARGET_RULE)]
@@ -221,12 +221,12 @@ def format_crosscheck_crazyflie(result: dict) -> str:
         lines.append("MuJoCo side perturbed: " + "; ".join(result["perturb"]))
     lines += [head, "-" * len(head)]
     for name, c in result["cases"].items():
-        lines.append(f"{name:<30}{c['duration']:>6g}{'figure':<8}" + "".join(f"{c[f'max_{k}_diff']:>13.2e}" for k in keys)
+        lines.append(f"{name:<30}{c['duration']:>6g} {'figure':<8}" + "".join(f"{c[f'max_{k}_diff']:>13.2e}" for k in keys)
                      + "  " + ("pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"))
-        lines.append(f"{'':<36}{'target':<8}" + "".join(f"{c['targets'][k]:>13.2g}" for k in keys))
+        lines.append(f"{'':<37}{'target':<8}" + "".join(f"{c['targets'][k]:>13.2g}" for k in keys))
         sens = c.get("sensitivity_omega_lag")
         if sens:
-            lines.append(f"{'':<36}{'Ω lag':<8}" + "".join(f"{sens[f'max_{k}_diff']:>13.2e}" for k in keys if k != "thrust")
+            lines.append(f"{'':<37}{'Ω lag':<8}" + "".join(f"{sens[f'max_{k}_diff']:>13.2e}" for k in keys if k != "thrust")
                          + f"{'':>13}  " + ("detected (required)" if sens["detected"] else "NOT detected: FAIL"))
     ol = result["cases"].get("open_loop", {})
     c = next(iter(result["cases"].values()))
