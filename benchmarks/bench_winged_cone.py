@@ -58,7 +58,7 @@ def main() -> None:
 
     def cli(backend):
         subprocess.run([MJATT, "run", SCENARIO, "--set", dur, "--set",
-                        f"plant.aero={backend}", "--out", str(tmp / f"{backend}.rrd")],
+                        f"plant.aero={backend}", "--out", str(tmp / f"{backend}.rrd"), "--force"],
                        check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def start():

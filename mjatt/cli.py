@@ -1,8 +1,8 @@
 """The ``mjatt`` command.
 
     mjatt list [--json]
-    mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd] [--json]
-    mjatt scene SCENE [--out FILE.rrd] [--json]
+    mjatt run SCENARIO [--controller NAME] [--set KEY=VALUE ...] [--out FILE.rrd [--force]] [--json]
+    mjatt scene SCENE [--out FILE.rrd [--force]] [--json]
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
                            [--record] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json]
@@ -15,7 +15,15 @@
 Exit status: 0 done; 1 the simulation diverged (the partial recording is kept and readable; a command
 that is not finite or beyond MuJoCo's ±1e10, and any MuJoCo bad-state or bad-control warning, count as
 diverged); 2 bad input (one line on stderr names what is wrong and what is allowed); 3 an internal error
-(a bug, or an exception raised by a law: one line, ``MJATT_DEBUG=1`` shows the traceback); 130 interrupted.
+(a bug, or an exception raised by a law: one line, ``MJATT_DEBUG=1`` shows the traceback); 4 the recording
+could not be written (a full disk, a file size limit: one line; the file keeps its intact prefix, which
+``mjatt inspect`` reads); 130 interrupted by Ctrl-C (SIGINT), 143 stopped by SIGTERM (both close the
+recording first, status "interrupted").
+
+Outputs: ``--out`` never writes through a symlink, refuses an existing file unless ``--force`` is given
+(the default ``mjatt-runs/<name>.rrd`` is replaced, and said so), and refuses a file another run is
+writing (an exclusive lock per recording).  Rerun's own log is off (``RUST_LOG=off``) unless RUST_LOG is
+set: mjatt reports what failed in its one line.
 """
 
 from __future__ import annotations
@@ -29,7 +37,12 @@ from pathlib import Path
 
 __all__ = ["main"]
 
-EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 2, 3, 130
+EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_WRITE_FAILED, EXIT_INTERRUPTED = 1, 2, 3, 4, 130
+
+
+def _interrupted_status(e: KeyboardInterrupt) -> int:
+    """128 + the signal: 130 for Ctrl-C (SIGINT), 143 for SIGTERM."""
+    return 128 + getattr(e, "signum", 2)
 
 
 class BadInput(Exception):
@@ -54,11 +67,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                      help="override a scenario value, e.g. --set controller.kp=[10,20,30] (repeatable)")
     run.add_argument("--out", metavar="FILE.rrd", help="recording path (default mjatt-runs/<name>.rrd)")
+    run.add_argument("--force", action="store_true", help="replace an existing recording at --out")
     run.add_argument("--json", action="store_true", help="print metrics and paths as JSON")
 
     sc = sub.add_parser("scene", help="fly several vehicles in one world and record them together")
     sc.add_argument("scene", help="shipped scene name (mjatt list) or a path to a scene .toml file")
     sc.add_argument("--out", metavar="FILE.rrd", help="recording path (default mjatt-runs/<name>.rrd)")
+    sc.add_argument("--force", action="store_true", help="replace an existing recording at --out")
     sc.add_argument("--json", action="store_true", help="print per-vehicle metrics as JSON")
 
     sw = sub.add_parser("sweep", help="Monte Carlo sweep: a base scenario plus dispersions, N cases")
@@ -200,14 +215,15 @@ def _cmd_run(args) -> int:
         model = load_model(scenario.model)
     except ModelLoadError as e:
         raise BadInput(f"{scenario.source}: model = {scenario.model!r}: {e}") from None
-    out = _out_path(args.out, scenario.name)
+    out = _out_path(args.out, scenario.name, args.force)
+    replaced = " (replaced the earlier file)" if out.exists() else ""
     try:
         result = simulate(scenario, out=out, model=model)
     except ScenarioError as e:
         raise BadInput(str(e)) from None
-    except KeyboardInterrupt:
-        print(f"mjatt: interrupted; partial recording kept: {out}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as e:
+        print(f"mjatt: interrupted{f' by {e}' if str(e) else ''}; partial recording kept: {out}", file=sys.stderr)
+        return _interrupted_status(e)
     if args.json:
         print(json.dumps(_jsonable({"scenario": scenario.name, "status": result.status, "message": result.message,
                                     "recording": str(out), "metrics": result.metrics,
@@ -217,7 +233,7 @@ def _cmd_run(args) -> int:
         print(f"{result.status}: {result.times[-1]:g} s simulated in {result.wall_time:.2f} s wall")
         if result.metrics:
             print(_metrics_table(result.metrics, scenario.vehicle))
-        print(f"\nrecording: {out}")
+        print(f"\nrecording: {out}{replaced}")
         print(f"open it with:  rerun {out}        (viewer; or: mjatt inspect {out})")
     if result.status == "diverged":
         print(f"mjatt: {result.message}; partial recording kept: {out}", file=sys.stderr)
@@ -228,7 +244,7 @@ def _cmd_run(args) -> int:
 RUNS_DIR = Path("mjatt-runs")
 
 
-def _out_path(arg, name: str) -> Path:
+def _out_path(arg, name: str, force: bool = False) -> Path:
     if arg is not None and not arg.strip():
         raise BadInput("--out '': the recording path is empty; give a FILE.rrd (or leave --out out for "
                        f"{RUNS_DIR}/<name>.rrd)")
@@ -238,12 +254,16 @@ def _out_path(arg, name: str) -> Path:
                        "give --out FILE.rrd")
     if out.suffix != ".rrd":
         raise BadInput(f"--out {str(out)!r}: the recording file must end in .rrd")
+    if out.is_symlink():  # never followed onto another file (the writer opens with O_NOFOLLOW too)
+        raise BadInput(f"--out {str(out)!r}: is a symlink; mjatt never writes through one (give the real path)")
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BadInput(f"--out {str(out)!r}: cannot create its folder ({e.strerror})") from None
     if out.is_dir() or not os.access(out.parent, os.W_OK):
         raise BadInput(f"--out {str(out)!r}: not a writable file path")
+    if out.exists() and arg is not None and not force:
+        raise BadInput(f"--out {str(out)!r}: the file exists; add --force to replace it (or choose another --out)")
     return out
 
 
@@ -254,13 +274,13 @@ def _cmd_scene(args) -> int:
 
     try:
         scene = load_scene(args.scene)
-        out = _out_path(args.out, scene.name)
+        out = _out_path(args.out, scene.name, args.force)
         result = simulate_scene(scene, out=out)
     except (ScenarioError, ModelLoadError) as e:
         raise BadInput(str(e)) from None
-    except KeyboardInterrupt:
-        print(f"mjatt: interrupted; partial recording kept: {out}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as e:
+        print(f"mjatt: interrupted{f' by {e}' if str(e) else ''}; partial recording kept: {out}", file=sys.stderr)
+        return _interrupted_status(e)
     if args.json:
         print(json.dumps(_jsonable({"scene": scene.name, "status": result.status, "message": result.message,
                                     "recording": str(out), "wall_time": result.wall_time,
@@ -292,9 +312,9 @@ def _cmd_sweep(args) -> int:
                             record=True if args.record else None, limit=args.limit)
     except ScenarioError as e:
         raise BadInput(" ".join(str(e).split())) from None
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
         print("mjatt: sweep interrupted; finished cases are kept — run the same command to resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted_status(e)
     print(json.dumps(_jsonable(summary), indent=2) if args.json else format_summary(summary))
     return 0
 
@@ -316,7 +336,8 @@ def _cmd_inspect(args) -> int:
                          "metrics_stored": tr.stored_metrics, "metrics_recomputed": rc, "metrics_match": same}
                for tr, rc, same in tracks}
         out = {"file": str(rec.path), "scenario": rec.scenario, "vehicle": rec.vehicle, "entities": rec.entities,
-               "samples": len(rec.times), "duration": rec.duration, "run": rec.run_info}
+               "samples": len(rec.times), "duration": rec.duration, "run": rec.run_info,
+               "integrity": rec.integrity, "damage": rec.damage}
         if rec.is_scene:
             out["vehicles"] = per
         else:
@@ -324,8 +345,16 @@ def _cmd_inspect(args) -> int:
         print(json.dumps(_jsonable(out), indent=2))
         return 0
     print(f"recording {rec.path}")
+    if rec.damage:
+        print(f"{rec.damage}: what follows is read from the part before it")
     print(f"run: {rec.run_info.get('status', 'unknown (file not closed: the writer stopped early)')}"
           + (f" — {rec.run_info['message']}" if rec.run_info.get("message") else ""))
+    print("integrity: " + {
+        "intact": "intact (the digest stored at close matches the logged samples and the scenario)",
+        "modified": "MODIFIED (the logged samples or the scenario differ from what the run wrote at close)",
+        "not closed": "not closed (no digest: the writer stopped before closing the file)",
+        "damaged": "damaged (only the readable prefix was checked; no digest there)",
+        "no digest": "no digest (written by an older mjatt)"}[rec.integrity])
     kind = f"scene of {len(tracks)} vehicles" if rec.is_scene else f"vehicle {rec.vehicle}"
     print(f"duration {rec.duration:g} s, {len(rec.times)} samples, {kind}")
     print("\nscenario:")
@@ -431,7 +460,8 @@ def _cmd_compare(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from mjatt.errors import MjattInputError
+    os.environ.setdefault("RUST_LOG", "off")  # before rerun loads: a failed write is reported in one line below
+    from mjatt.errors import MjattInputError, RecordingWriteError
 
     try:
         args = _parser().parse_args(argv)
@@ -444,9 +474,13 @@ def main(argv: list[str] | None = None) -> int:
     except MjattInputError as e:  # any input error raised below the commands (model, scenario, recording...)
         print(f"mjatt: error: {' '.join(str(e).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
+    except RecordingWriteError as e:  # the run stopped there; the file keeps its intact prefix
+        print(f"mjatt: error: {' '.join(str(e).split())}; the samples written before it are kept (mjatt inspect "
+              "reads them)", file=sys.stderr)
+        return EXIT_WRITE_FAILED
+    except KeyboardInterrupt as e:
         print("mjatt: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted_status(e)
     except BrokenPipeError:  # e.g. `mjatt list | head`
         sys.stdout = None
         return 0

@@ -9,15 +9,18 @@ Input errors — things the user can fix; ``str()`` is the one line the CLI prin
 * :class:`RecordingError` — a file that is not a readable mjatt recording;
 * :class:`ParamError` — a law parameter outside what the law accepts.
 
-Run outcomes: :class:`SimulationDiverged` (exit status 1); :class:`EulerSingularityError` (an Euler-angle
-command or state at the angles' singularity).  Programming errors:
+Run outcomes: :class:`SimulationDiverged` (exit status 1); :class:`RecordingWriteError` (the recording
+could not be written, e.g. a full disk: exit status 4, the intact prefix stays readable);
+:class:`Interrupted` (SIGINT or SIGTERM: exit status 128 + the signal, 130 / 143);
+:class:`EulerSingularityError` (an Euler-angle command or state at the angles' singularity).  Programming errors:
 :class:`CallbackError` (misuse of the per-model MuJoCo callback registry).
 """
 
 from __future__ import annotations
 
 __all__ = ["MjattInputError", "ScenarioError", "ResourceError", "ModelLoadError", "ModelError", "RecordingError",
-           "ParamError", "EulerSingularityError", "SimulationDiverged", "CallbackError"]
+           "ParamError", "OutputError", "EulerSingularityError", "SimulationDiverged", "RecordingWriteError",
+           "Interrupted", "CallbackError"]
 
 
 class MjattInputError(ValueError):
@@ -48,6 +51,10 @@ class ParamError(MjattInputError):
     """A parameter value that the law does not accept; the message names it and what is allowed."""
 
 
+class OutputError(MjattInputError):
+    """An output path that cannot be used; the message names it and what to do."""
+
+
 class EulerSingularityError(ValueError):
     """An Euler-angle command or attitude too close to the angles' singularity (bad input when a
     scenario's reference asks for it; a run outcome when a law's state reaches it)."""
@@ -60,6 +67,22 @@ class SimulationDiverged(RuntimeError):
         super().__init__(f"simulation diverged at t = {time:.3f} s: {reason}")
         self.time = time
         self.reason = reason
+
+
+class RecordingWriteError(RuntimeError):
+    """Writing the recording failed (disk full, file size limit, I/O error); the run stopped there.  The
+    file keeps its intact prefix (whole frames), which ``mjatt inspect`` reads."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived during a run (``signum``); a KeyboardInterrupt, so everything that stops
+    cleanly on Ctrl-C stops cleanly on SIGTERM too.  The CLI exits with 128 + ``signum``."""
+
+    def __init__(self, signum: int):
+        import signal
+
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
 
 
 class CallbackError(RuntimeError):

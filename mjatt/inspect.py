@@ -8,11 +8,24 @@ A single run stores its resolved scenario at ``/scenario`` and its vehicle's sig
 with one :class:`Track` per vehicle.
 
 Reads with :class:`rerun.chunk.RrdReader` and its chunk stream, which also works on a file whose
-writer died before closing it (no footer) — every flushed chunk is there.
+writer died before closing it (no footer) — every flushed chunk is there.  A damaged file (cut in the
+middle of a frame by a full disk or a kill, or corrupted) is read as far as it is intact: the longest
+prefix of whole frames that reads (:func:`whole_frames`), and :attr:`Recording.damage` says where the
+readable part stops.
+
+Integrity (:attr:`Recording.integrity`): ``"intact"`` when the digest the writer stored at close
+(:func:`mjatt.recording.samples_digest`) equals the one recomputed from the file's scalar series and
+scenario documents; ``"modified"`` when it does not; ``"not closed"`` when the writer stopped before
+closing (no digest); ``"damaged"`` when only a prefix could be read; ``"no digest"`` for a recording of an
+older mjatt.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+import struct
+import tempfile
 import tomllib
 import warnings
 from dataclasses import dataclass, field
@@ -22,9 +35,13 @@ import numpy as np
 
 from mjatt import vehicles
 from mjatt.errors import RecordingError
-from mjatt.recording import SCENARIO_ENTITY, entity_of
+from mjatt.recording import SCENARIO_ENTITY, entity_of, leaf_bytes, samples_digest
 
-__all__ = ["Recording", "RecordingError", "Track", "read_recording"]
+__all__ = ["Recording", "RecordingError", "Track", "read_recording", "whole_frames"]
+
+#: an .rrd file: a 12-byte header ("RRF2", version, options), then frames of a 16-byte header (kind and
+#: payload length, little-endian u64) and the payload; kind 0 ends the stream (a footer may follow)
+_FILE_HEADER, _FRAME_HEADER, _END = 12, 16, 0
 
 
 @dataclass
@@ -48,7 +65,14 @@ class Track:
 
         if len(self.times) < 2:
             return {}
-        return vehicle_metrics(self.vehicle, self.times, self.signals, self.scenario)
+        try:
+            return vehicle_metrics(self.vehicle, self.times, self.signals, self.scenario)
+        except KeyError as e:
+            raise RecordingError(f"{self.name}: cannot recompute the metrics: the recording has no signal "
+                                 f"{e.args[0]!r} (recorded: {', '.join(sorted(self.signals)) or 'none'})") from None
+        except (TypeError, ValueError, IndexError, AttributeError) as e:
+            raise RecordingError(f"{self.name}: cannot recompute the metrics from the stored scenario "
+                                 f"({type(e).__name__}: {' '.join(str(e).split())[:200]})") from None
 
 
 @dataclass
@@ -63,6 +87,10 @@ class Recording:
     entities: list[str]
     run_info: dict
     tracks: list[Track]
+    #: "intact", "modified", "not closed", "damaged" or "no digest" (see the module docstring)
+    integrity: str = "no digest"
+    #: None, or where the readable part of a damaged file stops, in words
+    damage: str | None = None
 
     @property
     def is_scene(self) -> bool:
@@ -106,15 +134,64 @@ def _first(value):
     return value
 
 
-def _read_chunks(path: Path):
+def whole_frames(path: str | Path) -> tuple[int, list[int], int, bool]:
+    """(length of the prefix made of whole frames, the end offset of each whole frame, the file size,
+    whether the stream's end frame is among them).  Reads only the frame headers."""
+    size = os.path.getsize(path)
+    ends: list[int] = []
+    with open(path, "rb") as fh:
+        if fh.read(4) != b"RRF2":
+            return 0, ends, size, False
+        pos = _FILE_HEADER
+        while pos + _FRAME_HEADER <= size:
+            fh.seek(pos)
+            kind, length = struct.unpack("<QQ", fh.read(_FRAME_HEADER))
+            if pos + _FRAME_HEADER + length > size:
+                break
+            pos += _FRAME_HEADER + length
+            ends.append(pos)
+            if kind == _END:
+                return size, ends, size, True  # what follows the end frame is the footer
+    return (ends[-1] if ends else _FILE_HEADER), ends, size, False
+
+
+def _stream(path: Path) -> list:
     import rerun as rr
 
+    with warnings.catch_warnings():  # a file whose writer died has no footer: fine for stream()
+        warnings.simplefilter("ignore")
+        return list(rr.chunk.RrdReader(str(path)).stream().to_chunks())
+
+
+def _read_prefix(path: Path, length: int) -> list:
+    """The chunks of the first ``length`` bytes of ``path`` (copied to a temporary file)."""
+    with open(path, "rb") as src, tempfile.TemporaryDirectory() as tmp:
+        cut = Path(tmp) / "prefix.rrd"
+        cut.write_bytes(src.read(length))
+        return _stream(cut)
+
+
+def _read_chunks(path: Path) -> tuple[list, str | None]:
+    """The file's chunks and None; or, for a damaged file, those of its longest readable prefix of whole
+    frames and where that prefix stops, in words."""
     try:
-        with warnings.catch_warnings():  # a file whose writer died has no footer: fine for stream()
-            warnings.simplefilter("ignore")
-            return list(rr.chunk.RrdReader(str(path)).stream().to_chunks())
-    except Exception as e:  # rerun raises several types for a corrupt or foreign file
-        raise RecordingError(f"{path}: not a readable Rerun recording ({' '.join(str(e).split())[:200]})") from None
+        return _stream(path), None
+    except Exception as e:  # rerun raises several types for a corrupt, cut or foreign file
+        first_error = " ".join(str(e).split())[:200]
+    length, ends, size, _ = whole_frames(path)
+    lo, hi, best = 0, len(ends), None  # the most whole frames that still read (bisection on the count)
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        try:
+            chunks = _read_prefix(path, ends[mid - 1])
+            lo, best = mid, chunks
+        except Exception:  # noqa: BLE001  (damage inside the first mid frames)
+            hi = mid - 1
+    if best is None:
+        raise RecordingError(f"{path}: not a readable Rerun recording ({first_error})")
+    stop = ends[lo - 1]
+    return best, (f"damaged: the readable part stops at byte {stop} of {size} (after {lo} whole frames; "
+                  f"{'a frame is cut short there' if stop == length and length < size else 'the next frame does not decode'})")
 
 
 def _parse(path: Path, text: str, where: str) -> dict:
@@ -133,11 +210,15 @@ def read_recording(path: str | Path) -> Recording:
     props: dict[str, dict] = {}
     series: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
     entities: set[str] = set()
-    for ch in _read_chunks(path):
+    hashes: dict[str, object] = {}  # what the writer hashed: every temporal column, in file order
+    chunks, damage = _read_chunks(path)
+    for ch in chunks:
         ent = str(ch.entity_path)
         entities.add(ent)
         batch = ch.to_record_batch()
         cols = {f.name: batch.column(i) for i, f in enumerate(batch.schema)}
+        if "sim_time" in cols:
+            _hash_columns(hashes, ent, cols)
         if "TextDocument:text" in cols:
             docs[ent] = _first(cols["TextDocument:text"].to_pylist())
         elif ent.startswith("/__properties/"):
@@ -176,9 +257,42 @@ def read_recording(path: str | Path) -> Recording:
         metrics = props.get("metrics" if single else f"metrics_{name}", {})
         times, signals = _signals(desc, name, series)
         _restore_unrecorded(desc, sc, signals, len(times))
-        every = int(sc.get("recording", {}).get("every", 1))
-        tracks.append(Track(name, desc.name, sc, times, signals, {k: float(v) for k, v in metrics.items()}, every))
-    return Recording(path, text, scenario, sorted(entities), props.get("run", {}), tracks)
+        rec_table = sc.get("recording", {})
+        every = rec_table.get("every", 1) if isinstance(rec_table, dict) else 1
+        every = every if isinstance(every, int) and not isinstance(every, bool) and every >= 1 else 1
+        try:
+            stored = {k: float(v) for k, v in metrics.items()}
+        except (TypeError, ValueError):
+            stored = {}
+        tracks.append(Track(name, desc.name, sc, times, signals, stored, every))
+    integrity = _integrity(hashes, docs, props, damage)
+    return Recording(path, text, scenario, sorted(entities), props.get("run", {}), tracks, integrity, damage)
+
+
+def _hash_columns(hashes: dict, ent: str, cols: dict) -> None:
+    for name, col in cols.items():
+        if name.startswith("rerun."):
+            continue
+        data = col.cast("int64").to_numpy().tobytes() if name == "sim_time" else leaf_bytes(col)
+        h = hashes.get(f"{ent} {name}")
+        if h is None:
+            h = hashes[f"{ent} {name}"] = hashlib.sha256()
+        h.update(data)
+
+
+def _integrity(hashes: dict, docs: dict, props: dict, damage: str | None) -> str:
+    """Compare the digest stored at close with the file's columns and documents (see the module docstring)."""
+    stored = props.get("integrity", {})
+    if damage is not None:
+        return "damaged"
+    if not stored:
+        return "not closed" if "run" not in props else "no digest"
+    covers = stored.get("covers") or []
+    covers = [covers] if isinstance(covers, str) else list(covers)
+    if any(c not in docs for c in covers):
+        return "modified"
+    digest = samples_digest({k: h.hexdigest() for k, h in hashes.items()}, {c: docs[c] for c in covers})
+    return "intact" if digest == stored.get("digest") else "modified"
 
 
 def _restore_unrecorded(desc, scenario: dict, signals: dict, n: int) -> None:

@@ -12,7 +12,19 @@ Layout (``V`` is the vehicle name, e.g. ``satellite``)::
     /V/reference/{quat,omega}      /V/wheels/{speed,momentum}
     /V/control/{torque_demand,torque_cmd,torque_applied,<telemetry>}   /V/disturbance
     /world/V                       pose of the root body; child bodies nested below, geoms static
-    properties: "metrics" and "run" (status, message, end time)
+    properties: "metrics" and "run" (status, message, end time), "integrity" (digest, at close)
+
+One writer per file: the recorder holds an exclusive ``flock`` on the output from before the file is
+created until it is closed, and never follows a symlink at the output path (:class:`OutputError`).
+A chunk is written and flushed inside :func:`mjatt.interrupts.deferred`, so SIGINT/SIGTERM never cut
+it in two.  A write that fails (full disk, file size limit) raises :class:`RecordingWriteError`; the
+file then holds its intact prefix of whole frames.
+
+Integrity: at close the recorder stores ``integrity.digest``, the sha256 (:func:`samples_digest`) over
+every column it sent with ``send_columns`` — the signals and the 3-D poses: per entity the int64 time
+stamps, per component column its values as written — and the scenario documents it stored
+(``integrity.covers``).  :mod:`mjatt.inspect` recomputes it from the file.  Static data (geometry, the
+blueprint) is not covered.
 
 Quaternions are logged as scalar series in w-first order (w, x, y, z) and, for the 3-D pose, converted
 to Rerun's xyzw at this boundary only.
@@ -20,16 +32,98 @@ to Rerun's xyzw at this boundary only.
 
 from __future__ import annotations
 
+import errno
+import fcntl
+import hashlib
+import os
+import resource
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import rerun as rr
 
+from mjatt import interrupts
 from mjatt.blueprint import SCENARIO_ENTITY, blueprint
+from mjatt.errors import OutputError, RecordingWriteError
 from mjatt.visuals import BodyVisuals
 
-__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "series_names"]
+__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "samples_digest", "series_names"]
+
+
+def leaf_bytes(array) -> bytes:
+    """The values of an arrow column (lists of lists of numbers) as the bytes of one flat numpy array."""
+    while hasattr(array, "flatten") and hasattr(array.type, "value_type"):
+        array = array.flatten()
+    return np.ascontiguousarray(array.to_numpy(zero_copy_only=False)).tobytes()
+
+
+def samples_digest(hashes: dict[str, str], documents: dict[str, str]) -> str:
+    """sha256 over ``key → hex digest`` (``"<entity> sim_time"`` and ``"<entity> <column>"``) and the
+    documents ``path → text``, in sorted order: the writer's and the reader's side of the check."""
+    h = hashlib.sha256()
+    for key in sorted(hashes):
+        h.update(f"column {key} {hashes[key]}\n".encode())
+    for path in sorted(documents):
+        h.update(f"document {path} {hashlib.sha256(documents[path].encode()).hexdigest()}\n".encode())
+    return h.hexdigest()
+
+
+class _HashingStream:
+    """The recording stream as the channels see it: ``send_columns`` also hashes what it sends (per
+    chunk, not per sample); everything else goes to the stream unchanged."""
+
+    def __init__(self, rec):
+        self._rec = rec
+        self.times = b""  # the current chunk's time stamps (int64 ns), set by Recorder.write
+        self.hashes: dict[str, object] = {}
+
+    def __getattr__(self, name):
+        return getattr(self._rec, name)
+
+    def _update(self, key: str, data: bytes) -> None:
+        h = self.hashes.get(key)
+        if h is None:
+            h = self.hashes[key] = hashlib.sha256()
+        h.update(data)
+
+    def send_columns(self, entity, indexes, columns):
+        self._rec.send_columns(entity, indexes=indexes, columns=columns)
+        self._update(f"{entity} sim_time", self.times)
+        for col in columns:
+            self._update(f"{entity} {col.component_descriptor()}", leaf_bytes(col.as_arrow_array()))
+
+
+def _lock(path: Path):
+    """Open ``path`` (created if absent, never through a symlink, not truncated) and take an exclusive
+    lock on it; the open file, which holds the lock until closed."""
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    except OSError as e:
+        if e.errno == errno.ELOOP:
+            raise OutputError(f"{path}: is a symlink; mjatt never writes through one (give the real path)") from None
+        raise OutputError(f"{path}: cannot create the recording ({e.strerror})") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        raise OutputError(f"{path}: another run is writing this recording; wait for it or choose another --out") from None
+    return fd
+
+
+def _write_failure(path: Path, e: Exception) -> str:
+    """Why writing ``path`` failed, in words (rerun's writer thread only says that it stopped)."""
+    try:
+        size = path.stat().st_size
+        soft = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+        if soft != resource.RLIM_INFINITY and size >= soft - (1 << 20):
+            return f"the file size limit ({soft} bytes) was reached"
+        st = os.statvfs(path.parent)
+        if st.f_bavail * st.f_frsize < (1 << 20):
+            return "no space left on the device"
+    except OSError:
+        pass
+    return f"the writer failed ({' '.join(str(e).split())})"
 
 
 def series_names(entities: dict, signal: str, width: int) -> list[str]:
@@ -102,6 +196,10 @@ class Recorder:
                  recording_id: str | None = None, vehicle_scenarios: dict[str, str] | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._lock_fd = _lock(self.path)  # before rerun creates (truncates) the file: one writer per file
+        self.broken: RecordingWriteError | None = None
+        self.documents = {SCENARIO_ENTITY: scenario_toml, **{f"/{n}/scenario": t for n, t in
+                                                              (vehicle_scenarios or {}).items()}}
         adapters = [v[0] for v in vehicles]
         telemetry = [[s for s in v[1] if s not in v[0].ENTITIES] for v in vehicles]
         self.rec = rr.RecordingStream("mjatt", recording_id=recording_id or self.path.stem)
@@ -109,7 +207,8 @@ class Recorder:
         self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
         for name, text in (vehicle_scenarios or {}).items():  # a scene: each vehicle's resolved scenario
             self.rec.log(f"/{name}/scenario", rr.TextDocument(text, media_type="text/plain"), static=True)
-        self.channels = [_Channel(self.rec, model, a, w, ref) for a, w, ref in vehicles]
+        self.hashing = _HashingStream(self.rec)  # the channels send through it: the integrity digest
+        self.channels = [_Channel(self.hashing, model, a, w, ref) for a, w, ref in vehicles]
         self.rec.flush()
 
     def write(self, times_ns: np.ndarray, signals, qpos: np.ndarray) -> None:
@@ -118,19 +217,57 @@ class Recorder:
         file holds exactly the run's time stamps."""
         if len(times_ns) == 0:
             return
-        for channel, sig in zip(self.channels, [signals] if isinstance(signals, dict) else signals):
-            channel.write(times_ns, sig, qpos)
-        # wait until the chunk is on disk: a process killed without warning loses at most the chunk in
-        # progress (the wait is what makes small chunks costly: see the default of [recording] chunk)
-        self.rec.flush()
+        if self.broken is not None:
+            raise self.broken
+        with interrupts.deferred():  # a signal waits until the chunk is on disk whole
+            self.hashing.times = np.ascontiguousarray(times_ns, dtype=np.int64).tobytes()
+            try:
+                for channel, sig in zip(self.channels, [signals] if isinstance(signals, dict) else signals):
+                    channel.write(times_ns, sig, qpos)
+                # wait until the chunk is on disk: a process killed without warning loses at most the chunk in
+                # progress (the wait is what makes small chunks costly: see the default of [recording] chunk)
+                self.rec.flush()
+            except RuntimeError as e:  # rerun's file writer stopped: the disk is full, or a size limit
+                self.broken = RecordingWriteError(f"{self.path}: cannot write the recording: {_write_failure(self.path, e)}")
+                raise self.broken from None
+
+    def digest(self) -> str:
+        """The integrity digest of everything written so far (see the module docstring)."""
+        return samples_digest({k: h.hexdigest() for k, h in self.hashing.hashes.items()}, self.documents)
+
+    def _release(self) -> None:
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)  # releases the lock
+            self._lock_fd = None
 
     def close(self, metrics, run_info: dict) -> None:
-        """Store the metrics (a dict, or one per vehicle) and the run's status as properties, close."""
-        per_vehicle = [metrics] if isinstance(metrics, dict) else metrics
-        for channel, m in zip(self.channels, per_vehicle):
-            if m:
-                name = "metrics" if len(self.channels) == 1 else f"metrics_{channel.vehicle}"
-                self.rec.send_property(name, rr.AnyValues(**{k: float(v) for k, v in m.items()}))
-        self.rec.send_property("run", rr.AnyValues(**run_info))
-        self.rec.flush()
-        self.rec.disconnect()
+        """Store the metrics (a dict, or one per vehicle), the run's status and the integrity digest as
+        properties, close, release the lock.  A recorder whose writes failed is only let go (the file
+        keeps its intact prefix of whole frames; the error raised by the write is not raised again)."""
+        broken_before = self.broken is not None
+        with interrupts.deferred():  # the file is closed whole, whatever signal comes now
+            try:
+                if self.broken is None:
+                    per_vehicle = [metrics] if isinstance(metrics, dict) else metrics
+                    for channel, m in zip(self.channels, per_vehicle):
+                        if m:
+                            name = "metrics" if len(self.channels) == 1 else f"metrics_{channel.vehicle}"
+                            self.rec.send_property(name, rr.AnyValues(**{k: float(v) for k, v in m.items()}))
+                    self.rec.send_property("run", rr.AnyValues(**run_info))
+                    self.rec.send_property("integrity", rr.AnyValues(
+                        algorithm="sha256", digest=self.digest(), covers=sorted(self.documents)))
+                    try:
+                        self.rec.flush()
+                    except RuntimeError as e:
+                        self.broken = RecordingWriteError(
+                            f"{self.path}: cannot write the recording: {_write_failure(self.path, e)}")
+                self.rec.disconnect()
+                if self.broken is not None:  # cut the frame the failed write left half-written
+                    from mjatt.inspect import whole_frames
+
+                    with open(self.path, "r+b") as fh:
+                        fh.truncate(whole_frames(self.path)[0])
+            finally:
+                self._release()
+        if self.broken is not None and not broken_before:
+            raise self.broken

@@ -19,12 +19,23 @@ N + 1 samples (both ends); the command computed at the last sample is logged but
 
 Time stamps are ``round(t_k · 1e9)`` ns, and the float times the metrics use are those integers / 1e9,
 so the recording (which stores ns) reproduces them exactly.
+
+Memory: the sample buffers hold every sample of the run (the metrics are computed over all of them), so
+a run needs about :func:`bytes_per_sample` × (N + 1) bytes; a run whose buffers would not fit in the
+memory available is refused before it starts (:class:`ScenarioError`, naming what it would need).  The
+recording itself is written chunk by chunk and holds nothing back.
+
+Signals: SIGINT and SIGTERM stop the run between samples (:mod:`mjatt.interrupts`; never inside a chunk
+write), the recording is closed with status "interrupted", and :class:`mjatt.errors.Interrupted` is
+raised.  A recording that cannot be written (full disk) stops the run with
+:class:`mjatt.errors.RecordingWriteError`; the file keeps its intact prefix.
 """
 
 from __future__ import annotations
 
 import contextlib
 import copy
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,15 +44,15 @@ import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from mjatt import vehicles
+from mjatt import interrupts, vehicles
 from mjatt.disturbances import sample_all, split
-from mjatt.errors import ModelError, ScenarioError, SimulationDiverged
+from mjatt.errors import ModelError, RecordingWriteError, ScenarioError, SimulationDiverged
 from mjatt.models import load_model
 from mjatt.progress import Progress
 from mjatt.references import reference_signals
 from mjatt.scenario import Scenario
 
-__all__ = ["RunResult", "SimulationDiverged", "prepare_plant", "simulate"]
+__all__ = ["RunResult", "SimulationDiverged", "bytes_per_sample", "memory_available", "prepare_plant", "simulate"]
 
 #: MuJoCo drops (zeroes, with a warning) any control beyond this magnitude (mjMAXVAL): a command that
 #: large, or not finite, is a diverged run, stopped before MuJoCo sees it
@@ -64,6 +75,61 @@ class RunResult:
     recording: Path | None = None
     wall_time: float = 0.0
     extra: dict = field(default_factory=dict)
+
+
+def bytes_per_sample(adapter, reference_widths: int, nq: int) -> int:
+    """Bytes the run's buffers take per control sample: the logged signals, demand and command, the
+    derived errors, the reference, the tabulated disturbance, both time columns and the poses (float64
+    each; a law's telemetry comes on top)."""
+    a = adapter
+    numbers = (sum(a.SIGNALS.values()) + 2 * a.COMMAND_WIDTH + sum(a.DERIVED.values()) + reference_widths
+               + 3 + 2 + nq)
+    return 8 * numbers
+
+
+def memory_available() -> int | None:
+    """Bytes this process can still allocate: the kernel's MemAvailable, or less under a cgroup limit
+    (None where neither is known)."""
+    avail = None
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    avail = int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        with open("/sys/fs/cgroup/memory.max") as fh:
+            limit = fh.read().strip()
+        with open("/sys/fs/cgroup/memory.current") as fh:
+            used = int(fh.read().strip())
+        if limit != "max":
+            avail = min(avail if avail is not None else 1 << 62, int(limit) - used)
+    except (OSError, ValueError):
+        pass
+    if avail is None and hasattr(os, "sysconf"):
+        try:
+            avail = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+        except (OSError, ValueError):
+            pass
+    return avail
+
+
+def _gib(n: float) -> str:
+    return f"{n / 2**30:.3g} GiB" if n >= 2**30 else f"{n / 2**20:.3g} MiB"
+
+
+def check_memory(scenario: Scenario, adapter, nq: int) -> None:
+    """Refuse (ScenarioError) a run whose sample buffers would not fit in the memory available."""
+    rows = scenario.n_samples + 1
+    ref = reference_signals(scenario.make_reference(), np.array([0.0, scenario.control_period]))  # the widths
+    per = bytes_per_sample(adapter, sum(v.shape[1] if v.ndim == 2 else 1 for v in ref.values()), nq)
+    need, avail = rows * per, memory_available()
+    if avail is not None and need > avail:
+        raise ScenarioError(f"{scenario.source}: duration = {scenario.duration:g} s at control_rate = "
+                            f"{scenario.control_rate:g} Hz is {rows:,} samples: the run would need about {_gib(need)} "
+                            f"of memory for its sample buffers ({per} bytes per sample), more than the "
+                            f"{_gib(avail)} available; shorten the run or lower control_rate")
 
 
 def _warning_text(data) -> str:
@@ -119,16 +185,18 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     d = mujoco.MjData(m)
     vehicle = VehicleRun(scenario, adapter, ctrl, d)
     recorder = None
-    if out is not None:
-        from mjatt.recording import Recorder
+    with interrupts.handled():  # SIGINT/SIGTERM: close the file whole, then raise Interrupted
+        if out is not None:
+            from mjatt.recording import Recorder
 
-        recorder = Recorder(out, [vehicle.recording_spec()], scenario.to_toml(), m)
-    status, message, done, wall = run_loop(m, d, [vehicle], scenario, steps, recorder, progress)
-    result = vehicle.result(done, status, message, wall)
-    if recorder is not None:
-        recorder.close(result.metrics, {"status": status, "message": message,
-                                        "end_time": float(result.times[-1]) if done else 0.0})
-        result.recording = Path(out)
+            recorder = Recorder(out, [vehicle.recording_spec()], scenario.to_toml(), m)
+        status, message, done, wall = run_loop(m, d, [vehicle], scenario, steps, recorder, progress)
+        with interrupts.deferred():  # the metrics and the close belong together
+            result = vehicle.result(done, status, message, wall)
+            if recorder is not None:
+                recorder.close(result.metrics, {"status": status, "message": message,
+                                                "end_time": float(result.times[-1]) if done else 0.0})
+                result.recording = Path(out)
     return result
 
 
@@ -149,6 +217,7 @@ class VehicleRun:
 
     def __init__(self, scenario: Scenario, adapter, controller, data):
         self.scenario, self.adapter, self.ctrl = scenario, adapter, controller
+        check_memory(scenario, adapter, data.qpos.shape[0])  # before the buffers are allocated
         controller.reset()
         adapter.set_initial(data, scenario.initial)
         self.ns, self.times = scenario.sample_times()
@@ -271,8 +340,11 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
             if every > 1:  # every k-th sample, and the last one of the run
                 idx = np.arange(flushed, upto)
                 rows = (idx % every == 0) | (last & (idx == upto - 1))
-            recorder.write(ns[s][rows], [{k: a[rows] for k, a in v.recorded(sig).items()}
-                                         for v, sig in zip(vehicles, logged)], qpos[s][rows])
+            with interrupts.deferred():  # the chunk and the count of rows written change together
+                recorder.write(ns[s][rows], [{k: a[rows] for k, a in v.recorded(sig).items()}
+                                             for v, sig in zip(vehicles, logged)], qpos[s][rows])
+                flushed = upto
+            return
         flushed = upto
 
     qpos = np.zeros((rows, m.nq))
@@ -288,6 +360,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
     # Vehicles whose physics needs Python (e.g. aerodynamics in mjcb_passive) install it for the run
     # only, and always remove it again (also on errors): adapter.session(model, data) is a context manager.
     with contextlib.ExitStack() as sessions:
+        sessions.enter_context(interrupts.handled())  # SIGINT/SIGTERM between samples, never mid-chunk
         for v in vehicles:
             sessions.enter_context(v.adapter.session(m, d))
         wall0 = time.perf_counter()
@@ -318,14 +391,23 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                     bar.update(times[k + 1])
         except SimulationDiverged as e:
             status, message, done = "diverged", str(e), k + 1
-        except BaseException as e:  # Ctrl-C or an error in a controller: close the file readable, re-raise
-            status = "interrupted" if isinstance(e, KeyboardInterrupt) else "error"
-            message = f"{status} at t = {times[k]:.3f} s" + ("" if status == "interrupted" else f": {e!r}")
-            flush(k, last=True)
+        except RecordingWriteError:  # the disk is full: nothing more can be written; let the file go
             if recorder is not None:
-                recorder.close([{}] * len(vehicles), {"status": status, "message": message,
-                                                      "end_time": float(times[max(k - 1, 0)])})
+                recorder.close([{}] * len(vehicles), {})
             bar.close()
+            raise
+        except BaseException as e:  # a signal or an error in a controller: close the file readable, re-raise
+            status = "interrupted" if isinstance(e, KeyboardInterrupt) else "error"
+            why = f" by {e}" if isinstance(e, KeyboardInterrupt) and str(e) else ""
+            message = f"{status}{why} at t = {times[k]:.3f} s" + ("" if status == "interrupted" else f": {e!r}")
+            with interrupts.deferred():  # a second Ctrl-C now waits until the file is closed (then is dropped)
+                try:
+                    flush(k, last=True)
+                finally:
+                    if recorder is not None:
+                        recorder.close([{}] * len(vehicles), {"status": status, "message": message,
+                                                              "end_time": float(times[max(k - 1, 0)])})
+                bar.close()
             raise
         finally:
             blas.restore_original_limits()

@@ -62,9 +62,11 @@ TOP = {
     # scenario files still mean what they meant
     "vehicle": ("str", "satellite", "a registered vehicle (mjatt list) or one of its aliases"),
     "model": ("str", None, "shipped model name or MJCF path (default: the vehicle's own)"),
-    "duration": ("pos", 200.0, "simulated time [s]"),
-    "control_rate": ("pos", 100.0, "controller sample rate [Hz]"),
-    "seed": ("int", 0, "master seed"),
+    # bounds: a run longer than MAX_DURATION (~3 years) or sampled faster than MAX_RATE cannot be meant;
+    # within them the runner still refuses a run whose sample buffers would not fit in memory
+    "duration": Field("float", 200.0, "simulated time [s]", low=0.0, strict_low=True, high=1e8),
+    "control_rate": Field("float", 100.0, "controller sample rate [Hz]", low=0.0, strict_low=True, high=1e6),
+    "seed": Field("int", 0, "master seed", low=0, high=2**64 - 1),
     "saturation": ("bool", False, "enforce the vehicle's actuator limits"),
 }
 TABLES = {
@@ -83,8 +85,10 @@ TABLES = {
         # 4000: each chunk is flushed to disk before the run goes on, and with 1000 those waits cost ~15 µs
         # per sample at 1 kHz (4000: ~6, measured); a process killed without warning loses at most the
         # chunk in progress
-        "chunk": Field("int", 4000, "samples per recording chunk (sent to the file's writer together)", low=1),
-        "every": Field("int", 1, "record every k-th control sample (1: all; metrics always use all)", low=1),
+        "chunk": Field("int", 4000, "samples per recording chunk (sent to the file's writer together)", low=1,
+                       high=10**7),
+        "every": Field("int", 1, "record every k-th control sample (1: all; metrics always use all)", low=1,
+                       high=10**9),
     },
 }
 
@@ -164,8 +168,17 @@ def load_scenario(name_or_path: str | Path, overrides: list[str] | tuple[str, ..
     return scenario_from_dict(data, source=str(path))
 
 
-def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: Path | None = None) -> tuple[dict, Path]:
-    """The raw table of a scenario file with its ``extends`` chain merged in (base first)."""
+#: the longest ``extends`` chain read (deeper is a mistake, and Python's recursion limit is near)
+MAX_EXTENDS = 64
+
+
+def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: Path | None = None,
+                files: list | None = None) -> tuple[dict, Path]:
+    """The raw table of a scenario file with its ``extends`` chain merged in (base first); ``files``
+    (if given) collects the path of every file read, the first one first."""
+    if len(chain) >= MAX_EXTENDS:
+        raise ScenarioError(f"{chain[0]}: extends chain deeper than {MAX_EXTENDS} files (at {chain[-1]}); "
+                            f"allowed: at most {MAX_EXTENDS} (a chain that long is a mistake, or a generated cycle)")
     candidate = Path(name_or_path)
     if relative_to is not None and not candidate.is_absolute() and (relative_to / candidate).is_file():
         candidate = relative_to / candidate
@@ -180,6 +193,8 @@ def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: P
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise ScenarioError(f"{path}: cannot read the file ({e.__class__.__name__}: {e})") from None
+    if files is not None:
+        files.append(path.resolve())
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -189,8 +204,15 @@ def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: P
         return data, path
     if not isinstance(base, str):
         raise ScenarioError(f"{path}: extends = {base!r} is not allowed: expected a scenario name or path")
-    parent, _ = _read_table(base, chain + (str(path.resolve()),), relative_to=path.parent)
+    parent, _ = _read_table(base, chain + (str(path.resolve()),), relative_to=path.parent, files=files)
     return _merge(parent, data), path
+
+
+def scenario_files(name_or_path: str | Path) -> list[Path]:
+    """Every file a scenario is read from: the file itself and its ``extends`` chain (resolved paths)."""
+    files: list[Path] = []
+    _read_table(name_or_path, chain=(), files=files)
+    return files
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -269,9 +291,10 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
         raise ScenarioError(f"{source}: name = {data['name']!r} is not allowed: expected a plain name (letters, "
                             "digits, '-', '_', '.'; no path separators, not '.' or '..'): it names the recording")
     top = {}
-    for k, (kind, default, _doc) in TOP.items():
+    for k, spec in TOP.items():
+        default = schema_field(spec).default
         if k in data:
-            top[k] = check_value((kind, default, _doc), data[k], k, source)
+            top[k] = check_value(spec, data[k], k, source)
         elif k == "name":
             top[k] = Path(source).stem if source != "<dict>" else "scenario"
         elif default is None:

@@ -11,6 +11,9 @@ Kinds: ``float``, ``int``, ``bool``, ``str`` (optionally one of ``choices``), ``
 ``broadcast`` lets one number stand for all; the laws' ``vec3`` broadcasts, ``vec2`` does not), ``quat`` (4 numbers, not all 0, returned normalised),
 ``inertia`` (3 positive diagonal entries or a symmetric positive-definite 3×3), ``strlist`` (a list of
 strings).  Bounds ``low``/``high`` apply to every component (``low`` exclusive if ``strict_low``).
+Every number (``float``, ``int``, ``vec``) must be finite and, unless its field says otherwise, at most
+:data:`MAX_MAGNITUDE` in size: no quantity of the shipped models (gains, inertias, rates, times, angles)
+comes near it, so a value beyond it is a typo, not a request (and MuJoCo drops controls beyond 1e10).
 
 Tables written as ``{key: (kind, default[, doc])}`` use short kind names (:data:`SHORT`): ``pos`` (a float
 > 0), ``nonneg``, ``vec3``, ``vec3pos``, ``vec3nonneg``, ``vec2``, ``vec4nonneg``, ``int`` (>= 0), ...;
@@ -31,7 +34,11 @@ import numpy as np
 
 from mjatt.errors import ParamError
 
-__all__ = ["Field", "SHORT", "field", "suggest", "check_table", "toml_value", "to_toml"]
+__all__ = ["Field", "MAX_MAGNITUDE", "SHORT", "field", "suggest", "check_table", "toml_value", "to_toml"]
+
+
+#: the largest magnitude of any number a user may write (see the module docstring)
+MAX_MAGNITUDE = 1e15
 
 
 def _number(v) -> bool:
@@ -131,6 +138,9 @@ class Field:
         for c in comps:
             if not math.isfinite(c):
                 raise bad
+            if (c > MAX_MAGNITUDE and self.high is None) or (c < -MAX_MAGNITUDE and self.low is None):
+                raise ParamError(f"{where} = {value!r} is not allowed: expected {self.allowed()}, of magnitude "
+                                 f"<= {MAX_MAGNITUDE:g} (a larger value cannot be meant)")
             if self.low is not None and (c <= self.low if self.strict_low else c < self.low):
                 raise bad
             if self.high is not None and c > self.high:

@@ -77,6 +77,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import itertools
 import json
 import math
 import os
@@ -103,13 +104,16 @@ __all__ = ["BACKENDS", "Case", "Criterion", "SweepSpec", "default_out_dir", "for
 
 BACKENDS = ("serial", "local", "ray")
 FORMAT = 1  # of sweep.json / cases.jsonl
+#: the most cases one sweep may have: 10 million cases of even 0.1 s each are ~12 days of one core, and the
+#: results table and the to-do list grow with the count
+MAX_CASES = 10**7
 #: the sweep file's scalar keys (mjatt.schema); "success", "worst" and "dispersions" have their own parsers
 TOP = {
     "name": Field("str", None, "sweep name (default: the file's stem)"),
     "description": Field("str", None, "free text"),
     "base": Field("str", "", "the base scenario: a shipped name or a path (relative to the sweep file)"),
-    "cases": Field("int", None, "number of cases N", low=1),
-    "seed": Field("int", 0, "master seed", low=0),
+    "cases": Field("int", None, "number of cases N", low=1, high=MAX_CASES),
+    "seed": Field("int", 0, "master seed", low=0, high=2**64 - 1),
     "overrides": Field("strlist", [], 'applied to the base first, as `mjatt run --set`, e.g. ["duration=50"]'),
     "backend": Field("str", "local", "where the cases run", choices=BACKENDS),
     "workers": Field("int", None, "local: processes; ray: tasks in flight", low=1),
@@ -511,18 +515,19 @@ class SweepSpec:
     base_raw: dict = field(repr=False)
     name: str = ""
     description: str = ""
+    #: path → sha256 of the files the cases read (base scenario chain, model); part of the hash
+    files: dict = field(default_factory=dict)
 
     @property
     def hash(self) -> str:
-        """sha256 of what decides the results: the resolved base, the overrides, the seed, the dispersions."""
-        blob = json.dumps({"format": FORMAT, "base_raw": self.base_raw, "overrides": self.overrides, "seed": self.seed,
-                           "dispersions": [d.canonical() for d in self.dispersions]},
-                          sort_keys=True, allow_nan=True, default=str)
+        """sha256 of what decides the results: the resolved base, the overrides, the seed, the dispersions
+        and the content of every file the cases read."""
+        blob = json.dumps({"format": FORMAT, **self.identity()}, sort_keys=True, allow_nan=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()
 
     def identity(self) -> dict:
         return {"base_raw": self.base_raw, "overrides": self.overrides, "seed": self.seed,
-                "dispersions": [d.canonical() for d in self.dispersions]}
+                "dispersions": [d.canonical() for d in self.dispersions], "files": self.files}
 
     def case(self, index: int) -> Case:
         """Case ``index``'s inputs: a pure function of (seed, index, dispersions)."""
@@ -650,6 +655,7 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     except ScenarioError as e:
         raise ScenarioError(f"{source}: base = {base!r} with overrides {overrides!r}: {e}") from None
     base_raw = base_sc.raw
+    files = _depends_on(base_ref, base_raw["model"])
     success = _criterion(data.get("success"), source, base_sc.vehicle)
     worst = _worst(data.get("worst", {}), source, base_sc.vehicle)
 
@@ -668,9 +674,29 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     spec = SweepSpec(source=source, base=base, base_ref=base_ref, cases=cases, seed=seed, overrides=list(overrides),
                      success=success, worst=worst, backend=backend, workers=workers, address=address, record=record,
                      results=results, dispersions=disps, base_raw=base_raw, name=data.get("name", ""),
-                     description=data.get("description", ""))
+                     description=data.get("description", ""), files=files)
     _check_ends(spec, source)
     return spec
+
+
+def _depends_on(base_ref: str, model: str) -> dict[str, str]:
+    """path → sha256 of every file the cases read: the base scenario and its ``extends`` chain, and the
+    model's MJCF (a shipped one too: an edited install must not mix with earlier cases)."""
+    from mjatt.resources import model_path
+    from mjatt.scenario import scenario_files
+
+    paths = scenario_files(base_ref)
+    try:
+        paths.append(model_path(model).resolve())
+    except Exception:  # noqa: BLE001  (load_scenario accepted it; a model that cannot be found fails its cases)
+        pass
+    out = {}
+    for p in paths:
+        try:
+            out[str(p)] = hashlib.sha256(p.read_bytes()).hexdigest()
+        except OSError as e:
+            raise ScenarioError(f"{p}: cannot read it to hash it ({e.strerror})") from None
+    return out
 
 
 def _worst(table: Any, source: str, vehicle: str | None = None) -> dict:
@@ -985,11 +1011,16 @@ def _open_out(spec: SweepSpec, out: Path) -> None:
         if meta.get("spec_hash") != spec.hash:
             old = meta.get("identity", {})
             new = spec.identity()
-            changed = [k for k in new if json.dumps(old.get(k), sort_keys=True, default=str)
-                       != json.dumps(new[k], sort_keys=True, default=str)] or ["format"]
+            changed = [k for k in new if k != "files" and json.dumps(old.get(k), sort_keys=True, default=str)
+                       != json.dumps(new[k], sort_keys=True, default=str)]
+            old_files = old.get("files") or {}
+            changed += [f"file {p} ({'content changed' if p in old_files else 'new'})" for p, h in new["files"].items()
+                        if old_files.get(p) != h]
+            changed += [f"file {p} (no longer read)" for p in old_files if p not in new["files"]]
             raise ScenarioError(f"{out}: holds the cases of another sweep (spec hash {str(meta.get('spec_hash'))[:12]}, "
-                                f"this spec {spec.hash[:12]}; changed: {', '.join(changed)}); resuming needs the same "
-                                "base, overrides, seed and dispersions: use another output folder or delete this one")
+                                f"this spec {spec.hash[:12]}; changed: {', '.join(changed or ['format'])}); resuming needs "
+                                "the same base, overrides, seed, dispersions and files: use another output folder or "
+                                "delete this one")
         return
     if cases_path.exists() and cases_path.stat().st_size > 0:
         raise ScenarioError(f"{out}: has cases.jsonl but no sweep.json, so it cannot be checked against this spec; "
@@ -1085,9 +1116,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
     cases_path = out / "cases.jsonl"
     rows = read_cases(cases_path, repair=True)
     reused = sum(1 for i in rows if i < spec.cases)
-    todo = [i for i in range(spec.cases) if i not in rows]
-    if limit is not None:
-        todo = todo[:limit]
+    todo = list(itertools.islice((i for i in range(spec.cases) if i not in rows), limit))
     rec_dir = out / "recordings"
     tasks = []
     for i in todo:

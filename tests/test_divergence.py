@@ -45,10 +45,10 @@ def test_nan_from_a_law_is_a_divergence():
 
 
 def test_mujoco_bad_state_warning_is_a_divergence(tmp_path):
-    """A huge wheel momentum: MuJoCo warns (BADQVEL) and resets the data inside the one step of the period,
+    """A huge wheel momentum (1e14 N m s, within the input bounds): MuJoCo warns (BADQVEL) and resets the data inside the one step of the period,
     so the time check alone did not see it."""
     p = _cli("run", "satellite-pd", "--controller", "open_loop", "--set", "control_rate=1000", "--set", "duration=1",
-             "--set", "initial.h_w=[1e300, 0, 0]", "--out", str(tmp_path / "w.rrd"), cwd=tmp_path)
+             "--set", "initial.h_w=[1e14, 0, 0]", "--out", str(tmp_path / "w.rrd"), cwd=tmp_path)
     assert p.returncode == 1, p.stderr
     assert "MuJoCo warnings: BADQVEL" in p.stderr
 

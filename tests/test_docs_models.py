@@ -208,7 +208,7 @@ def test_satellite_example_inertia_is_as_the_doc_says():
 def _mjatt_run(argv: list[str], cwd: Path) -> dict:
     env = dict(os.environ, MUJOCO_GL="disable")
     env.pop("MJATT_VEHICLE_PATH", None)
-    p = subprocess.run([sys.executable, "-m", "mjatt.cli", *argv, "--set", "duration=2", "--out", "tmp.rrd",
+    p = subprocess.run([sys.executable, "-m", "mjatt.cli", *argv, "--set", "duration=2", "--out", "tmp.rrd", "--force",
                         "--json"], capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
