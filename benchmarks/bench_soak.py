@@ -5,7 +5,8 @@
 A thread samples the process's resident memory (``/proc/self/statm``) and the recording's size every
 ``--every`` seconds of wall time and prints them as a table, then the peak against the prediction: the
 sample buffers (``mjatt.runner.bytes_per_sample`` × samples, allocated up front and filled as the run
-goes, so RSS climbs to them once) plus the baseline.  What the curve shows: whether anything *besides*
+goes, so RSS climbs to them once) plus the baseline.  With ``--touch`` the buffers are committed before
+the run starts, so a flat curve means nothing else grows.  What the curve shows: whether anything *besides*
 those buffers grows with the run — the recording (sent chunk by chunk and flushed, so it must not), the
 MuJoCo data, the law.  Linux only (``/proc``).
 """
@@ -36,6 +37,9 @@ def main() -> int:
     ap.add_argument("--every", type=float, default=2.0, help="seconds of wall time between RSS samples")
     ap.add_argument("--out", help="folder for the recording (default: a temporary one, removed after)")
     ap.add_argument("--no-record", action="store_true", help="run without a recording (the buffers alone)")
+    ap.add_argument("--touch", action="store_true",
+                    help="commit the sample buffers up front (numpy.zeros filled explicitly), so that the curve "
+                         "shows only what grows besides them")
     args = ap.parse_args()
 
     from mjatt.references import reference_signals
@@ -63,6 +67,15 @@ def main() -> int:
             samples.append((time.perf_counter() - t0, rss(), out.stat().st_size if out.exists() else 0))
             stop.wait(args.every)
 
+    if args.touch:
+        zeros = np.zeros
+
+        def touched(*a, **k):
+            out = zeros(*a, **k)
+            out.fill(0)  # the pages are written now, not when the run reaches them
+            return out
+
+        np.zeros = touched
     base = rss()
     print(f"satellite-pd, {sc.duration:g} s at {sc.control_rate:g} Hz: {rows:,} samples{' without' if args.no_record else ' with'} recording; mujoco "
           f"{mujoco.__version__}, Python {sys.version.split()[0]}")

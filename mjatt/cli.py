@@ -41,7 +41,13 @@ EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_WRITE_FAILED, EXIT_INTERRUPTE
 
 
 def _interrupted_status(e: KeyboardInterrupt) -> int:
-    """128 + the signal: 130 for Ctrl-C (SIGINT), 143 for SIGTERM."""
+    """128 + the signal: 130 for Ctrl-C (SIGINT), 143 for SIGTERM.  The process is on its way out, the
+    recording closed: further Ctrl-Cs are ignored from here (they used to kill it with -2 in the
+    recording stream's clean-up)."""
+    import signal
+
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_IGN)
     return 128 + getattr(e, "signum", 2)
 
 
@@ -55,7 +61,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="mjatt", description="MuJoCo attitude-control simulator (mjatt).")
+    p = _Parser(prog="mjatt", description="MuJoCo attitude-control simulator (mjatt).",
+                epilog="exit status: 0 done, 1 diverged, 2 bad input, 3 internal error, 4 the recording could not "
+                       "be written (its intact prefix is kept), 130 Ctrl-C, 143 SIGTERM (see README)")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
 
     ls = sub.add_parser("list", help="shipped scenarios, controllers and models")
@@ -222,8 +230,9 @@ def _cmd_run(args) -> int:
     except ScenarioError as e:
         raise BadInput(str(e)) from None
     except KeyboardInterrupt as e:
+        code = _interrupted_status(e)
         print(f"mjatt: interrupted{f' by {e}' if str(e) else ''}; partial recording kept: {out}", file=sys.stderr)
-        return _interrupted_status(e)
+        return code
     if args.json:
         print(json.dumps(_jsonable({"scenario": scenario.name, "status": result.status, "message": result.message,
                                     "recording": str(out), "metrics": result.metrics,
@@ -279,8 +288,9 @@ def _cmd_scene(args) -> int:
     except (ScenarioError, ModelLoadError) as e:
         raise BadInput(str(e)) from None
     except KeyboardInterrupt as e:
+        code = _interrupted_status(e)
         print(f"mjatt: interrupted{f' by {e}' if str(e) else ''}; partial recording kept: {out}", file=sys.stderr)
-        return _interrupted_status(e)
+        return code
     if args.json:
         print(json.dumps(_jsonable({"scene": scene.name, "status": result.status, "message": result.message,
                                     "recording": str(out), "wall_time": result.wall_time,
@@ -313,8 +323,9 @@ def _cmd_sweep(args) -> int:
     except ScenarioError as e:
         raise BadInput(" ".join(str(e).split())) from None
     except KeyboardInterrupt as e:
+        code = _interrupted_status(e)
         print("mjatt: sweep interrupted; finished cases are kept — run the same command to resume", file=sys.stderr)
-        return _interrupted_status(e)
+        return code
     print(json.dumps(_jsonable(summary), indent=2) if args.json else format_summary(summary))
     return 0
 
@@ -479,8 +490,9 @@ def main(argv: list[str] | None = None) -> int:
               "reads them)", file=sys.stderr)
         return EXIT_WRITE_FAILED
     except KeyboardInterrupt as e:
+        code = _interrupted_status(e)
         print("mjatt: interrupted", file=sys.stderr)
-        return _interrupted_status(e)
+        return code
     except BrokenPipeError:  # e.g. `mjatt list | head`
         sys.stdout = None
         return 0

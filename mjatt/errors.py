@@ -79,10 +79,13 @@ class Interrupted(KeyboardInterrupt):
     cleanly on Ctrl-C stops cleanly on SIGTERM too.  The CLI exits with 128 + ``signum``."""
 
     def __init__(self, signum: int):
+        super().__init__(signum)  # args = (signum,): pickles and unpickles as itself
+        self.signum = signum
+
+    def __str__(self) -> str:
         import signal
 
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
+        return signal.Signals(self.signum).name
 
 
 class CallbackError(RuntimeError):

@@ -18,7 +18,7 @@ One writer per file: the recorder holds an exclusive ``flock`` on the output fro
 created until it is closed, and never follows a symlink at the output path (:class:`OutputError`).
 A chunk is written and flushed inside :func:`mjatt.interrupts.deferred`, so SIGINT/SIGTERM never cut
 it in two.  A write that fails (full disk, file size limit) raises :class:`RecordingWriteError`; the
-file then holds its intact prefix of whole frames.
+file is then cut back to its intact prefix: the chunks written whole before the failure.
 
 Integrity: at close the recorder stores ``integrity.digest``, the sha256 (:func:`samples_digest`) over
 every column it sent with ``send_columns`` — the signals and the 3-D poses: per entity the int64 time
@@ -37,6 +37,7 @@ import fcntl
 import hashlib
 import os
 import resource
+import threading
 from pathlib import Path
 
 import mujoco
@@ -48,7 +49,7 @@ from mjatt.blueprint import SCENARIO_ENTITY, blueprint
 from mjatt.errors import OutputError, RecordingWriteError
 from mjatt.visuals import BodyVisuals
 
-__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "samples_digest", "series_names"]
+__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "leaf_bytes", "samples_digest", "series_names"]
 
 
 def leaf_bytes(array) -> bytes:
@@ -111,8 +112,8 @@ def _lock(path: Path):
     return fd
 
 
-def _write_failure(path: Path, e: Exception) -> str:
-    """Why writing ``path`` failed, in words (rerun's writer thread only says that it stopped)."""
+def _no_room(path: Path) -> str:
+    """Why ``path`` cannot grow, in words, or "" (the file size limit or the disk's free space)."""
     try:
         size = path.stat().st_size
         soft = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
@@ -123,7 +124,48 @@ def _write_failure(path: Path, e: Exception) -> str:
             return "no space left on the device"
     except OSError:
         pass
-    return f"the writer failed ({' '.join(str(e).split())})"
+    return ""
+
+
+def _write_failure(path: Path, e: Exception) -> str:
+    """Why writing ``path`` failed, in words (rerun's writer thread only says that it stopped)."""
+    return _no_room(path) or f"the writer failed ({' '.join(str(e).split())})"
+
+
+#: seconds between checks while a flush waits: rerun's file writer can die on a full disk without
+#: waking a blocking flush (measured: 4 of 6 runs hung for good), so the wait is in slices, and between
+#: them a file that cannot grow ends it
+FLUSH_SLICE_S = 2.0
+
+
+#: streams whose writer failed and whose disconnect did not return (kept referenced: collecting one waits too)
+_ABANDONED: list = []
+
+
+def _let_go(rec, seconds: float = 5.0) -> None:
+    """Disconnect a stream whose file writer failed.  rerun can wait there for an acknowledgement that never
+    comes, so the wait is bounded; a stream that does not let go is left to a daemon thread, and rerun's
+    exit handler (which would wait on it as well) is unregistered."""
+    t = threading.Thread(target=rec.disconnect, daemon=True, name="mjatt-let-go")
+    t.start()
+    t.join(seconds)
+    if t.is_alive():
+        _ABANDONED.append(rec)
+        rr.unregister_shutdown()
+
+
+def _flush(rec, path: Path) -> None:
+    """``rec.flush()`` that returns when the data is on disk, or raises RuntimeError when it cannot get there."""
+    while True:
+        try:
+            rec.flush(timeout_sec=FLUSH_SLICE_S)
+            return
+        except RuntimeError as e:
+            if "timed out" not in str(e):
+                raise
+            if why := _no_room(path):
+                raise RuntimeError(why) from None
+            # not stuck, only slow (a busy disk): wait another slice
 
 
 def series_names(entities: dict, signal: str, width: int) -> list[str]:
@@ -210,6 +252,7 @@ class Recorder:
         self.hashing = _HashingStream(self.rec)  # the channels send through it: the integrity digest
         self.channels = [_Channel(self.hashing, model, a, w, ref) for a, w, ref in vehicles]
         self.rec.flush()
+        self.whole = self.path.stat().st_size
 
     def write(self, times_ns: np.ndarray, signals, qpos: np.ndarray) -> None:
         """Send rows at ``times_ns`` (integer ns) of every vehicle's signals (a dict, or one dict per
@@ -226,7 +269,8 @@ class Recorder:
                     channel.write(times_ns, sig, qpos)
                 # wait until the chunk is on disk: a process killed without warning loses at most the chunk in
                 # progress (the wait is what makes small chunks costly: see the default of [recording] chunk)
-                self.rec.flush()
+                _flush(self.rec, self.path)
+                self.whole = self.path.stat().st_size  # the file up to here holds whole chunks
             except RuntimeError as e:  # rerun's file writer stopped: the disk is full, or a size limit
                 self.broken = RecordingWriteError(f"{self.path}: cannot write the recording: {_write_failure(self.path, e)}")
                 raise self.broken from None
@@ -257,16 +301,19 @@ class Recorder:
                     self.rec.send_property("integrity", rr.AnyValues(
                         algorithm="sha256", digest=self.digest(), covers=sorted(self.documents)))
                     try:
-                        self.rec.flush()
+                        _flush(self.rec, self.path)
                     except RuntimeError as e:
                         self.broken = RecordingWriteError(
                             f"{self.path}: cannot write the recording: {_write_failure(self.path, e)}")
-                self.rec.disconnect()
-                if self.broken is not None:  # cut the frame the failed write left half-written
+                if self.broken is None:
+                    self.rec.disconnect()
+                else:
+                    _let_go(self.rec)
+                if self.broken is not None:  # cut back to the last chunk written whole (all its entities)
                     from mjatt.inspect import whole_frames
 
                     with open(self.path, "r+b") as fh:
-                        fh.truncate(whole_frames(self.path)[0])
+                        fh.truncate(min(self.whole, whole_frames(self.path)[0]))
             finally:
                 self._release()
         if self.broken is not None and not broken_before:

@@ -80,11 +80,12 @@ class RunResult:
 def bytes_per_sample(adapter, reference_widths: int, nq: int) -> int:
     """Bytes the run's buffers take per control sample: the logged signals, demand and command, the
     derived errors, the reference, the tabulated disturbance, both time columns and the poses (float64
-    each; a law's telemetry comes on top)."""
+    each), and the list of Python-float sample times the loop hands to the laws (32 bytes a sample); a
+    law's telemetry comes on top."""
     a = adapter
     numbers = (sum(a.SIGNALS.values()) + 2 * a.COMMAND_WIDTH + sum(a.DERIVED.values()) + reference_widths
                + 3 + 2 + nq)
-    return 8 * numbers
+    return 8 * numbers + 32
 
 
 def memory_available() -> int | None:
@@ -119,17 +120,22 @@ def _gib(n: float) -> str:
     return f"{n / 2**30:.3g} GiB" if n >= 2**30 else f"{n / 2**20:.3g} MiB"
 
 
+#: a run's peak memory over its sample buffers: 1.23 measured by benchmarks/bench_soak.py (10^6 samples,
+#: satellite-pd at 1 kHz with recording: the buffers 420 MiB, the peak 517 MiB over the baseline)
+PEAK_OVER_BUFFERS = 1.25
+
+
 def check_memory(scenario: Scenario, adapter, nq: int) -> None:
     """Refuse (ScenarioError) a run whose sample buffers would not fit in the memory available."""
     rows = scenario.n_samples + 1
     ref = reference_signals(scenario.make_reference(), np.array([0.0, scenario.control_period]))  # the widths
     per = bytes_per_sample(adapter, sum(v.shape[1] if v.ndim == 2 else 1 for v in ref.values()), nq)
-    need, avail = rows * per, memory_available()
+    need, avail = int(PEAK_OVER_BUFFERS * rows * per), memory_available()
     if avail is not None and need > avail:
         raise ScenarioError(f"{scenario.source}: duration = {scenario.duration:g} s at control_rate = "
                             f"{scenario.control_rate:g} Hz is {rows:,} samples: the run would need about {_gib(need)} "
-                            f"of memory for its sample buffers ({per} bytes per sample), more than the "
-                            f"{_gib(avail)} available; shorten the run or lower control_rate")
+                            f"of memory ({per} bytes per sample in its buffers, x {PEAK_OVER_BUFFERS:g} at the peak), "
+                            f"more than the {_gib(avail)} available; shorten the run or lower control_rate")
 
 
 def _warning_text(data) -> str:

@@ -25,7 +25,10 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
     [recording] chunk (samples per chunk), every (record every k-th sample; default 1, all)
 
 Every mistake raises :class:`ScenarioError` with one line naming the file, the key, the value and
-what is allowed.  The CLI turns that into exit status 2.
+what is allowed.  The CLI turns that into exit status 2.  Values that cannot be meant are mistakes too:
+a number that is not finite or beyond :data:`mjatt.schema.MAX_MAGNITUDE` (1e15) anywhere, a duration over
+1e8 s, a control rate over 1e6 Hz, a quaternion that does not normalise, an ``extends`` chain deeper than
+:data:`MAX_EXTENDS` files (the runner adds: sample buffers that would not fit in memory).
 """
 
 from __future__ import annotations

@@ -89,11 +89,33 @@ def _wait_for_samples(out, timeout=60.0):
     raise AssertionError("the run wrote nothing")
 
 
+def _rows_per_entity(path):
+    """Raw rows and duplicated time stamps per scalar entity, as the file holds them (inspect would hide
+    a chunk cut in two: it reads every entity up to the shortest one)."""
+    import warnings
+
+    import rerun as rr
+
+    stamps: dict[str, list] = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for ch in rr.chunk.RrdReader(str(path)).stream().to_chunks():
+            b = ch.to_record_batch()
+            if "Scalars:scalars" in b.schema.names and "sim_time" in b.schema.names:
+                ns = b.column(b.schema.names.index("sim_time")).cast("int64").to_numpy()
+                stamps.setdefault(str(ch.entity_path), []).append(ns)
+    rows = {e: sum(map(len, v)) for e, v in stamps.items()}
+    dups = {e: len(np.concatenate(v)) - len(np.unique(np.concatenate(v))) for e, v in stamps.items()}
+    return rows, dups
+
+
 def _assert_prefix_of_a_clean_run(rec, **overrides):
     """Every row of the recording is the uninterrupted run's row at the same time stamp: no row twice,
     none off its time stamp, every entity the same length."""
+    rows, dups = _rows_per_entity(rec.path)
+    assert len(set(rows.values())) == 1 and not any(dups.values()), (rows, dups)
     n = len(rec.times)
-    assert n > 10
+    assert n >= 2
     assert np.array_equal(rec.times, np.arange(n) / 1000.0)
     sc = load_scenario("satellite-pd", overrides=["control_rate=1000", f"duration={(n - 1) / 1000.0!r}"]
                        + [f"{k}={v}" for k, v in overrides.items()])
@@ -103,10 +125,11 @@ def _assert_prefix_of_a_clean_run(rec, **overrides):
         assert np.array_equal(arr, clean.signals[name][:n]), name
 
 
-@pytest.mark.parametrize("delay", [0.3, 0.9])
+@pytest.mark.parametrize("delay", [0.0, 0.1, 0.25, 0.4, 0.7])
 def test_sigint_during_chunk_writes_keeps_the_recording_exact(tmp_path, delay):
-    """recording.chunk = 1: nearly all the time goes to chunk writes and flushes, so the signal lands in
-    one; before the fix rows were written twice and signals sat off their time stamps."""
+    """recording.chunk = 1: most of the time goes to chunk writes and flushes, so the signal lands in
+    one; before the fix 2 of 6 such runs left a chunk cut in two (one entity a row ahead of the others),
+    and with larger chunks rows were written twice (the issue's 999 rows)."""
     out = tmp_path / "i.rrd"
     proc = _start(tmp_path, out, "duration=200", "recording.chunk=1")
     _wait_for_samples(out)
@@ -199,7 +222,10 @@ def _file_size_limit(limit):
     return set_limit
 
 
-def test_disk_full_is_one_line_exit_4_and_leaves_the_intact_prefix(tmp_path):
+@pytest.mark.parametrize("trial", range(3))
+def test_disk_full_is_one_line_exit_4_and_leaves_the_intact_prefix(tmp_path, trial):
+    """Before: a traceback, and the file unreadable as a whole.  Three trials: rerun's writer, once dead,
+    left a blocking flush (or the disconnect) waiting for good in 4 of 6 runs of the first fix."""
     out = tmp_path / "full.rrd"
     p = _cli("run", "satellite-pd", "--set", "control_rate=1000", "--set", "duration=60", "--set",
              "recording.chunk=500", "--out", str(out), cwd=tmp_path, preexec_fn=_file_size_limit(1_500_000))
