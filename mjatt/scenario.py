@@ -25,7 +25,10 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
     [recording] chunk (samples per chunk), every (record every k-th sample; default 1, all)
 
 Every mistake raises :class:`ScenarioError` with one line naming the file, the key, the value and
-what is allowed.  The CLI turns that into exit status 2.
+what is allowed.  The CLI turns that into exit status 2.  Values that cannot be meant are mistakes too:
+a number that is not finite or beyond :data:`mjatt.schema.MAX_MAGNITUDE` (1e15) anywhere, a duration over
+1e8 s, a control rate over 1e6 Hz, a quaternion that does not normalise, an ``extends`` chain deeper than
+:data:`MAX_EXTENDS` files (the runner adds: sample buffers that would not fit in memory).
 """
 
 from __future__ import annotations
@@ -64,9 +67,11 @@ TOP = {
     "vehicle": ("str", "satellite", "a registered vehicle (mjatt list) or one of its aliases"),
     "model": ("str", None, "shipped model name or MJCF path, relative to the scenario file (--set: to the "
               "working directory); default: the vehicle's own"),
-    "duration": ("pos", 200.0, "simulated time [s]"),
-    "control_rate": ("pos", 100.0, "controller sample rate [Hz]"),
-    "seed": ("int", 0, "master seed"),
+    # bounds: a run longer than MAX_DURATION (~3 years) or sampled faster than MAX_RATE cannot be meant;
+    # within them the runner still refuses a run whose sample buffers would not fit in memory
+    "duration": Field("float", 200.0, "simulated time [s]", low=0.0, strict_low=True, high=1e8),
+    "control_rate": Field("float", 100.0, "controller sample rate [Hz]", low=0.0, strict_low=True, high=1e6),
+    "seed": Field("int", 0, "master seed", low=0, high=2**64 - 1),
     "saturation": ("bool", False, "enforce the vehicle's actuator limits"),
 }
 TABLES = {
@@ -85,8 +90,10 @@ TABLES = {
         # 4000: each chunk is flushed to disk before the run goes on, and with 1000 those waits cost ~15 µs
         # per sample at 1 kHz (4000: ~6, measured); a process killed without warning loses at most the
         # chunk in progress
-        "chunk": Field("int", 4000, "samples per recording chunk (sent to the file's writer together)", low=1),
-        "every": Field("int", 1, "record every k-th control sample (1: all; metrics always use all)", low=1),
+        "chunk": Field("int", 4000, "samples per recording chunk (sent to the file's writer together)", low=1,
+                       high=10**7),
+        "every": Field("int", 1, "record every k-th control sample (1: all; metrics always use all)", low=1,
+                       high=10**9),
     },
 }
 
@@ -182,8 +189,17 @@ def scenario_from_toml(text: str, source: str, overrides: list[str] | tuple[str,
     return scenario_from_dict(data, source=source)
 
 
-def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: Path | None = None) -> tuple[dict, Path]:
-    """The raw table of a scenario file with its ``extends`` chain merged in (base first)."""
+#: the longest ``extends`` chain read (deeper is a mistake, and Python's recursion limit is near)
+MAX_EXTENDS = 64
+
+
+def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: Path | None = None,
+                files: list | None = None) -> tuple[dict, Path]:
+    """The raw table of a scenario file with its ``extends`` chain merged in (base first); ``files``
+    (if given) collects the path of every file read, the first one first."""
+    if len(chain) >= MAX_EXTENDS:
+        raise ScenarioError(f"{chain[0]}: extends chain deeper than {MAX_EXTENDS} files (at {chain[-1]}); "
+                            f"allowed: at most {MAX_EXTENDS} (a chain that long is a mistake, or a generated cycle)")
     candidate = Path(name_or_path)
     if relative_to is not None and not candidate.is_absolute() and (relative_to / candidate).is_file():
         candidate = relative_to / candidate
@@ -198,6 +214,8 @@ def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: P
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise ScenarioError(f"{path}: cannot read the file ({e.__class__.__name__}: {e})") from None
+    if files is not None:
+        files.append(path.resolve())
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -208,7 +226,7 @@ def _read_table(name_or_path: str | Path, chain: tuple[str, ...], relative_to: P
         return data, path
     if not isinstance(base, str):
         raise ScenarioError(f"{path}: extends = {base!r} is not allowed: expected a scenario name or path")
-    parent, _ = _read_table(base, chain + (str(path.resolve()),), relative_to=path.parent)
+    parent, _ = _read_table(base, chain + (str(path.resolve()),), relative_to=path.parent, files=files)
     return _merge(parent, data), path
 
 
@@ -237,6 +255,13 @@ def _resolve_paths(data: dict, path: Path) -> None:
         raise ScenarioError(f"{path}: {key} = {value!r}: no file {str(beside)!r}{hint}; expected a shipped model "
                             f"({', '.join(model_names())}) or an MJCF path relative to the scenario's folder "
                             f"{str(path.parent)!r}")
+
+
+def scenario_files(name_or_path: str | Path) -> list[Path]:
+    """Every file a scenario is read from: the file itself and its ``extends`` chain (resolved paths)."""
+    files: list[Path] = []
+    _read_table(name_or_path, chain=(), files=files)
+    return files
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -315,9 +340,10 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
         raise ScenarioError(f"{source}: name = {data['name']!r} is not allowed: expected a plain name (letters, "
                             "digits, '-', '_', '.'; no path separators, not '.' or '..'): it names the recording")
     top = {}
-    for k, (kind, default, _doc) in TOP.items():
+    for k, spec in TOP.items():
+        default = schema_field(spec).default
         if k in data:
-            top[k] = check_value((kind, default, _doc), data[k], k, source)
+            top[k] = check_value(spec, data[k], k, source)
         elif k == "name":
             top[k] = Path(source).stem if source != "<dict>" else "scenario"
         elif default is None:
