@@ -238,9 +238,12 @@ def _cmd_run(args) -> int:
     if (args.scenario is None) == (args.from_rrd is None):
         raise BadInput("run: a SCENARIO or --from RUN.rrd is required (one of them; see 'mjatt run --help')")
     scenario, model, model_xml, model_label = (_from_recording(args) if args.from_rrd else _from_scenario(args))
+    same = "that is the recording being reproduced; give another --out FILE.rrd"
+    if args.from_rrd and args.out and Path(args.out).resolve() == Path(args.from_rrd).resolve():
+        raise BadInput(f"--out {args.out!r}: {same}")  # said before "exists: add --force", which would not help
     out = _out_path(args.out, scenario.name, args.force)
     if args.from_rrd and out.resolve() == Path(args.from_rrd).resolve():
-        raise BadInput(f"--out {str(out)!r}: that is the recording being reproduced; give another --out FILE.rrd")
+        raise BadInput(f"--out {str(out)!r}: {same}")
     replaced = " (replaced the earlier file)" if out.exists() else ""
     try:
         result = simulate(scenario, out=out, model=model, model_xml=model_xml)

@@ -257,7 +257,10 @@ class Recorder:
                                                               (vehicle_scenarios or {}).items()}}
         adapters = [v[0] for v in vehicles]
         logged = [{entity_of(a.name, a.ENTITIES, s): w for s, w in v[1].items()} for a, v in zip(adapters, vehicles)]
-        head = tomllib.loads(scenario_toml)  # the viewer lists the recording under the scenario's name
+        try:  # the viewer lists the recording under the scenario's name
+            head = tomllib.loads(scenario_toml)
+        except tomllib.TOMLDecodeError:  # a document the caller made up (tests of damaged recordings)
+            head = {}
         duration = float(head.get("duration", 1.0))
         self.rec = rr.RecordingStream(str(head.get("name", "mjatt")), recording_id=recording_id or self.path.stem)
         self.rec.save(str(self.path), default_blueprint=blueprint(adapters, logged, duration, scene=len(vehicles) > 1))

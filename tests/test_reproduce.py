@@ -78,7 +78,7 @@ def test_model_path_is_relative_to_the_scenario_file(mjatt_cmd, tmp_path):
     assert head[1] == f"  from {scenario}"
     assert head[2] == f"  model {tmp_path / 'case' / 'models' / 'my_sat.xml'}"
     shipped = run(mjatt_cmd, "run", "satellite-pd", "--set", "duration=5", "--out", "s.rrd", "--json", cwd=elsewhere)
-    mine = run(mjatt_cmd, "run", str(scenario), "--out", "r.rrd", "--json", cwd=elsewhere)
+    mine = run(mjatt_cmd, "run", str(scenario), "--out", "r2.rrd", "--json", cwd=elsewhere)
     assert json.loads(shipped.stdout)["model"].startswith("satellite (")
     # the heavier bus turned less in 5 s: the model in the scenario's folder is the one that ran
     assert json.loads(mine.stdout)["metrics"]["final_error_angle"] > json.loads(shipped.stdout)["metrics"]["final_error_angle"]
