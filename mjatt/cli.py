@@ -334,12 +334,15 @@ def _cmd_inspect(args) -> int:
     from mjatt.inspect import RecordingError, read_recording
 
     try:
-        rec = read_recording(args.file)
+        rec = read_recording(args.file, isolated=True)  # a corrupted file must not abort this process
     except RecordingError as e:
         raise BadInput(str(e)) from None
     tracks = []
     for tr in rec.tracks:
-        recomputed = tr.recompute_metrics()
+        try:
+            recomputed = tr.recompute_metrics()
+        except RecordingError as e:  # e.g. a signal missing: say so, and where a damaged file stops
+            raise BadInput(f"{args.file}: {e}" + (f" ({rec.damage})" if rec.damage else "")) from None
         same = bool(tr.stored_metrics) and all(_same(tr.stored_metrics.get(k), v) for k, v in recomputed.items())
         tracks.append((tr, recomputed, same))
     if args.json:

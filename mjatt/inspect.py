@@ -171,18 +171,53 @@ def _read_prefix(path: Path, length: int) -> list:
         return _stream(cut)
 
 
-def _read_chunks(path: Path) -> tuple[list, str | None]:
-    """The file's chunks and None; or, for a damaged file, those of its longest readable prefix of whole
-    frames and where that prefix stops, in words."""
+_CHILD = """
+import sys, tempfile, warnings
+from pathlib import Path
+import rerun as rr
+path, length = sys.argv[1], int(sys.argv[2])
+with open(path, "rb") as src, tempfile.TemporaryDirectory() as tmp:
+    cut = Path(tmp) / "prefix.rrd"
+    cut.write_bytes(src.read(length))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for _ in rr.chunk.RrdReader(str(cut)).stream().to_chunks():
+            pass
+"""
+
+
+def _decodes(path: Path, length: int) -> bool:
+    """Whether the first ``length`` bytes of ``path`` decode, tried in a child process: on some damage
+    (a corrupted schema) rerun's decoder panics and aborts the whole process instead of raising."""
+    import subprocess
+    import sys
+
     try:
-        return _stream(path), None
-    except Exception as e:  # rerun raises several types for a corrupt, cut or foreign file
-        first_error = " ".join(str(e).split())[:200]
+        p = subprocess.run([sys.executable, "-c", _CHILD, str(path), str(length)], capture_output=True, timeout=600,
+                           env=dict(os.environ, RUST_BACKTRACE="0", RUST_LOG="off"))
+    except subprocess.TimeoutExpired:
+        return False
+    return p.returncode == 0
+
+
+def _read_chunks(path: Path, isolated: bool = False) -> tuple[list, str | None]:
+    """The file's chunks and None; or, for a damaged file, those of its longest readable prefix of whole
+    frames and where that prefix stops, in words.  ``isolated``: every trial decode runs in a child
+    process first (see :func:`_decodes`), and only a prefix that decodes there is read here."""
+    size = os.path.getsize(path)
+    first_error = "it does not decode"
+    if not isolated or _decodes(path, size):
+        try:
+            return _stream(path), None
+        except Exception as e:  # rerun raises several types for a corrupt, cut or foreign file
+            first_error = " ".join(str(e).split())[:200]
     length, ends, size, _ = whole_frames(path)
     lo, hi, best = 0, len(ends), None  # the most whole frames that still read (bisection on the count)
     while lo < hi:
         mid = (lo + hi + 1) // 2
         try:
+            if isolated and not _decodes(path, ends[mid - 1]):
+                raise RecordingError("does not decode")
             chunks = _read_prefix(path, ends[mid - 1])
             lo, best = mid, chunks
         except Exception:  # noqa: BLE001  (damage inside the first mid frames)
@@ -201,8 +236,10 @@ def _parse(path: Path, text: str, where: str) -> dict:
         raise RecordingError(f"{path}: the {where} document is not valid TOML ({e})") from None
 
 
-def read_recording(path: str | Path) -> Recording:
-    """Load every chunk of ``path``; signals are keyed by the names the runner uses."""
+def read_recording(path: str | Path, isolated: bool = False) -> Recording:
+    """Load every chunk of ``path``; signals are keyed by the names the runner uses.  ``isolated``: decode
+    in a child process first, so that a file whose damage makes rerun's decoder abort (a Rust panic, which
+    no Python code can catch) is read as far as it is intact instead (``mjatt inspect`` does this)."""
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"recording {str(path)!r} does not exist")
@@ -211,7 +248,7 @@ def read_recording(path: str | Path) -> Recording:
     series: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
     entities: set[str] = set()
     hashes: dict[str, object] = {}  # what the writer hashed: every temporal column, in file order
-    chunks, damage = _read_chunks(path)
+    chunks, damage = _read_chunks(path, isolated)
     for ch in chunks:
         ent = str(ch.entity_path)
         entities.add(ent)
@@ -289,9 +326,11 @@ def _integrity(hashes: dict, docs: dict, props: dict, damage: str | None) -> str
         return "not closed" if "run" not in props else "no digest"
     covers = stored.get("covers") or []
     covers = [covers] if isinstance(covers, str) else list(covers)
-    if any(c not in docs for c in covers):
+    columns = stored.get("columns")
+    columns = [columns] if isinstance(columns, str) else list(columns or hashes)  # the writer's list
+    if any(c not in docs for c in covers) or any(k not in hashes for k in columns):
         return "modified"
-    digest = samples_digest({k: h.hexdigest() for k, h in hashes.items()}, {c: docs[c] for c in covers})
+    digest = samples_digest({k: hashes[k].hexdigest() for k in columns}, {c: docs[c] for c in covers})
     return "intact" if digest == stored.get("digest") else "modified"
 
 

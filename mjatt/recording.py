@@ -23,8 +23,9 @@ file is then cut back to its intact prefix: the chunks written whole before the 
 Integrity: at close the recorder stores ``integrity.digest``, the sha256 (:func:`samples_digest`) over
 every column it sent with ``send_columns`` — the signals and the 3-D poses: per entity the int64 time
 stamps, per component column its values as written — and the scenario documents it stored
-(``integrity.covers``).  :mod:`mjatt.inspect` recomputes it from the file.  Static data (geometry, the
-blueprint) is not covered.
+(``integrity.covers``), keyed as listed in ``integrity.columns``.  :mod:`mjatt.inspect` recomputes it
+from the file over exactly those columns and documents.  Static data (geometry, the blueprint) and
+anything logged around the recorder's channels are not covered.
 
 Quaternions are logged as scalar series in w-first order (w, x, y, z) and, for the 3-D pose, converted
 to Rerun's xyzw at this boundary only.
@@ -299,7 +300,8 @@ class Recorder:
                             self.rec.send_property(name, rr.AnyValues(**{k: float(v) for k, v in m.items()}))
                     self.rec.send_property("run", rr.AnyValues(**run_info))
                     self.rec.send_property("integrity", rr.AnyValues(
-                        algorithm="sha256", digest=self.digest(), covers=sorted(self.documents)))
+                        algorithm="sha256", digest=self.digest(), covers=sorted(self.documents),
+                        columns=sorted(self.hashing.hashes)))
                     try:
                         _flush(self.rec, self.path)
                     except RuntimeError as e:

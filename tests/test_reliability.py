@@ -364,3 +364,23 @@ def test_inspect_reads_scene_and_hypersonic_recordings(tmp_path):
     p = _cli("inspect", "s.rrd", cwd=tmp_path)
     assert p.returncode == 0 and "integrity: intact" in p.stdout, p.stderr
     assert os.path.getsize(tmp_path / "s.rrd") > 0
+
+
+def test_inspect_survives_bytes_flipped_anywhere_in_the_data(tmp_path):
+    """Flips spread over the data frames: inspect says modified / damaged / what it cannot recompute, in
+    one line at worst — never a crash.  (Some flips make rerun's decoder panic, which aborts the process
+    that decodes: found by such a scan, exit 134 with a Rust backtrace; the CLI now decodes in a child
+    process first.)"""
+    out = tmp_path / "two.rrd"
+    simulate(load_scenario("satellite-pd", overrides=["duration=2"]), out=out)
+    data = out.read_bytes()
+    _, ends, _, _ = whole_frames(out)
+    for i in range(8):
+        pos = int(12 + (ends[-2] - 12) * (i + 0.5) / 8)
+        flipped = bytearray(data)
+        flipped[pos] ^= 0x10
+        (tmp_path / "f.rrd").write_bytes(bytes(flipped))
+        p = _cli("inspect", "f.rrd", cwd=tmp_path)
+        assert p.returncode in (0, 2) and "panicked" not in p.stderr and "Traceback" not in p.stderr, (pos, p.stderr)
+        if p.returncode == 2:
+            _one_line(p, 2)
