@@ -35,7 +35,7 @@ import numpy as np
 
 from mjatt import vehicles
 from mjatt.errors import RecordingError
-from mjatt.recording import SCENARIO_ENTITY, entity_of, leaf_bytes, samples_digest
+from mjatt.recording import SCENARIO_ENTITY, entity_of, leaf_values, samples_digest
 
 __all__ = ["Recording", "RecordingError", "Track", "read_recording", "whole_frames"]
 
@@ -310,7 +310,7 @@ def _hash_columns(hashes: dict, ent: str, cols: dict) -> None:
     for name, col in cols.items():
         if name.startswith("rerun."):
             continue
-        data = col.cast("int64").to_numpy().tobytes() if name == "sim_time" else leaf_bytes(col)
+        data = np.ascontiguousarray(col.cast("int64").to_numpy()) if name == "sim_time" else leaf_values(col)
         h = hashes.get(f"{ent} {name}")
         if h is None:
             h = hashes[f"{ent} {name}"] = hashlib.sha256()

@@ -50,14 +50,15 @@ from mjatt.blueprint import SCENARIO_ENTITY, blueprint
 from mjatt.errors import OutputError, RecordingWriteError
 from mjatt.visuals import BodyVisuals
 
-__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "leaf_bytes", "samples_digest", "series_names"]
+__all__ = ["Recorder", "SCENARIO_ENTITY", "entity_of", "leaf_values", "samples_digest", "series_names"]
 
 
-def leaf_bytes(array) -> bytes:
-    """The values of an arrow column (lists of lists of numbers) as the bytes of one flat numpy array."""
+def leaf_values(array) -> np.ndarray:
+    """The values of an arrow column (lists of lists of numbers) as one flat, contiguous numpy array
+    (a view where arrow allows it: hashed through the buffer protocol, not copied)."""
     while hasattr(array, "flatten") and hasattr(array.type, "value_type"):
         array = array.flatten()
-    return np.ascontiguousarray(array.to_numpy(zero_copy_only=False)).tobytes()
+    return np.ascontiguousarray(array.to_numpy(zero_copy_only=False))
 
 
 def samples_digest(hashes: dict[str, str], documents: dict[str, str]) -> str:
@@ -77,13 +78,13 @@ class _HashingStream:
 
     def __init__(self, rec):
         self._rec = rec
-        self.times = b""  # the current chunk's time stamps (int64 ns), set by Recorder.write
+        self.times = np.zeros(0, np.int64)  # the current chunk's time stamps (int64 ns), set by Recorder.write
         self.hashes: dict[str, object] = {}
 
     def __getattr__(self, name):
         return getattr(self._rec, name)
 
-    def _update(self, key: str, data: bytes) -> None:
+    def _update(self, key: str, data) -> None:
         h = self.hashes.get(key)
         if h is None:
             h = self.hashes[key] = hashlib.sha256()
@@ -93,7 +94,7 @@ class _HashingStream:
         self._rec.send_columns(entity, indexes=indexes, columns=columns)
         self._update(f"{entity} sim_time", self.times)
         for col in columns:
-            self._update(f"{entity} {col.component_descriptor()}", leaf_bytes(col.as_arrow_array()))
+            self._update(f"{entity} {col.component_descriptor()}", leaf_values(col.as_arrow_array()))
 
 
 def _lock(path: Path):
@@ -264,7 +265,7 @@ class Recorder:
         if self.broken is not None:
             raise self.broken
         with interrupts.deferred():  # a signal waits until the chunk is on disk whole
-            self.hashing.times = np.ascontiguousarray(times_ns, dtype=np.int64).tobytes()
+            self.hashing.times = np.ascontiguousarray(times_ns, dtype=np.int64)
             try:
                 for channel, sig in zip(self.channels, [signals] if isinstance(signals, dict) else signals):
                     channel.write(times_ns, sig, qpos)
