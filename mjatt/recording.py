@@ -26,8 +26,9 @@ file is then cut back to its intact prefix: the chunks written whole before the 
 Integrity: at close the recorder stores ``integrity.digest``, the sha256 (:func:`samples_digest`) over
 every column it sent with ``send_columns`` — the signals and the 3-D poses: per entity the int64 time
 stamps, per component column its values as written — and the scenario documents it stored
-(``integrity.covers``).  :mod:`mjatt.inspect` recomputes it from the file.  Static data (geometry, the
-blueprint) is not covered.
+(``integrity.covers``), keyed as listed in ``integrity.columns``.  :mod:`mjatt.inspect` recomputes it
+from the file over exactly those columns and documents.  Static data (geometry, the blueprint) and
+anything logged around the recorder's channels are not covered.
 
 Quaternions are logged as scalar series in w-first order (w, x, y, z) and, for the 3-D pose, converted
 to Rerun's xyzw at this boundary only.
@@ -53,17 +54,18 @@ from mjatt.blueprint import SCENARIO_ENTITY, blueprint, series_lines
 from mjatt.errors import OutputError, RecordingWriteError
 from mjatt.visuals import BodyVisuals, Overlays
 
-__all__ = ["Recorder", "SCENARIO_ENTITY", "MODEL_ENTITY", "entity_of", "leaf_bytes", "samples_digest", "series_names"]
+__all__ = ["Recorder", "SCENARIO_ENTITY", "MODEL_ENTITY", "entity_of", "leaf_values", "samples_digest", "series_names"]
 
 #: where a run's MJCF text is stored (``mjatt inspect FILE --model``; ``mjatt run --from FILE``)
 MODEL_ENTITY = "/model"
 
 
-def leaf_bytes(array) -> bytes:
-    """The values of an arrow column (lists of lists of numbers) as the bytes of one flat numpy array."""
+def leaf_values(array) -> np.ndarray:
+    """The values of an arrow column (lists of lists of numbers) as one flat, contiguous numpy array
+    (a view where arrow allows it: hashed through the buffer protocol, not copied)."""
     while hasattr(array, "flatten") and hasattr(array.type, "value_type"):
         array = array.flatten()
-    return np.ascontiguousarray(array.to_numpy(zero_copy_only=False)).tobytes()
+    return np.ascontiguousarray(array.to_numpy(zero_copy_only=False))
 
 
 def samples_digest(hashes: dict[str, str], documents: dict[str, str]) -> str:
@@ -88,7 +90,7 @@ class _HashingStream:
     def __getattr__(self, name):
         return getattr(self._rec, name)
 
-    def _update(self, key: str, data: bytes) -> None:
+    def _update(self, key: str, data) -> None:
         h = self.hashes.get(key)
         if h is None:
             h = self.hashes[key] = hashlib.sha256()
@@ -97,9 +99,9 @@ class _HashingStream:
     def send_columns(self, entity, indexes, columns):
         self._rec.send_columns(entity, indexes=indexes, columns=columns)
         times = indexes[0].times  # the rows this entity got (a decimated overlay gets fewer than the chunk)
-        self._update(f"{entity} sim_time", np.ascontiguousarray(times).view(np.int64).tobytes())
+        self._update(f"{entity} sim_time", np.ascontiguousarray(times).view(np.int64))
         for col in columns:
-            self._update(f"{entity} {col.component_descriptor()}", leaf_bytes(col.as_arrow_array()))
+            self._update(f"{entity} {col.component_descriptor()}", leaf_values(col.as_arrow_array()))
 
 
 def _lock(path: Path):
@@ -320,7 +322,8 @@ class Recorder:
                             self.rec.send_property(name, rr.AnyValues(**{k: float(v) for k, v in m.items()}))
                     self.rec.send_property("run", rr.AnyValues(**run_info))
                     self.rec.send_property("integrity", rr.AnyValues(
-                        algorithm="sha256", digest=self.digest(), covers=sorted(self.documents)))
+                        algorithm="sha256", digest=self.digest(), covers=sorted(self.documents),
+                        columns=sorted(self.hashing.hashes)))
                     try:
                         _flush(self.rec, self.path)
                     except RuntimeError as e:
