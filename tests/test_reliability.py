@@ -76,7 +76,14 @@ def test_extends_chain_1500_deep_is_one_line(tmp_path):
 def _start(tmp_path, out, *sets, **kw):
     args = [*CLI, "run", "satellite-pd", "--set", "control_rate=1000", *sum((["--set", s] for s in sets), []),
             "--out", str(out)]
-    return subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+    # a user's Ctrl-C reaches a foreground run; a shell that starts the test suite in the background
+    # (`cmd &`) has its children ignore SIGINT, which Python then keeps: give the run SIGINT's default back
+    return subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_sigint_default, **kw)
+
+
+def _sigint_default() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _wait_for_samples(out, timeout=60.0):
