@@ -322,7 +322,7 @@ class VehicleRun:
         """Derived signals for rows ``s``; the rows' logged signals.  Derived signals are row by row
         (each row from that row alone), so rows already derived for a recording chunk are not derived
         again at the end."""
-        start = max(s.start, self._derived_upto) if s.start <= self._derived_upto else s.start
+        start = max(s.start, self._derived_upto)
         if s.stop > start:
             for k, v in self.adapter.derived(self.sig, self.refs, slice(start, s.stop)).items():
                 self.derived[k][start:s.stop] = v
@@ -369,17 +369,14 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
             return
         s = slice(flushed, upto)
         logged = [v.finish(s) for v in vehicles]
-        if recorder is not None:
-            rows = slice(None)
-            if every > 1:  # every k-th sample, and the last one of the run
-                idx = np.arange(flushed, upto)
-                rows = (idx % every == 0) | (last & (idx == upto - 1))
-            with interrupts.deferred():  # the chunk and the count of rows written change together
-                recorder.write(ns[s][rows], [{k: a[rows] for k, a in v.recorded(sig).items()}
-                                             for v, sig in zip(vehicles, logged)], qpos[s][rows])
-                flushed = upto
-            return
-        flushed = upto
+        rows = slice(None)
+        if every > 1:  # every k-th sample, and the last one of the run
+            idx = np.arange(flushed, upto)
+            rows = (idx % every == 0) | (last & (idx == upto - 1))
+        with interrupts.deferred():  # the chunk and the count of rows written change together
+            recorder.write(ns[s][rows], [{k: a[rows] for k, a in v.recorded(sig).items()}
+                                         for v, sig in zip(vehicles, logged)], qpos[s][rows])
+            flushed = upto
 
     qpos = np.zeros((rows, m.nq))
     half_step = 0.5 * m.opt.timestep
