@@ -1,112 +1,57 @@
-"""Golden outputs: every shipped scenario and scene, shortened, must give bit-identical results.
+"""Golden outputs: every shipped scenario and scene, shortened, must give the pinned numbers on any machine.
 
-This is a **regression pin**, not a correctness check: ``tests/golden/metrics.json`` was written by this
-file's ``--write`` mode from the code *before* a refactor, and a refactor changes shape, not numbers.
-The physics and the laws are checked against independent references elsewhere (cross-checks, closed
-forms, the papers' tables); here only "nothing moved" is asserted, to the last bit:
+This is a **regression pin**, not a correctness check (the physics and the laws are checked against
+independent references elsewhere: cross-checks, closed forms, the papers' tables).  It asserts "nothing
+moved" with a tolerance that holds across CPUs — numpy and glibc's libm pick SIMD kernels per CPU and
+differ in the last bits — and still catches a real change; ``tests/golden_pins.py`` says what is stored,
+how a deviation is measured and where the tolerance comes from.  Bit-identity that does not depend on
+the machine is asserted bit-exact within one process: here the same run twice; elsewhere serial = local
+pool = Ray (test_sweep), recorded = unrecorded (test_recording), ``run --from`` = the original
+(test_reproduce), and the recording's metrics = the run's (below).
 
-* every metric (compared as ``repr`` of the float, NaN equal to NaN);
-* a SHA-256 digest of every logged signal array (float64 bytes, C order), so a change that leaves the
-  metrics alone but moves a sample is caught too.  A signal added later is allowed; one that
-  disappears or changes is not.
-
-The digests hold for one machine's floating point (MuJoCo's C and numpy's kernels); CI runs on the
-developers' machine.  Regenerate only when a change of numbers is intended and explained in its commit::
+Regenerate only when a change of numbers is intended and explained in its commit::
 
     python tests/test_golden.py --write      # every entry anew
     python tests/test_golden.py --add        # only scenarios and scenes that have no entry yet
+    python tests/test_golden.py --check      # compare this process's CPU path with the pins (exit 1: moved)
+    python tests/test_golden.py --floor      # the deviation between the CPU paths of this machine
 
-An entry added with ``--add`` pins a *new* scenario or scene from the day it was added (its numbers are
-checked independently elsewhere, e.g. the mixed scene against each vehicle's single run).
-
-History: written before the plug-in refactor (issue 10), which passed it unchanged; the winged-cone
-entries and the mixed-fleet scene were regenerated when the compiled aerodynamics became the default
-(issue 11: largest change 7.4e-11 relative for metrics above 1e-9; the compiled path agrees with the
-Python reference to ~1e-13 over a full run, tests/test_winged_cone_compiled.py).
+History: the first pins (bit-exact digests, issue 10) were written before the plug-in refactor, which
+passed them unchanged; the winged-cone entries and the mixed-fleet scene were regenerated when the
+compiled aerodynamics became the default (issue 11: 7.4e-11 relative at most).  Issue 18 replaced the
+digests, which held on one machine only, with these toleranced values, written by the same code on a
+machine without AVX-512 (numpy X86_V3).  The digest-era metrics (1 177, written on an AVX-512 machine)
+deviate from them by at most 0.44 x their case's floor (crazyflie-pd-square-noise max_y: 7.3e-15), and
+MuJoCo 4.1.0 and 4.2.0 give the same bits for every case here.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
-import re
+import os
+import pickle
+import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-GOLDEN = Path(__file__).resolve().parent / "golden" / "metrics.json"
-ROOT = Path(__file__).resolve().parent.parent
-
-#: shortened horizons per vehicle [s]; winged-cone runs move their uncertainty window and α ramp into it
-DURATION = {"satellite": 5.0, "crazyflie": 3.0, "winged_cone": 3.0}
-WINGED_CONE_SHORT = ["plant.uncertainty_start=1.0", "plant.uncertainty_stop=2.0",
-                     "reference.t_start=0.5", "reference.t_ramp=1.0"]
-SCENE_DURATION = 3.0
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import golden_pins as gp  # noqa: E402
 
 
-def _scenario_names() -> list[str]:
-    return sorted(p.stem for p in (ROOT / "mjatt" / "scenarios").glob("*.toml"))
-
-
-def _scene_names() -> list[str]:
-    return sorted(p.stem for p in (ROOT / "mjatt" / "scenes").glob("*.toml"))
-
-
-def _num(v) -> str:
-    v = float(v)
-    return "nan" if math.isnan(v) else repr(v)
-
-
-def _digest(arr) -> str:
-    a = np.ascontiguousarray(np.asarray(arr, dtype=np.float64))
-    return hashlib.sha256(a.tobytes()).hexdigest()[:24] + f":{a.shape}"
-
-
-def _summary(result) -> dict:
-    return {"status": result.status,
-            "samples": int(len(result.times)),
-            "metrics": {k: _num(v) for k, v in sorted(result.metrics.items())},
-            "signals": {k: _digest(v) for k, v in sorted(result.signals.items())}}
-
-
-def scenario_case(name: str, out: Path | None = None) -> dict:
-    """The golden summary of shipped scenario ``name`` (shortened); a recording at ``out`` if given."""
-    from mjatt.runner import simulate
-    from mjatt.scenario import load_scenario
-
-    vehicle = load_scenario(name).vehicle
-    overrides = [f"duration={DURATION[vehicle]!r}"]
-    if vehicle == "winged_cone":
-        overrides += WINGED_CONE_SHORT
-    result = simulate(load_scenario(name, overrides=overrides), progress=False, out=out)
-    return _summary(result) | {"_metrics": result.metrics}
-
-
-def scene_case(name: str, out: Path | None = None) -> dict:
-    from mjatt.scene import load_scene, simulate_scene
-
-    text = (ROOT / "mjatt" / "scenes" / f"{name}.toml").read_text(encoding="utf-8")
-    text, n = re.subn(r"(?m)^duration\s*=.*$", f"duration = {SCENE_DURATION!r}", text)
-    assert n == 1, f"scene {name}: expected one top-level duration line"
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"{name}.toml"
-        path.write_text(text, encoding="utf-8")
-        result = simulate_scene(load_scene(path), progress=False, out=out)
-    return {"status": result.status,
-            "vehicles": {v: _summary(r) | {"_metrics": r.metrics} for v, r in sorted(result.runs.items())}}
-
-
-def _same_metrics(a: dict, b: dict) -> bool:
-    return a.keys() == b.keys() and all(_num(a[k]) == _num(b[k]) for k in a)
+@pytest.fixture(scope="module")
+def pins() -> gp.Pins:
+    return gp.Pins.load()
 
 
 def _check_recording(path: Path, runs: dict) -> None:
     """``mjatt inspect``'s reading of the run's recording: every vehicle's stored metrics and the metrics
-    recomputed from its logged signals equal the run's own, bit for bit."""
+    recomputed from its logged signals equal the run's own, bit for bit (one process, one machine)."""
     from mjatt.inspect import read_recording
 
     rec = read_recording(path)
@@ -114,69 +59,190 @@ def _check_recording(path: Path, runs: dict) -> None:
     assert {tr.name for tr in rec.tracks} == set(runs) or len(runs) == 1
     for tr in rec.tracks:
         want = runs[tr.name] if tr.name in runs else next(iter(runs.values()))
-        assert _same_metrics(tr.stored_metrics, want), f"{path.name}/{tr.name}: stored metrics"
-        assert _same_metrics(tr.recompute_metrics(), want), f"{path.name}/{tr.name}: recomputed metrics"
+        for what, got in (("stored", tr.stored_metrics), ("recomputed", tr.recompute_metrics())):
+            assert got.keys() == want.keys(), f"{path.name}/{tr.name}: {what} metrics"
+            assert all(gp._num(got[k]) == gp._num(want[k]) for k in want), f"{path.name}/{tr.name}: {what} metrics"
 
 
-def _load() -> dict:
-    return json.loads(GOLDEN.read_text(encoding="utf-8"))
+def test_pins_cover_every_shipped_scenario_and_scene(pins):
+    cases = pins.doc["cases"]
+    assert sorted(k.split(":", 1)[1] for k in cases if k.startswith("scenario:")) == gp.scenario_names()
+    assert sorted({k.split(":", 1)[1].split("/")[0] for k in cases if k.startswith("scene:")}) == gp.scene_names()
 
 
-def _compare(got: dict, want: dict, where: str) -> None:
-    assert got["status"] == want["status"], where
-    assert got["samples"] == want["samples"], where
-    assert got["metrics"] == want["metrics"], f"{where}: metrics moved"
-    for sig, digest in want["signals"].items():
-        assert sig in got["signals"], f"{where}: signal {sig!r} is no longer logged"
-        assert got["signals"][sig] == digest, f"{where}: signal {sig!r} changed"
+def test_every_case_has_a_measured_floor_and_a_tolerance_at_most_100_times_it(pins):
+    assert 1 <= gp.FACTOR <= 100 and pins.doc["factor"] == gp.FACTOR
+    assert set(pins.doc["cpu_paths"]) == {label for label, _ in gp.cpu_paths(every=True)} or pins.doc["cpu_paths"]
+    for key, entry in pins.doc["cases"].items():
+        assert float(entry["floor"]) >= 0 and entry["floor_at"], key
+        assert gp.tolerance(entry) == gp.FACTOR * max(float(entry["floor"]), gp.MIN_FLOOR), key
 
 
-def test_golden_covers_every_shipped_scenario_and_scene():
-    golden = _load()
-    assert sorted(golden["scenarios"]) == _scenario_names()
-    assert sorted(golden["scenes"]) == _scene_names()
+@pytest.mark.parametrize("name", gp.scenario_names())
+def test_scenario_pinned_and_inspectable(name, pins, tmp_path):
+    """Pinned numbers, and ``mjatt inspect`` of the run's recording recomputes the run's metrics."""
+    result = gp.run_scenario(name, out=tmp_path / "run.rrd")
+    bad = gp.failures(gp.scenario_key(name), gp.Run.of(result, result.scenario.vehicle), pins)
+    assert not bad, "\n".join(bad)
+    _check_recording(tmp_path / "run.rrd", {"_": result.metrics})
 
 
-@pytest.mark.parametrize("name", _scenario_names())
-def test_scenario_bit_identical_and_inspectable(name, tmp_path):
-    """Golden numbers, and ``mjatt inspect`` of the run's recording recomputes the run's metrics."""
-    want = _load()["scenarios"].get(name)
-    assert want is not None, f"no golden entry for scenario {name!r} (python tests/test_golden.py --add)"
-    got = scenario_case(name, out=tmp_path / "run.rrd")
-    _compare(got, want, name)
-    _check_recording(tmp_path / "run.rrd", {"_": got["_metrics"]})
+@pytest.mark.parametrize("name", gp.scene_names())
+def test_scene_pinned_and_inspectable(name, pins, tmp_path):
+    result = gp.run_scene(name, out=tmp_path / "scene.rrd")
+    runs = gp.scene_keys(name, result)
+    assert sorted(runs) == sorted(k for k in pins.doc["cases"] if k.startswith(f"scene:{name}/"))
+    bad = [line for key, run in runs.items() for line in gp.failures(key, run, pins)]
+    assert not bad, "\n".join(bad)
+    _check_recording(tmp_path / "scene.rrd", {v: r.metrics for v, r in result.runs.items()})
 
 
-@pytest.mark.parametrize("name", _scene_names())
-def test_scene_bit_identical_and_inspectable(name, tmp_path):
-    want = _load()["scenes"].get(name)
-    assert want is not None, f"no golden entry for scene {name!r} (python tests/test_golden.py --add)"
-    got = scene_case(name, out=tmp_path / "scene.rrd")
-    assert got["status"] == want["status"]
-    assert sorted(got["vehicles"]) == sorted(want["vehicles"])
-    for v in want["vehicles"]:
-        _compare(got["vehicles"][v], want["vehicles"][v], f"{name}/{v}")
-    _check_recording(tmp_path / "scene.rrd", {v: r["_metrics"] for v, r in got["vehicles"].items()})
+@pytest.mark.slow
+@pytest.mark.parametrize("label,env", gp.cpu_paths(), ids=[label for label, _ in gp.cpu_paths()])
+def test_pins_hold_on_every_other_cpu_path(label, env):
+    """The machine set to each lower SIMD level numpy can run at (and to the libm and numba code of a CPU
+    without FMA/AVX2) still matches the pins: what a machine without those extensions sees."""
+    proc = subprocess.run([sys.executable, __file__, "--check"], env=os.environ | env,
+                          capture_output=True, text=True, timeout=1200)
+    assert proc.returncode == 0, f"{label} ({env}):\n{proc.stdout[-6000:]}\n{proc.stderr[-3000:]}"
 
 
-def _write(only_missing: bool = False) -> None:
-    out = _load() if only_missing and GOLDEN.is_file() else {"scenarios": {}, "scenes": {}}
-    for name in _scenario_names():
-        if name not in out["scenarios"]:
-            print("scenario", name, flush=True)
-            out["scenarios"][name] = {k: v for k, v in scenario_case(name).items() if k != "_metrics"}
-    for name in _scene_names():
-        if name not in out["scenes"]:
-            print("scene", name, flush=True)
-            case = scene_case(name)
-            out["scenes"][name] = {"status": case["status"], "vehicles": {
-                v: {k: x for k, x in r.items() if k != "_metrics"} for v, r in case["vehicles"].items()}}
-    GOLDEN.parent.mkdir(exist_ok=True)
-    GOLDEN.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n", encoding="utf-8")
-    print(f"wrote {GOLDEN}")
+# -- the tolerance catches real changes -------------------------------------------------------------------
+
+BASE = "satellite-pd"
+
+
+@pytest.fixture(scope="module")
+def base_run():
+    r = gp.run_scenario(BASE)
+    return gp.Run.of(r, r.scenario.vehicle)
+
+
+def test_same_run_twice_is_bit_identical_for_every_vehicle():
+    """Within one process the same scenario and seed give the same bits (every vehicle of the registry,
+    on its noisiest shipped scenario when it has one)."""
+    from mjatt import vehicles
+
+    for vehicle in vehicles.names():
+        names = [n for n in gp.scenario_names() if gp.vehicle_of_scenario(n) == vehicle]
+        name = next((n for n in names if "noise" in n), names[0])
+        a, b = gp.run_scenario(name), gp.run_scenario(name)
+        assert a.status == b.status and np.array_equal(a.times, b.times), name
+        assert all(gp._num(a.metrics[k]) == gp._num(b.metrics[k]) for k in a.metrics), name
+        for sig in a.signals:
+            assert np.array_equal(a.signals[sig], b.signals[sig], equal_nan=True), f"{name}: {sig}"
+
+
+def test_unchanged_run_has_no_failures(base_run, pins):
+    assert gp.failures(gp.scenario_key(BASE), base_run, pins) == []
+
+
+#: (scenario, gain, its value): laws whose cases have a floor well below 1e-9 (a satellite PD case's floor
+#: is ~1e-10: its wheels spin at ~3e5 rad/s, so MuJoCo's ω × Iω of each wheel, zero about the spin axis,
+#: leaves rounding noise of ~1e-10 N m that depends on the last bits of sin/cos of the wheel angle)
+GAIN_CHANGES = [("hinf-proposed", "b1", 20.0), ("crazyflie-pd-square", "kp_pos", [5.0, 5.0, 10.0])]
+
+
+@pytest.mark.parametrize("name,gain,value", GAIN_CHANGES, ids=[f"{n}:{g}" for n, g, _ in GAIN_CHANGES])
+def test_a_1e9_relative_change_of_one_gain_is_caught(name, gain, value, pins):
+    from mjatt import controllers
+    from mjatt.scenario import load_scenario
+
+    law = load_scenario(name).controller
+    flown = law.get(gain, controllers.REGISTRY[law["name"]][0].PARAMS[gain].default)
+    assert list(np.atleast_1d(flown)) == list(np.atleast_1d(value))  # the value the case flies with
+    changed = [v * (1 + 1e-9) for v in value] if isinstance(value, list) else value * (1 + 1e-9)
+    r = gp.run_scenario(name, overrides=[f"controller.{gain}={changed!r}"])
+    bad = gp.failures(gp.scenario_key(name), gp.Run.of(r, r.scenario.vehicle), pins)
+    assert any(" signal " in line for line in bad) and any(" metric " in line for line in bad), bad
+
+
+def test_a_flipped_sign_in_one_logged_signal_is_caught(base_run, pins):
+    run = gp.Run(base_run.vehicle, base_run.status, base_run.times, base_run.metrics,
+                 dict(base_run.signals, q_e=base_run.signals["q_e"] * np.array([1.0, -1.0, 1.0])))
+    bad = gp.failures(gp.scenario_key(BASE), run, pins)
+    assert bad and all("signal q_e" in line for line in bad), bad
+
+
+def test_a_signal_shifted_by_one_sample_is_caught(base_run, pins):
+    shifted = np.r_[base_run.signals["omega"][:1], base_run.signals["omega"][:-1]]
+    run = gp.Run(base_run.vehicle, base_run.status, base_run.times, base_run.metrics,
+                 dict(base_run.signals, omega=shifted))
+    bad = gp.failures(gp.scenario_key(BASE), run, pins)
+    assert bad and all("signal omega" in line for line in bad), bad
+
+
+def test_a_shifted_time_axis_and_a_new_status_are_caught(base_run, pins):
+    run = gp.Run(base_run.vehicle, "diverged", base_run.times + 1e-3, base_run.metrics, base_run.signals)
+    bad = gp.failures(gp.scenario_key(BASE), run, pins)
+    assert any("status" in line for line in bad) and any("sample times moved" in line for line in bad), bad
+
+
+# -- the command line: --write, --add, --check, --floor --------------------------------------------------
+
+def _progress(name: str) -> None:
+    print(f"  {name}", file=sys.stderr, flush=True)
+
+
+def _check() -> int:
+    t0 = time.perf_counter()
+    runs, stored = gp.all_runs(), gp.Pins.load()
+    bad = [line for key, run in runs.items() for line in gp.failures(key, run, stored)]
+    bad += [f"{key}: pinned but not run" for key in sorted(set(stored.doc["cases"]) - set(runs))]
+    print(f"{gp.environment_label()}: {len(runs)} cases in {time.perf_counter() - t0:.0f} s, "
+          f"{len(bad)} quantities beyond their case's tolerance")
+    print("\n".join(bad))
+    return 1 if bad else 0
+
+
+def _other_paths(skip: set[str]) -> tuple[dict[str, dict], dict[str, dict]]:
+    """Every case on each other CPU path of this machine, each path in its own process."""
+    envs, runs = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, (label, env) in enumerate(gp.cpu_paths(every=True)):
+            print(f"{label}: {env}", file=sys.stderr, flush=True)
+            path = Path(tmp) / f"{i}.pkl"
+            subprocess.run([sys.executable, __file__, "--dump", str(path), *sorted(skip)],
+                           env=os.environ | env, check=True)
+            with open(path, "rb") as fh:
+                envs[label], runs[label] = env, pickle.load(fh)
+    return envs, runs
+
+
+def _floor_report(stored: gp.Pins) -> int:
+    cases = stored.doc["cases"]
+    print(f"floors stored in {gp.PINS_JSON.name} (FACTOR = {gp.FACTOR}, MIN_FLOOR = {gp.MIN_FLOOR:g}); "
+          f"CPU paths: {json.dumps(stored.doc['cpu_paths'])}")
+    for key, e in sorted(cases.items(), key=lambda kv: -float(kv[1]["floor"])):
+        print(f"  {float(e['floor']):9.3g}  tolerance {gp.tolerance(e):9.3g}  {key}  ({e['floor_at']})")
+    tols = np.array([gp.tolerance(e) for e in cases.values()])
+    print(f"{len(cases)} cases; floor max {max(float(e['floor']) for e in cases.values()):.3g}; "
+          f"tolerance median {np.median(tols):.3g}; {int((tols < 1e-9).sum())} cases with a tolerance below 1e-9")
+    return 0
+
+
+def main(argv: list[str]) -> int:
+    if argv[:1] == ["--check"]:
+        return _check()
+    if argv[:1] == ["--dump"] and len(argv) >= 2:
+        with open(argv[1], "wb") as fh:
+            pickle.dump(gp.all_runs(skip=set(argv[2:])), fh)
+        return 0
+    if argv == ["--floor"]:
+        return _floor_report(gp.Pins.load())
+    if argv in (["--write"], ["--add"]):
+        keep = gp.Pins.load() if argv == ["--add"] else None
+        have = {k.split(":", 1)[1].split("/")[0] for k in keep.doc["cases"]} if keep else set()
+        runs = gp.all_runs(progress=_progress, skip=have)
+        envs, paths = _other_paths(have)
+        floors = gp.floors(runs, paths)
+        gp.write(runs, floors, envs, note=f"written by tests/test_golden.py {argv[0]} on {gp.environment_label()}",
+                 keep=keep)
+        print(f"wrote {len(runs)} cases to {gp.PINS_JSON} and {gp.PINS_NPZ}")
+        return _floor_report(gp.Pins.load())
+    print("usage: python tests/test_golden.py --write | --add | --check | --floor", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] not in (["--write"], ["--add"]):
-        sys.exit("usage: python tests/test_golden.py --write | --add")
-    _write(only_missing=sys.argv[1:] == ["--add"])
+    sys.exit(main(sys.argv[1:]))

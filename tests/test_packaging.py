@@ -37,3 +37,25 @@ def test_readme_opens_with_two_commands_and_ci_runs_the_second():
     assert "mjatt run satellite-pd" in first and "pytest" in second
     assert readme.index(first) < readme.index("##")  # they open the README
     assert second in (ROOT / ".ci" / "run").read_text()
+
+
+def test_constraints_pin_every_declared_dependency_inside_its_range():
+    """``.ci/constraints.txt`` (the set the suite last passed with) pins each requirement of the package and
+    of its test extra to one version that the declared range admits, so installing with it only narrows."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    pins = {}
+    for line in (ROOT / ".ci" / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, _, version = line.partition("==")
+            assert version, f"constraints.txt: {line!r} is not NAME==VERSION"
+            pins[canonicalize_name(name)] = version.strip()
+    for text in project["dependencies"] + project["optional-dependencies"]["test"]:
+        req = Requirement(text)
+        version = pins.get(canonicalize_name(req.name))
+        assert version is not None, f"{req.name} is not pinned in .ci/constraints.txt"
+        assert req.specifier.contains(version, prereleases=True), f"{req.name}=={version} is outside {req.specifier}"
