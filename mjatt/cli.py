@@ -237,7 +237,12 @@ def _cmd_run(args) -> int:
 
     if (args.scenario is None) == (args.from_rrd is None):
         raise BadInput("run: a SCENARIO or --from RUN.rrd is required (one of them; see 'mjatt run --help')")
-    scenario, model, model_xml, model_label = (_from_recording(args) if args.from_rrd else _from_scenario(args))
+    source = None
+    if args.from_rrd:
+        from mjatt.inspect import read_recording
+
+        source = read_recording(args.from_rrd)
+    scenario, model, model_xml, model_label = (_from_recording(args, source) if source else _from_scenario(args))
     same = "that is the recording being reproduced; give another --out FILE.rrd"
     if args.from_rrd and args.out and Path(args.out).resolve() == Path(args.from_rrd).resolve():
         raise BadInput(f"--out {args.out!r}: {same}")  # said before "exists: add --force", which would not help
@@ -253,17 +258,23 @@ def _cmd_run(args) -> int:
         code = _interrupted_status(e)
         print(f"mjatt: interrupted{f' by {e}' if str(e) else ''}; partial recording kept: {out}", file=sys.stderr)
         return code
+    fields, env_note, metrics_note = _against_source(source, result.metrics, args) if source else ({}, "", "")
     if args.json:
         print(json.dumps(_jsonable({"scenario": scenario.name, "scenario_file": scenario.source, "model": model_label,
                                     "status": result.status, "message": result.message,
                                     "recording": str(out), "metrics": result.metrics,
-                                    "sim_time": float(result.times[-1]), "wall_time": result.wall_time}), indent=2))
+                                    "sim_time": float(result.times[-1]), "wall_time": result.wall_time,
+                                    **fields}), indent=2))
     else:
         print(f"scenario {scenario.name}: {scenario.description}" if scenario.description else f"scenario {scenario.name}")
         print(f"  from {scenario.source}\n  model {model_label}")
+        if env_note:
+            print(f"  {env_note}")
         print(f"{result.status}: {result.times[-1]:g} s simulated in {result.wall_time:.2f} s wall")
         if result.metrics:
             print(_metrics_table(result.metrics, scenario.vehicle))
+        if metrics_note:
+            print(f"\n{metrics_note}")
         print(f"\nrecording: {out}{replaced}")
         print(viewer_hint(out))
     if result.status == "diverged":
@@ -287,15 +298,13 @@ def _from_scenario(args):
     return scenario, model, text, label
 
 
-def _from_recording(args):
-    """The same four for ``mjatt run --from RUN.rrd``: the recording's scenario (``--set`` applies on top)
-    and the MJCF it embeds."""
-    from mjatt.inspect import read_recording
+def _from_recording(args, rec):
+    """The same four for ``mjatt run --from RUN.rrd`` (read as ``rec``): the recording's scenario (``--set``
+    applies on top) and the MJCF it embeds."""
     from mjatt.models import model_from_source
     from mjatt.recording import MODEL_ENTITY
     from mjatt.scenario import scenario_from_toml
 
-    rec = read_recording(args.from_rrd)
     if rec.is_scene:
         raise BadInput(f"--from {args.from_rrd}: a scene recording; run it again with mjatt scene")
     text = rec.documents.get(MODEL_ENTITY)
@@ -305,6 +314,39 @@ def _from_recording(args):
     where = f"{args.from_rrd}:{MODEL_ENTITY}"
     scenario = scenario_from_toml(rec.scenario_toml, f"{args.from_rrd}:/scenario", args.overrides, args.controller)
     return scenario, model_from_source(text, where), text, f"{where} (the run's {scenario.model!r})"
+
+
+def _against_source(rec, metrics: dict, args) -> tuple[dict, str, str]:
+    """How a ``run --from`` compares with the recording it re-ran: (the JSON fields, the environment note,
+    the metrics note).  The environment note names the keys that differ (old → new); the metrics note
+    says by how much the metrics then differ.  Both are "" when there is nothing to say (same
+    environment, same metrics)."""
+    from mjatt import provenance
+
+    here = provenance.environment()
+    diffs = provenance.differences(rec.environment, here) if rec.environment else {}
+    env_note = ("the recording does not say what it ran on (written by an older mjatt)" if not rec.environment else
+                f"environment differs from the recording's: {provenance.format_differences(diffs)}" if diffs else "")
+    fields = {"environment": here, "environment_recorded": rec.environment,
+              "environment_changes": {k: list(v) for k, v in diffs.items()}, "metrics_vs_recording": None}
+    stored = rec.stored_metrics
+    if args.overrides or args.controller:  # another scenario: its metrics are meant to differ
+        return fields, env_note, ("metrics not compared with the recording's: --set/--controller changed the scenario"
+                                  if env_note else "")
+    if not stored:
+        return fields, env_note, "the recording stores no metrics to compare with" if env_note else ""
+    worst, name, n = provenance.compare_metrics(stored, metrics)
+    fields["metrics_vs_recording"] = {"identical": n == 0, "differing": n, "largest_relative_difference": worst,
+                                      "metric": name}
+    if n == 0:
+        return fields, env_note, f"metrics against the recording's: identical (all {len(metrics)})" if env_note else ""
+
+    def shown(v):
+        return "absent" if v is None else _num(v)
+
+    return fields, env_note, (f"metrics against the recording's: {n} of {len(set(stored) | set(metrics))} differ; "
+                              f"the largest relative difference is {worst:.3g}, in {name} "
+                              f"({shown(stored.get(name))} → {shown(metrics.get(name))})")
 
 
 def viewer_hint(out: Path) -> str:
@@ -440,7 +482,7 @@ def _cmd_inspect(args) -> int:
                for tr, rc, same in tracks}
         out = {"file": str(rec.path), "scenario": rec.scenario, "vehicle": rec.vehicle, "entities": rec.entities,
                "samples": len(rec.times), "duration": rec.duration, "run": rec.run_info,
-               "integrity": rec.integrity, "damage": rec.damage}
+               "integrity": rec.integrity, "damage": rec.damage, "environment": rec.environment}
         if rec.is_scene:
             out["vehicles"] = per
         else:
@@ -454,12 +496,13 @@ def _cmd_inspect(args) -> int:
           + (f" — {rec.run_info['message']}" if rec.run_info.get("message") else ""))
     print("integrity: " + {
         "intact": "intact (the digest stored at close matches the logged samples and the scenario)",
-        "modified": "MODIFIED (the logged samples or the scenario differ from what the run wrote at close)",
+        "modified": "MODIFIED (the logged samples, the scenario or the environment differ from what the run wrote)",
         "not closed": "not closed (no digest: the writer stopped before closing the file)",
         "damaged": "damaged (only the readable prefix was checked; no digest there)",
         "no digest": "no digest (written by an older mjatt)"}[rec.integrity])
     kind = f"scene of {len(tracks)} vehicles" if rec.is_scene else f"vehicle {rec.vehicle}"
     print(f"duration {rec.duration:g} s, {len(rec.times)} samples, {kind}")
+    print("\n" + _environment_block(rec.environment))
     print("\nscenario:")
     print("  " + rec.scenario_toml.strip().replace("\n", "\n  "))
     from mjatt.recording import MODEL_ENTITY
@@ -484,6 +527,21 @@ def _cmd_inspect(args) -> int:
             print("\nthe run's stored metrics (from every sample):")
             print(_metrics_table(tr.stored_metrics, tr.vehicle))
     return 0
+
+
+def _environment_block(env: dict) -> str:
+    """What a recording's run ran on, one "label  value" row each, and how this process differs from it."""
+    from mjatt import provenance
+
+    if not env:
+        return "environment: not recorded (written by an older mjatt)"
+    rows = provenance.rows(env)
+    w = max(len(label) for label, _ in rows)
+    lines = ["environment (what the run ran on):"] + [f"  {label:<{w}}  {value}" for label, value in rows]
+    diffs = provenance.differences(env, provenance.environment())
+    lines.append("  this process runs on the same" if not diffs else
+                 f"  this process differs: {provenance.format_differences(diffs)}")
+    return "\n".join(lines)
 
 
 def _same(a, b) -> bool:

@@ -15,9 +15,12 @@ readable part stops.
 
 Integrity (:attr:`Recording.integrity`): ``"intact"`` when the digest the writer stored at close
 (:func:`mjatt.recording.samples_digest`) equals the one recomputed from the file's scalar series and
-scenario documents; ``"modified"`` when it does not; ``"not closed"`` when the writer stopped before
-closing (no digest); ``"damaged"`` when only a prefix could be read; ``"no digest"`` for a recording of an
-older mjatt.
+scenario documents (and its environment property, where the run stored one); ``"modified"`` when it
+does not; ``"not closed"`` when the writer stopped before closing (no digest); ``"damaged"`` when only a
+prefix could be read; ``"no digest"`` for a recording of an older mjatt.
+
+:attr:`Recording.environment` is what the run ran on (:mod:`mjatt.provenance`), stored when the run
+started, so a file whose writer stopped early has it too; ``{}`` for a recording of an older mjatt.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ import numpy as np
 
 from mjatt import vehicles
 from mjatt.errors import RecordingError
-from mjatt.recording import SCENARIO_ENTITY, entity_of, leaf_values, samples_digest
+from mjatt.recording import ENVIRONMENT_DOCUMENT, SCENARIO_ENTITY, entity_of, environment_text, leaf_values, samples_digest
 
 __all__ = ["Recording", "RecordingError", "Track", "read_recording", "whole_frames"]
 
@@ -93,6 +96,8 @@ class Recording:
     damage: str | None = None
     #: every text document by entity path (``/scenario``, ``/model``, a scene's ``/<name>/scenario``)
     documents: dict[str, str] = field(default_factory=dict)
+    #: what the run ran on (:func:`mjatt.provenance.environment` of the writing process); {} when not stored
+    environment: dict[str, str] = field(default_factory=dict)
 
     @property
     def is_scene(self) -> bool:
@@ -304,9 +309,11 @@ def read_recording(path: str | Path, isolated: bool = False) -> Recording:
         except (TypeError, ValueError):
             stored = {}
         tracks.append(Track(name, desc.name, sc, times, signals, stored, every))
-    integrity = _integrity(hashes, docs, props, damage)
+    env = {k: str(v) for k, v in props.get("environment", {}).items()}
+    covered = {**docs, ENVIRONMENT_DOCUMENT: environment_text(env)} if "environment" in props else docs
+    integrity = _integrity(hashes, covered, props, damage)
     return Recording(path, text, scenario, sorted(entities), props.get("run", {}), tracks, integrity, damage,
-                     documents=docs)
+                     documents=docs, environment=env)
 
 
 def _hash_columns(hashes: dict, ent: str, cols: dict) -> None:

@@ -15,7 +15,8 @@ Layout (``V`` is the vehicle name, e.g. ``satellite``)::
     /world/V                       pose of the root body; child bodies nested below, geoms static
     /world/V_target, V_path, V_frame   target triad, flown path, velocity and label (mjatt.visuals.Overlays)
     /trajectory_km/V               the path in km from the start (a vehicle whose VIEW_3D is centred)
-    properties: "metrics" and "run" (status, message, end time), "integrity" (digest, at close)
+    properties: "environment" (what the run ran on: mjatt.provenance, written first), "metrics" and
+                "run" (status, message, end time), "integrity" (digest, at close)
 
 One writer per file: the recorder holds an exclusive ``flock`` on the output from before the file is
 created until it is closed, and never follows a symlink at the output path (:class:`OutputError`).
@@ -26,7 +27,8 @@ file is then cut back to its intact prefix: the chunks written whole before the 
 Integrity: at close the recorder stores ``integrity.digest``, the sha256 (:func:`samples_digest`) over
 every column it sent with ``send_columns`` — the signals and the 3-D poses: per entity the int64 time
 stamps, per component column its values as written — and the scenario documents it stored
-(``integrity.covers``), keyed as listed in ``integrity.columns``.  :mod:`mjatt.inspect` recomputes it
+(``integrity.covers``; the environment property counts as the document :data:`ENVIRONMENT_DOCUMENT`, its
+:func:`environment_text`), keyed as listed in ``integrity.columns``.  :mod:`mjatt.inspect` recomputes it
 from the file over exactly those columns and documents.  Static data (geometry, the blueprint) and
 anything logged around the recorder's channels are not covered.
 
@@ -39,6 +41,7 @@ from __future__ import annotations
 import errno
 import fcntl
 import hashlib
+import json
 import os
 import resource
 import threading
@@ -49,15 +52,24 @@ import mujoco
 import numpy as np
 import rerun as rr
 
-from mjatt import interrupts
+from mjatt import interrupts, provenance
 from mjatt.blueprint import SCENARIO_ENTITY, blueprint, series_lines
 from mjatt.errors import OutputError, RecordingWriteError
 from mjatt.visuals import BodyVisuals, Overlays
 
-__all__ = ["Recorder", "SCENARIO_ENTITY", "MODEL_ENTITY", "entity_of", "leaf_values", "samples_digest", "series_names"]
+__all__ = ["Recorder", "SCENARIO_ENTITY", "MODEL_ENTITY", "ENVIRONMENT_DOCUMENT", "entity_of", "environment_text",
+           "leaf_values", "samples_digest", "series_names"]
 
 #: where a run's MJCF text is stored (``mjatt inspect FILE --model``; ``mjatt run --from FILE``)
 MODEL_ENTITY = "/model"
+
+#: the environment property's entity, the name under which the integrity digest covers it
+ENVIRONMENT_DOCUMENT = "/__properties/environment"
+
+
+def environment_text(env: dict[str, str]) -> str:
+    """The environment property as the digest covers it (what the writer sent; what the reader read back)."""
+    return json.dumps(env, sort_keys=True, ensure_ascii=False)
 
 
 def leaf_values(array) -> np.ndarray:
@@ -266,6 +278,10 @@ class Recorder:
         duration = float(head.get("duration", 1.0))
         self.rec = rr.RecordingStream(str(head.get("name", "mjatt")), recording_id=recording_id or self.path.stem)
         self.rec.save(str(self.path), default_blueprint=blueprint(adapters, logged, duration, scene=len(vehicles) > 1))
+        env = provenance.environment()
+        if env:  # first, so that a run cut short still says what it ran on
+            self.rec.send_property("environment", rr.AnyValues(**env))
+            self.documents[ENVIRONMENT_DOCUMENT] = environment_text(env)
         self.rec.log(SCENARIO_ENTITY, rr.TextDocument(scenario_toml, media_type="text/plain"), static=True)
         if model_xml is not None:
             self.rec.log(MODEL_ENTITY, rr.TextDocument(model_xml, media_type="text/plain"), static=True)

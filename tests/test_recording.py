@@ -7,6 +7,7 @@ import textwrap
 import numpy as np
 import pytest
 
+from mjatt import provenance
 from mjatt.inspect import read_recording
 from mjatt.runner import simulate
 from mjatt.scenario import load_scenario
@@ -39,7 +40,8 @@ def test_blueprint_stored(tmp_path):
 
 
 def test_crash_mid_run_keeps_flushed_chunks(tmp_path):
-    """A process killed at t = 50 s (os._exit, no cleanup) leaves a file with every flushed chunk."""
+    """A process killed at t = 50 s (os._exit, no cleanup) leaves a file with every flushed chunk, and with
+    what the run ran on (written when it started)."""
     out = tmp_path / "crash.rrd"
     script = textwrap.dedent(f"""
         import os
@@ -59,7 +61,8 @@ def test_crash_mid_run_keeps_flushed_chunks(tmp_path):
     p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert p.returncode == 3, p.stderr
     rec = read_recording(out)
-    assert rec.run_info == {}  # never closed
+    assert rec.run_info == {} and rec.integrity == "not closed"  # never closed
+    assert rec.environment == provenance.environment()
     # chunks of 500 samples (5 s) were flushed up to t = 50 s: at most one chunk lost
     assert 45.0 - 1e-9 <= rec.times[-1] < 50.0
     assert len(rec.times) == round(rec.times[-1] * 100) + 1
