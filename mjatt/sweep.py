@@ -50,12 +50,15 @@ never reached) fails every comparison except ``!=``.  Default: ``status == 'comp
     sweep.json      the spec, its hash and the resolved base scenario (resume refuses another spec)
     cases.jsonl     one JSON line per finished case, appended (flush + fsync) as the case finishes:
                     case, status, message, inputs, overrides, metrics (non-finite → null), end_time,
-                    wall_time.  Re-running the same sweep skips the cases already there.
+                    wall_time, environment (the fingerprint of what the case ran on).  Re-running the same
+                    sweep skips the cases already there.
     results.parquet one row per case: case, status, success, message, the inputs, the metrics, end_time,
                     wall_time, overrides (a JSON list)  (results.csv when pyarrow is missing or asked for)
     summary.json    success rate, status counts, metric percentiles (completed cases), worst cases with
     summary.md      their seeds and re-run commands, the results digest (sha256 of every row without
-                    wall_time: equal digests = bit-for-bit equal results)
+                    wall_time: equal digests = bit-for-bit equal results), and what this run ran on
+                    (``environment``, :mod:`mjatt.provenance`; a note counts the cases whose fingerprint
+                    differs: resumed from a run elsewhere, or computed on another Ray node)
     plots/          metrics_hist.png, success_vs_inputs.png (when matplotlib is importable)
     recordings/     case-00012.rrd ... (``record = true``)
 
@@ -95,6 +98,7 @@ from typing import Any
 
 import numpy as np
 
+from mjatt import provenance
 from mjatt.errors import ParamError, ScenarioError
 from mjatt.progress import status
 from mjatt.scenario import load_scenario
@@ -767,6 +771,7 @@ def _run_case(task: dict) -> dict:
     """Worker entry point (top-level, picklable): build the scenario from the base and the override
     list, simulate it, return status, metrics and timings.  Never raises for a case's own failure."""
     t0 = time.perf_counter()
+    stamp = provenance.fingerprint(provenance.environment())  # the worker's, not the caller's
     try:
         from mjatt.runner import simulate
 
@@ -776,10 +781,11 @@ def _run_case(task: dict) -> dict:
             Path(out).parent.mkdir(parents=True, exist_ok=True)
         r = simulate(scenario, out=out, progress=False)
         return {"status": r.status, "message": r.message, "metrics": _clean_metrics(r.metrics),
-                "end_time": float(r.times[-1]) if len(r.times) else 0.0, "wall_time": time.perf_counter() - t0}
+                "end_time": float(r.times[-1]) if len(r.times) else 0.0, "wall_time": time.perf_counter() - t0,
+                "environment": stamp}
     except Exception as e:  # noqa: BLE001  (the case failed; the sweep goes on)
         return {"status": "error", "message": _one_line(f"{type(e).__name__}: {e}"), "metrics": {},
-                "end_time": None, "wall_time": time.perf_counter() - t0}
+                "end_time": None, "wall_time": time.perf_counter() - t0, "environment": stamp}
 
 
 def run_case(spec: SweepSpec | str | Path, index: int, out: str | Path | None = None):
@@ -1140,7 +1146,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         c = spec.case(i)
         row = {"case": i, "status": res["status"], "message": res["message"], "inputs": c.inputs,
                "overrides": list(c.overrides), "metrics": res["metrics"], "end_time": res["end_time"],
-               "wall_time": res["wall_time"]}
+               "wall_time": res["wall_time"], "environment": res.get("environment")}
         fh.write(json.dumps(row, allow_nan=False) + "\n")
         fh.flush()
         os.fsync(fh.fileno())
@@ -1308,12 +1314,15 @@ def _finish(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict
         notes.append(note)
     if record and not (out / "recordings").exists():
         notes.append("record was asked for but no case was computed in this run, so no recording was written")
+    env = provenance.environment()
+    notes += _environment_notes(rows, provenance.fingerprint(env))
     summary = {
         "spec": spec.source, "name": spec.name, "description": spec.description, "base": spec.base,
         "base_overrides": spec.overrides, "cases": spec.cases, "seed": spec.seed, "spec_hash": spec.hash,
         "dispersions": [d.canonical() for d in spec.dispersions],
         "out_dir": str(out), "complete": n == spec.cases, "done": n,
         "run": run_info,
+        "environment": env,
         "status_counts": status_counts,
         "success": {"criterion": spec.success.text,
                     "rule": "status is 'completed' and the criterion holds",
@@ -1331,6 +1340,23 @@ def _finish(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict
     _write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     _write_atomic(out / "summary.md", _markdown(summary))
     return summary
+
+
+def _environment_notes(rows: list[dict], here: str) -> list[str]:
+    """Notes on cases that ran elsewhere than this run: another fingerprint (a resumed sweep's earlier run
+    on another machine or version, a Ray node that differs), or none (written by an older mjatt).  A case
+    whose worker died has none either and is not counted: it never ran."""
+    other = sum(1 for r in rows if r.get("environment") not in (None, here))
+    unknown = sum(1 for r in rows if "environment" not in r)
+    notes = []
+    if other:
+        notes.append(f"{other} of {len(rows)} cases ran in another environment than this run's (resumed from a run "
+                     "elsewhere, or on another Ray node; cases.jsonl's 'environment' fingerprints them): their "
+                     "results may differ in the last digits from those computed here")
+    if unknown:
+        notes.append(f"{unknown} of {len(rows)} cases were computed by an older mjatt, which did not record what they "
+                     "ran on")
+    return notes
 
 
 def _fmt(v) -> str:
@@ -1353,7 +1379,8 @@ def _markdown(s: dict) -> str:
           f"{s['run']['computed']} computed, {s['run']['reused']} reused from earlier runs, "
           f"{s['run']['wall_time']:.1f} s wall"
           + (f", {s['run']['cases_per_min']:.1f} cases/min" if s["run"]["cases_per_min"] else ""),
-          f"- results digest `{s['results_digest'][:16]}` (sha256 over every row except wall_time)", "",
+          f"- results digest `{s['results_digest'][:16]}` (sha256 over every row except wall_time)",
+          f"- environment: {provenance.summary(s.get('environment', {}))}", "",
           "## Success", "",
           f"Criterion: `{s['success']['criterion']}` (a case succeeds when it completed and the criterion holds).", "",
           f"**{s['success']['count']} of {s['success']['of']} cases succeed"
@@ -1403,7 +1430,8 @@ def format_summary(summary: dict) -> str:
          f"success: {s['success']['count']}/{s['success']['of']}"
          + (f" = {100 * s['success']['rate']:.1f} %" if s["success"]["rate"] is not None else "")
          + f"  (completed and {s['success']['criterion']})",
-         "status: " + ", ".join(f"{k} {v}" for k, v in s["status_counts"].items()), "",
+         "status: " + ", ".join(f"{k} {v}" for k, v in s["status_counts"].items()),
+         f"environment: {provenance.summary(s.get('environment', {}))}", "",
          "metrics over completed cases:"]
     names = list(s["metrics"])
     if names:

@@ -70,6 +70,18 @@ def test_a_failing_case_is_recorded_and_the_study_completes(tmp_path):
     json.dumps(res)
 
 
+def test_report_and_result_say_what_the_runs_ran_on(tmp_path):
+    from mjatt import provenance
+
+    res = run_study(_tiny_study([]), tmp_path, record=False, progress=False)
+    env = provenance.environment()
+    assert res["environment"] == env
+    report = (tmp_path / "report.md").read_text(encoding="utf-8")
+    section = report.split("\n## Environment\n", 1)[1]  # after the study's own sections
+    assert report.index("## Runs") < report.index("## Environment")
+    assert f"| numpy SIMD | {env['numpy_simd']} |" in section and f"| MuJoCo | {env['mujoco']} |" in section
+
+
 def test_a_measurement_that_raises_is_recorded(tmp_path):
     def bad_measure(case, scenario, r):
         raise RuntimeError("analysis of this run failed")

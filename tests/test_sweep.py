@@ -172,11 +172,16 @@ def serial_run(tmp_path_factory):
 
 
 def test_serial_and_local_two_workers_identical_bit_for_bit(serial_run, tmp_path):
+    from mjatt import provenance
+
     out_s, summary_s = serial_run
     summary_l = sw.run_sweep(spec_of(), tmp_path, backend="local", workers=2)
     assert summary_l["run"]["workers"] == 2 and summary_l["run"]["computed"] == 4
     assert summary_l["results_digest"] == summary_s["results_digest"]
     assert same(table(tmp_path), table(out_s))
+    # each worker stamped its cases with what it ran on: this machine, these packages
+    stamps = {r["environment"] for r in sw.read_cases(tmp_path / "cases.jsonl").values()}
+    assert stamps == {provenance.fingerprint(provenance.environment())}
 
 
 def test_ray_and_serial_identical_bit_for_bit(serial_run, tmp_path):
@@ -229,6 +234,28 @@ def test_summary_contents(serial_run):
     assert {Path(p).name for p in s["files"]["plots"]} == {"metrics_hist.png", "success_vs_inputs.png"}
     assert all(Path(p).stat().st_size > 1000 for p in s["files"]["plots"])
     assert "success" in sw.format_summary(s) and "cases/min" in sw.format_summary(s)
+
+
+def test_summary_says_what_it_ran_on_and_which_cases_ran_elsewhere(serial_run, tmp_path):
+    from mjatt import provenance
+
+    out, s = serial_run
+    env = provenance.environment()
+    assert s["environment"] == env and json.loads((out / "summary.json").read_text())["environment"] == env
+    assert f"- environment: {provenance.summary(env)}\n" in (out / "summary.md").read_text()
+    assert f"\nenvironment: {provenance.summary(env)}\n" in sw.format_summary(s)
+    assert not any("environment" in n for n in s["notes"])
+    # a resumed sweep whose earlier cases ran elsewhere (case 1) or under an older mjatt (case 2) says so
+    lines = [json.loads(ln) for ln in (out / "cases.jsonl").read_text().splitlines()]
+    lines[1]["environment"] = "0123456789ab"
+    del lines[2]["environment"]
+    (tmp_path / "sweep.json").write_text((out / "sweep.json").read_text())
+    (tmp_path / "cases.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    again = sw.run_sweep(spec_of(), tmp_path, backend="serial")
+    assert again["run"]["computed"] == 0 and again["results_digest"] == s["results_digest"]
+    notes = [n for n in again["notes"] if "environment" in n or "older mjatt" in n]
+    assert len(notes) == 2 and notes[0].startswith("1 of 4 cases ran in another environment than this run's")
+    assert notes[1].startswith("1 of 4 cases were computed by an older mjatt")
 
 
 def test_csv_results_record_and_progress_bar(tmp_path):

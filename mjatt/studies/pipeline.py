@@ -10,7 +10,9 @@ CSV tables, figures and report sections.  The pipeline owns what must not drift 
 * one progress line per case on stderr (``progress=None``: only when stderr is a terminal);
 * recordings in ``out_dir/recordings/<run>.rrd``; figures only when matplotlib can be imported (the
   report then says why there are none);
-* the returned dict is JSON-serialisable (NaN → None, numpy → Python).
+* the returned dict is JSON-serialisable (NaN → None, numpy → Python);
+* report.md ends with an "Environment" section and the result has an ``environment`` key: what the runs
+  ran on (:mod:`mjatt.provenance`).
 """
 
 from __future__ import annotations
@@ -23,8 +25,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
+from mjatt import provenance
 from mjatt.progress import status
-from mjatt.studies.report import NO_MATPLOTLIB, FigureSaver, clean
+from mjatt.studies.report import NO_MATPLOTLIB, FigureSaver, clean, environment_section
 
 __all__ = ["Case", "Context", "Study", "run_case", "run_study"]
 
@@ -173,7 +176,8 @@ def run_study(study: Study, out_dir, *, record: bool = True, progress: bool | No
     ctx.fig_paths, ctx.fig_note = _figures(study, runs, ctx, figures)
     ctx.files = study.csvs(runs, ctx)
     report = out / "report.md"
-    report.write_text("\n".join(study.sections(runs, ctx)), encoding="utf-8")
+    env = provenance.environment()  # a process pool's workers are this machine and these packages too
+    report.write_text("\n".join([*study.sections(runs, ctx), *environment_section(env)]), encoding="utf-8")
     result = {
         "out_dir": str(out), "report": str(report), "files": {**ctx.files, "report": str(report)},
         "figures": [str(p) for p in ctx.fig_paths], "figures_note": ctx.fig_note,
@@ -181,5 +185,6 @@ def run_study(study: Study, out_dir, *, record: bool = True, progress: bool | No
         "wall_time": time.perf_counter() - wall0,
         "runs": {rid: {k: r.get(k) for k in study.result_keys} for rid, r in runs.items()},
         **study.result(runs, ctx),
+        "environment": env,
     }
     return clean(result)

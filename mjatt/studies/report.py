@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["NO_MATPLOTLIB", "FigureSaver", "clean", "csv_number", "csv_plain", "csv_short_floats", "fmt",
-           "figures_section", "Lines", "md_table", "ratio", "recording_name", "render", "runs_section", "runs_table", "where_the_files_are", "settling", "write_csv"]
+           "environment_section", "figures_section", "Lines", "md_table", "ratio", "recording_name", "render", "runs_section", "runs_table", "where_the_files_are", "settling", "write_csv"]
 
 #: the figures note of a report written without matplotlib (an optional dependency: ``.[plots]``)
 NO_MATPLOTLIB = ("matplotlib is not installed, so this report has no figures "
@@ -90,6 +90,15 @@ def figures_section(fig_paths, fig_note: str) -> list[str]:
     if fig_paths:
         return [f"![{p.stem}]({p.name})\n" for p in fig_paths]
     return [f"No figures: {fig_note}.\n"]
+
+
+def environment_section(env: dict[str, str]) -> list[str]:
+    """The report's closing "Environment" section: what the runs ran on (:mod:`mjatt.provenance`), since
+    the last digits of the numbers depend on it."""
+    from mjatt.provenance import rows
+
+    return ["## Environment\n", "The runs ran on (the last digits of the numbers above depend on it):\n",
+            md_table(["what", "value"], rows(env)) + "\n"]
 
 
 class Lines(list):
