@@ -26,7 +26,7 @@ from typing import Callable
 from mjatt.progress import status
 from mjatt.studies.report import NO_MATPLOTLIB, FigureSaver, clean
 
-__all__ = ["Case", "Context", "Study", "run_case", "run_study"]
+__all__ = ["Case", "Context", "Study", "report_study", "run_case", "run_study"]
 
 
 @dataclass
@@ -160,7 +160,6 @@ def _figures(study: Study, runs: dict, ctx: Context, figures: bool) -> tuple[lis
 def run_study(study: Study, out_dir, *, record: bool = True, progress: bool | None = None, figures: bool = True,
               workers: int = 1, **options) -> dict:
     """Run ``study`` into ``out_dir`` (created) and return its JSON-serialisable result."""
-    study = replace(study, csvs=_ref(study.csvs), figures=_ref(study.figures), sections=_ref(study.sections))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if record:
@@ -169,6 +168,17 @@ def run_study(study: Study, out_dir, *, record: bool = True, progress: bool | No
                   options=options)
     wall0 = time.perf_counter()
     runs = _run_all(study, ctx, workers)
+    return report_study(study, runs, ctx, figures=figures, wall0=wall0)
+
+
+def report_study(study: Study, runs: dict[str, dict], ctx: Context, *, figures: bool = True,
+                 wall0: float | None = None) -> dict:
+    """The report stage of :func:`run_study` on finished run records: analysis → figures → CSVs → report.md →
+    JSON-serialisable result.  Its own function so that the report of any set of records (failed, diverged,
+    missing runs, rows only a full-length study produces) can be written without running the study."""
+    study = replace(study, csvs=_ref(study.csvs), figures=_ref(study.figures), sections=_ref(study.sections))
+    out = ctx.out
+    wall0 = time.perf_counter() if wall0 is None else wall0
     ctx.analysis = study.analyse(runs, ctx)
     ctx.fig_paths, ctx.fig_note = _figures(study, runs, ctx, figures)
     ctx.files = study.csvs(runs, ctx)
