@@ -36,7 +36,6 @@ from __future__ import annotations
 import json
 import math
 import sys
-from functools import partial
 
 import numpy as np
 
@@ -46,7 +45,12 @@ from mjatt.studies.report import csv_short_floats, fmt, md_table as _md_table, w
 __all__ = ["compare_hypersonic", "format_compare_hypersonic", "LAWS", "CONFIGS", "CHATTER_LIMIT", "PAPER_EVENTS",
            "FEASIBLE_ERROR", "STUDY"]
 
-_f = partial(fmt, nd=3)
+
+def _f(v, nd: int = 3) -> str:
+    """:func:`fmt` to 3 significant digits unless told; a function, not ``partial(fmt, nd=3)``, which read
+    ``_f(k, 4)`` as a second ``nd`` and raised."""
+    return fmt(v, nd)
+
 
 #: law key → (scenario stem, label)
 LAWS = {"ippdsc": ("ippdsc_ndo", "IPPDSC-NDO"), "dsc": ("dsc_ndo", "DSC-NDO"), "ppsmc": ("ppsmc", "PPSMC"),
