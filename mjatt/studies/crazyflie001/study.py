@@ -350,7 +350,8 @@ def _claims(runs, summary, seeds) -> dict:
     vals = np.array(list(ts.values()), float)
     if np.all(np.isfinite(vals)) and vals.size:
         mu = float(vals.mean())
-        dev = {law: float(v / mu - 1) for law, v in ts.items()}
+        # settling times are ≥ 0: a mean of 0 means every law is at 0, no deviation
+        dev = {law: float(v / mu - 1) if mu > 0 else 0.0 for law, v in ts.items()}
         holds = bool(max(abs(d) for d in dev.values()) <= SETTLING_SPREAD)
     else:
         mu, dev, holds = math.nan, {law: math.nan for law in LAWS}, False

@@ -201,7 +201,9 @@ def _sec_claim(w, facts) -> None:
             w[-1] += (f"  The single-loop SMC and the PD, whose peak demands are {_f(max(dem['smc']))} N m and "
                           f"{_f(max(dem['pd']))} N m, only clip briefly.")
         w("")
-        w(_md_table(_LAW_HEADER, _law_rows(runs, "limit50")) + "\n")
+    rows = _law_rows(runs, "limit50")
+    if rows:  # also without the dual-loop run: the others' rows say how they ended
+        w(_md_table(_LAW_HEADER, rows) + "\n")
         w(f"Claim at ±{recon['torque_limit_variant']:g} N m: {cl['verdict']}.\n")
 
 

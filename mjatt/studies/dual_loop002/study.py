@@ -34,6 +34,7 @@ import numpy as np
 
 from mjatt.euler import quat_to_euler, wrap_angle
 from mjatt.studies.pipeline import Case, Study, run_study
+from mjatt.studies.report import fmt
 
 __all__ = ["LAWS", "CASES", "TRANSIENT", "CROSSCHECK_TARGET", "STUDY", "compare_dual_loop", "format_dual_loop",
            "euler_tracking", "inner_loop_lag_poles", "run_metrics", "total_variation", "window_start"]
@@ -228,12 +229,14 @@ def _claim(runs, case) -> dict:
     out["deviation_holds"] = bool(dev)
     out["smoother_after_transient"] = bool(smooth_w)
     out["smoother_whole_run"] = bool(smooth_all)
+    # fmt: a ratio is None when the PD's value is 0 (e.g. the TV of a one-sample window)
     parts = ["smaller deviation: " + ("yes" if dev else "no")
-             + f" (max |e| ratio ISMC/PD {out['deviation_max']['ratio']:.3g})",
+             + f" (max |e| ratio ISMC/PD {fmt(out['deviation_max']['ratio'], 3)})",
              "smoother torque after the transient: " + ("yes" if smooth_w else "no")
-             + f" (TV ratio {out['tv_window']['ratio']:.3g})",
+             + f" (TV ratio {fmt(out['tv_window']['ratio'], 3)})",
              "smoother torque over the whole run: " + ("yes" if smooth_all else "no")
-             + f" (TV ratio {out['tv_whole']['ratio']:.3g}, peak torque ratio {out['peak_torque']['ratio']:.3g})"]
+             + f" (TV ratio {fmt(out['tv_whole']['ratio'], 3)}, peak torque ratio "
+               f"{fmt(out['peak_torque']['ratio'], 3)})"]
     out["verdict"] = "; ".join(parts)
     return out
 

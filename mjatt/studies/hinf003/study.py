@@ -344,9 +344,10 @@ def format_hinf(result: dict) -> str:
         if not m:
             lines.append(f"{r['label']:36s} {r['status']}: {r['message']}")
             continue
+        sat = m["sat_fraction"]  # None once the result is JSON-safe, if it was NaN
         lines.append(f"{r['label']:36s}{_ts(m['t_att']):>10s}{_ts(m['t_rate']):>10s}{_f(m['int_abs_u']):>10s}"
-                     f"{_f(m['peak_demand']):>10s}{100 * m['sat_fraction']:>8.3g}{_f(g.get('l2_ratio'), 3):>8s}"
-                     f"{_f(m['gamma'], 2):>5s}")
+                     f"{_f(m['peak_demand']):>10s}{_f(None if sat is None else 100 * sat, 3):>8s}"
+                     f"{_f(g.get('l2_ratio'), 3):>8s}{_f(m['gamma'], 2):>5s}")
     lines.append("")
     for c in result.get("claims", []):
         if c["variant"] != "shipped":

@@ -258,8 +258,9 @@ def _analyse(runs, laws, dur) -> dict:
         chattering.append({"run": rid, "law": r["law"], "torque_tv": tv,
                            "s_sign_changes_per_s": r["metrics"].get("s_sign_changes_per_s"),
                            "tv_per_s": tv / max(float(r["times"][-1]), 1e-12),
-                           "peak_torque": r["metrics"]["peak_torque"],
-                           "control_effort": r["metrics"]["control_effort"],
+                           # .get: the runner's metrics need two samples, a run can diverge before that
+                           "peak_torque": r["metrics"].get("peak_torque"),
+                           "control_effort": r["metrics"].get("control_effort"),
                            "sgn_baseline": base, "reduction_vs_sgn": (base_tv / tv) if base_tv and tv > 0 else None})
 
     # (a) linearised PD closed loop, the measured tail

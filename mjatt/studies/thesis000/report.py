@@ -93,8 +93,9 @@ def _facts(runs, a, laws, dur, fig_paths, fig_note, record):
     band = base.metrics["settling_band"]
     rate = base.control_rate
     ra = a["reaching_analysis"]
-    return SimpleNamespace(a=a, ang0=ang0, band=band, base=base, dist=dist, dsc=dsc, dur=dur, fig_note=fig_note,
-                           fig_paths=fig_paths, integ=integ, law=law, laws=laws,
+    # (no dsc, no law here: the first exists only with a disturbance run, the second is the loop's leftover)
+    return SimpleNamespace(a=a, ang0=ang0, band=band, base=base, dist=dist, dur=dur, fig_note=fig_note,
+                           fig_paths=fig_paths, integ=integ, laws=laws,
                            load_model=load_model, load_scenario=load_scenario, mjatt=mjatt,
                            model=model, mujoco=mujoco, phi=phi, ra=ra, rate=rate, record=record,
                            runs=runs)
@@ -246,14 +247,14 @@ def _sec_definition_sensitivity(w, facts) -> None:
     w(_md_table(["law", "effort: command, held (ours)", "command, trapezoidal", "applied T_c (after lag)",
                  "thesis", "T_s: error angle 2 % (ours)", "max_i |q_e,i| 2 %", "thesis T_s"], rows) + "\n")
     pdm = runs.get("pd/nominal", {}).get("metrics") if "pd" in laws else None
-    if pdm:
+    if pdm:  # .get below: a run that diverged in its first control period has none of the runner's metrics
         sp = SPEC_INDEPENDENT_PD
         w("Cross-check: the independent simulation of eq 11 quoted in the thesis-reproduction spec gave, for PD, "
           f"ITAE_ω ≈ {sp['itae_omega']:g}, effort ≈ {sp['control_effort']:g}, ISE_ω ≈ {sp['ise_omega']:g}, "
-          f"ITAE_q ≈ {sp['itae_q']:g}, T_s ≈ {sp['settling_time']:g} s; ours: {_f(pdm['itae_omega'])}, "
-          f"{_f(pdm['control_effort'])} (trapezoidal {_f(pdm['control_effort_trapz'])}), {_f(pdm['ise_omega'])}, "
-          f"{_f(pdm['itae_q'])}, and T_s {_ts(pdm['settling_time'])} s on the error angle but "
-          f"{_ts(pdm['settling_time_qe_max'])} s on max_i |q_e,i| — two simulations agree once the "
+          f"ITAE_q ≈ {sp['itae_q']:g}, T_s ≈ {sp['settling_time']:g} s; ours: {_f(pdm.get('itae_omega'))}, "
+          f"{_f(pdm.get('control_effort'))} (trapezoidal {_f(pdm.get('control_effort_trapz'))}), "
+          f"{_f(pdm.get('ise_omega'))}, {_f(pdm.get('itae_q'))}, and T_s {_ts(pdm.get('settling_time'))} s on the "
+          f"error angle but {_ts(pdm.get('settling_time_qe_max'))} s on max_i |q_e,i| — two simulations agree once the "
           "definitions are matched; the thesis's table is the outlier.\n")
 
 

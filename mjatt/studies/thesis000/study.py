@@ -24,7 +24,7 @@ The returned dict is JSON-serialisable (NaN → ``None``): tables, analyses, fil
 from __future__ import annotations
 
 from mjatt.studies.pipeline import Study, run_study
-from mjatt.studies.report import settling, where_the_files_are
+from mjatt.studies.report import fmt, settling, where_the_files_are
 from mjatt.studies.thesis000 import published as TT
 from mjatt.studies.thesis000.analysis import analyse, ideal_reaching_time, measure, pd_linear_poles, total_variation
 from mjatt.studies.thesis000.cases import BOUNDARY_LAWS, CASES, INDEX_LABELS, plan
@@ -40,8 +40,10 @@ def _result(runs, ctx) -> dict:
 
 
 def _progress(rec) -> str:
+    # .get: a run that diverges in its first control period has our measures but none of the runner's
     m = rec["metrics"]
-    return f"ITAE_ω {m['itae_omega']:.4g}, effort {m['control_effort']:.4g}, T_s {settling(m['settling_time'])}"
+    return (f"ITAE_ω {fmt(m.get('itae_omega'))}, effort {fmt(m.get('control_effort'))}, "
+            f"T_s {settling(m.get('settling_time'))}")
 
 
 STUDY = Study(plan=plan, measure=measure, analyse=analyse, csvs=csvs, figures=figures, sections=sections,
