@@ -36,7 +36,13 @@ _PACKAGES = {"mjatt": "mjatt", "mujoco": "mujoco", "dm_control": "dm-control", "
 LABELS = {"mjatt": "mjatt", "commit": "git commit", "python": "Python", "mujoco": "MuJoCo", "dm_control": "dm-control",
           "numpy": "numpy", "scipy": "scipy", "numba": "numba", "rerun_sdk": "rerun-sdk", "platform": "platform",
           "libc": "libc", "cpu": "CPU", "numpy_simd": "numpy SIMD", "numpy_disabled": "numpy disabled",
-          "numpy_enabled": "numpy enabled only", "blas": "BLAS", "numba_cpu": "numba target CPU"}
+          "numpy_enabled": "numpy enabled only", "blas": "BLAS", "numba_cpu": "numba target CPU",
+          "cpu_overrides": "CPU-path settings"}
+
+#: environment variables that move a run onto another CPU code path (kernels picked at start-up): numpy's
+#: SIMD groups, glibc's libm variants (GLIBC_TUNABLES hwcaps), OpenBLAS's kernels, numba's target
+_CPU_OVERRIDES = ("NPY_DISABLE_CPU_FEATURES", "NPY_ENABLE_CPU_FEATURES", "GLIBC_TUNABLES", "OPENBLAS_CORETYPE",
+                  "NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES")
 
 #: the features numpy < 2.4 reported instead of its X86_Vn groups (the x86-64 micro-architecture levels)
 _X86_LEVELS = (("X86_V4", ("AVX512F", "AVX512CD", "AVX512VL", "AVX512BW", "AVX512DQ")),
@@ -157,7 +163,8 @@ def _environment() -> tuple[tuple[str, str], ...]:
             env["python"] = platform.python_version()
     libc = platform.libc_ver()
     env.update(platform=f"{platform.system()} {platform.machine()}", libc=" ".join(p for p in libc if p) or None,
-               cpu=_probe(_cpu_model), **(_probe(_numpy_simd) or {}), blas=_probe(_blas), numba_cpu=_probe(_numba_cpu))
+               cpu=_probe(_cpu_model), **(_probe(_numpy_simd) or {}), blas=_probe(_blas), numba_cpu=_probe(_numba_cpu),
+               cpu_overrides=" ".join(f"{k}={os.environ[k]}" for k in _CPU_OVERRIDES if os.environ.get(k)) or None)
     return tuple((k, str(v)) for k, v in env.items() if v)
 
 

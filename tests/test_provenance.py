@@ -70,7 +70,7 @@ _PRINT_ENV = "import json; from mjatt.provenance import environment; print(json.
 def _env_in_child(**variables) -> dict:
     import os
 
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("NPY_", "NUMBA_"))}
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NPY_", "NUMBA_", "GLIBC_TUNABLES", "OPENBLAS_CORETYPE"))}
     p = subprocess.run([sys.executable, "-c", _PRINT_ENV], capture_output=True, text=True, timeout=120,
                        env={**env, **variables})
     assert p.returncode == 0, p.stderr
@@ -86,7 +86,8 @@ def test_simd_level_follows_npy_disable_cpu_features():
     assert (default["numpy_simd"], default["numpy_disabled"]) == ("X86_V3", "none")
     off = _env_in_child(NPY_DISABLE_CPU_FEATURES="X86_V3", NUMBA_CPU_NAME="generic")
     assert (off["numpy_simd"], off["numpy_disabled"], off["numba_cpu"]) == ("X86_V2", "X86_V3", "generic")
-    assert provenance.differences(default, off).keys() == {"numpy_simd", "numpy_disabled", "numba_cpu"}
+    assert provenance.differences(default, off).keys() == {"numpy_simd", "numpy_disabled", "numba_cpu", "cpu_overrides"}
+    assert off["cpu_overrides"] == "NPY_DISABLE_CPU_FEATURES=X86_V3 NUMBA_CPU_NAME=generic"
 
 
 def test_simd_level_of_other_numpys_and_cpus():
