@@ -5,6 +5,11 @@ beside them (:class:`Overlays`: body axes, target attitude, flown path, velocity
 A child body's offset from its parent never changes, so it is logged once (static); rotations of hinged
 bodies (the satellite's wheels, the rotors) and the root's free-joint pose are logged per sample.
 Quaternions are w-first here and converted to Rerun's xyzw at this boundary only.
+
+What is drawn is what MuJoCo's own viewer draws by default: the geoms of the groups its default
+``mjvOption.geomgroup`` shows (0–2; menagerie models put collision shapes in group 3), coloured as
+MuJoCo colours them (the geom's rgba, or its material's where the geom's rgba is MuJoCo's default).
+A mesh geom is drawn from the compiled model's vertex and face arrays (:func:`mesh_triangles`).
 """
 
 from __future__ import annotations
@@ -15,7 +20,61 @@ import rerun as rr
 
 from mjatt.rotations import qmul, to_xyzw
 
-__all__ = ["BodyVisuals", "Overlays"]
+__all__ = ["BodyVisuals", "Overlays", "geom_color", "mesh_triangles", "rest_extent", "subtree"]
+
+#: the geom groups MuJoCo's viewer shows unless told otherwise (1, 1, 1, 0, 0, 0)
+_SHOWN_GROUPS = np.flatnonzero(mujoco.MjvOption().geomgroup)
+_DEFAULT_RGBA = np.array([0.5, 0.5, 0.5, 1.0], dtype=np.float32)  # MuJoCo's rgba when a geom sets none
+
+
+def geom_color(m: mujoco.MjModel, g: int) -> np.ndarray:
+    """The geom's colour as MuJoCo's viewer draws it (RGBA, uint8): its material's rgba when it has a material
+    and its own rgba is MuJoCo's default, else its own rgba (MuJoCo's ``setMaterial`` rule)."""
+    rgba = m.geom_rgba[g]
+    mat = m.geom_matid[g]
+    if mat >= 0 and np.array_equal(rgba.astype(np.float32), _DEFAULT_RGBA):
+        rgba = m.mat_rgba[mat]
+    return (np.clip(rgba, 0, 1) * 255).round().astype(np.uint8)
+
+
+def mesh_triangles(m: mujoco.MjModel, mesh: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mesh ``mesh`` of the compiled model as a triangle list: (3F, 3) vertex positions, three per face in
+    face order, and their (3F, 3) normals, each face's own (flat shading: a box mesh keeps its edges).
+
+    The positions are in the mesh's own frame: MuJoCo's compiler moves the vertices so that the frame sits at
+    the mesh's centre of volume along its principal axes, and folds that offset into the geom's
+    ``geom_pos``/``geom_quat`` — so the geom's pose places them (world = geom_xpos + geom_xmat · v).
+    One vertex per face corner costs 3× the shared vertices (24 bytes per corner); it is logged once."""
+    v0, f0 = m.mesh_vertadr[mesh], m.mesh_faceadr[mesh]
+    verts = m.mesh_vert[v0:v0 + m.mesh_vertnum[mesh]]
+    corners = verts[m.mesh_face[f0:f0 + m.mesh_facenum[mesh]]]  # (F, 3 corners, 3)
+    normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-30)
+    return corners.reshape(-1, 3), np.repeat(normal, 3, axis=0)
+
+
+def rest_extent(m: mujoco.MjModel, bodies) -> tuple[np.ndarray, float]:
+    """World position of the first of ``bodies`` (the root) and the radius [m] about it of the bounding
+    spheres of the geoms of ``bodies``, at the model's rest pose (qpos0); 1.0 where they have no geoms."""
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    bodies = list(bodies)
+    centre = d.xpos[bodies[0]].copy()
+    r = 0.0
+    for b in bodies:
+        for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
+            r = max(r, float(np.linalg.norm(d.geom_xpos[g] - centre) + m.geom_rbound[g]))
+    return centre, r or 1.0
+
+
+def subtree(m: mujoco.MjModel, root_body: str) -> list[int]:
+    """Ids of ``root_body`` and its descendants, parents before children."""
+    root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, root_body)
+    inside = {root}
+    for b in range(root + 1, m.nbody):  # MuJoCo orders bodies parent-before-child
+        if int(m.body_parentid[b]) in inside:
+            inside.add(b)
+    return sorted(inside)
 
 
 class BodyVisuals:
@@ -31,16 +90,12 @@ class BodyVisuals:
 
     def _log_visual(self, root_body: str) -> list[tuple[int, str]]:
         m = self.model
-        root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, root_body)
-        paths = {root: f"/world/{self.vehicle}"}
-        order = [root]
-        for b in range(root + 1, m.nbody):  # MuJoCo orders bodies parent-before-child
-            p = int(m.body_parentid[b])
-            if p in paths:
-                paths[b] = f"{paths[p]}/{self._body_name(b)}"
-                order.append(b)
+        order = subtree(m, root_body)
+        paths = {order[0]: f"/world/{self.vehicle}"}
+        for b in order[1:]:
+            paths[b] = f"{paths[int(m.body_parentid[b])]}/{self._body_name(b)}"
         for b in order:
-            if b != root:  # a child body's offset from its parent never changes: logged once
+            if b != order[0]:  # a child body's offset from its parent never changes: logged once
                 self.rec.log(paths[b], rr.Transform3D(translation=m.body_pos[b]), static=True)
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
                 self._log_geom(paths[b], g)
@@ -50,7 +105,9 @@ class BodyVisuals:
         m = self.model
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
         path = f"{body_path}/geom/{name}"
-        color = (np.clip(m.geom_rgba[g], 0, 1) * 255).astype(np.uint8)
+        if m.geom_group[g] not in _SHOWN_GROUPS:  # hidden in MuJoCo's viewer too (collision shapes)
+            return
+        color = geom_color(m, g)
         size = m.geom_size[g]
         gtype = m.geom_type[g]
         self.rec.log(path, rr.Transform3D(translation=m.geom_pos[g], quaternion=rr.Quaternion(xyzw=to_xyzw(m.geom_quat[g]))),
@@ -66,7 +123,12 @@ class BodyVisuals:
         elif gtype in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_ELLIPSOID):
             half = [size[0]] * 3 if gtype == mujoco.mjtGeom.mjGEOM_SPHERE else size
             shape = rr.Ellipsoids3D(half_sizes=[half], colors=[color], fill_mode="solid")
-        else:  # meshes, planes: not drawn (the pose still is)
+        elif gtype == mujoco.mjtGeom.mjGEOM_MESH and m.geom_dataid[g] >= 0:
+            # no triangle_indices: Rerun reads the positions as a triangle list, three per face
+            positions, normals = mesh_triangles(m, int(m.geom_dataid[g]))
+            shape = rr.Mesh3D(vertex_positions=positions.astype(np.float32), vertex_normals=normals.astype(np.float32),
+                              albedo_factor=color)
+        else:  # planes, height fields, SDFs: not drawn (the pose still is)
             return
         self.rec.log(path, shape, static=True)
 
@@ -109,15 +171,7 @@ class BodyVisuals:
 
     def extent(self) -> float:
         """Radius [m] of the vehicle's drawing about its root body (at the model's rest pose)."""
-        m = self.model
-        d = mujoco.MjData(m)
-        mujoco.mj_kinematics(m, d)
-        root = self._bodies[0][0]
-        r = 0.0
-        for b, _ in self._bodies:
-            for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
-                r = max(r, float(np.linalg.norm(d.geom_xpos[g] - d.xpos[root]) + m.geom_rbound[g]))
-        return r or 1.0
+        return rest_extent(self.model, [b for b, _ in self._bodies])[1]
 
 
 _AXES = np.eye(3)
