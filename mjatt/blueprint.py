@@ -1,6 +1,11 @@
 """The default Rerun blueprint of a recording: time-series panels that mirror the papers' figures
-beside 3-D views (one vehicle), or a 3-D view of all vehicles and one tab per vehicle (a scene), and
+beside 3-D views (one vehicle), or the 3-D views of a scene and one tab per vehicle (a scene), and
 the look of each series (:func:`series_lines`).
+
+A scene's vehicles share one 3-D view of the world when their drawings are of a similar size; where
+they differ by more than :data:`SCALE_FACTOR` (a Crazyflie of 9 cm beside a satellite of 2.3 m and a
+36 m winged cone), each group of similar size gets a 3-D view of its own, showing only its vehicles and
+framed on them (:func:`scale_groups`).
 
 The panels come from each adapter's ``PANELS`` and ``SIDE_PANELS``: ``(origin, title, contents)`` below
 ``/<vehicle>``; ``contents`` is None (everything below ``origin``) or a list of entries, each a path
@@ -20,9 +25,18 @@ import re
 import rerun as rr
 import rerun.blueprint as rrb
 
+from mjatt.visuals import rest_extent, subtree
+
 SCENARIO_ENTITY = "/scenario"
 
-__all__ = ["SCENARIO_ENTITY", "blueprint", "series_lines", "panel_entities"]
+__all__ = ["SCENARIO_ENTITY", "SCALE_FACTOR", "blueprint", "entity_of", "series_lines", "panel_entities", "scale_groups"]
+
+
+def entity_of(vehicle: str, entities: dict, signal: str) -> str:
+    """Entity path of a logged signal (the vehicle's ``ENTITIES`` table); controller telemetry and
+    anything else unlisted goes under ``control/``."""
+    sub = entities[signal][0] if signal in entities else f"control/{signal}"
+    return f"/{vehicle}/{sub}"
 
 # component colours: x/1 red, y/2 green, z/3 blue, 4th orange (the triads' axis colours); w grey
 _PALETTE = [(230, 75, 75), (60, 185, 90), (75, 135, 245), (240, 165, 40), (180, 110, 230)]
@@ -55,11 +69,17 @@ def blueprint(adapters: list, logged: list[dict[str, int]], duration: float, sce
     if scene or len(adapters) > 1:
         tabs = [_grid(_views(a, log, a.PANELS + a.SIDE_PANELS, span), name=a.name, cols=2)
                 for a, log in zip(adapters, logged)]
-        grid = any(getattr(a, "VIEW_3D", {}).get("grid", True) for a in adapters)
-        world = rrb.Spatial3DView(origin="/world", name="3-D: all vehicles", line_grid=rrb.LineGrid3D(visible=grid),
-                                  overrides=_trails(adapters))
+        groups = scale_groups(adapters)
+        if len(groups) == 1:  # one scale: one view of the world, framed by the viewer on all of it
+            world = [rrb.Spatial3DView(origin="/world", name="3-D: all vehicles", line_grid=_line_grid(adapters),
+                                       overrides=_trails(adapters))]
+        else:
+            label = len(adapters) > 1  # the recorder labels the vehicles of a scene (mjatt.visuals.Overlays)
+            log_of = {a.name: log for a, log in zip(adapters, logged)}
+            world = [v for group in groups for v in _group_views(group, log_of, duration, label)]
+        spatial = world[0] if len(world) == 1 else rrb.Grid(*world, grid_columns=2)
         return rrb.Blueprint(rrb.Horizontal(rrb.Tabs(*tabs), rrb.Vertical(
-            world, rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scene"), row_shares=[3, 1]),
+            spatial, rrb.TextDocumentView(origin=SCENARIO_ENTITY, name="scene"), row_shares=[3, 1]),
             column_shares=[1, 1]), _time_panel(), collapse_panels=True)
     adapter, logged = adapters[0], logged[0]
     panels = _views(adapter, logged, adapter.PANELS, span)
@@ -76,6 +96,77 @@ def blueprint(adapters: list, logged: list[dict[str, int]], duration: float, sce
         _time_panel(),
         collapse_panels=True,
     )
+
+
+#: vehicles share a 3-D view while the largest drawing of the group is at most this many times the
+#: smallest (sizes: radius of the drawing about the root body, :func:`mjatt.visuals.rest_extent`): in a
+#: view framed on the largest, the smallest then still spans a tenth of the frame.  Shipped vehicles:
+#: Crazyflie 0.088 m, satellite 2.28 m, winged cone 36 m — three views for the mixed fleet, one for
+#: eight satellites or four Crazyflies.
+SCALE_FACTOR = 10.0
+
+
+def _spec(adapter) -> dict:
+    return getattr(adapter, "VIEW_3D", {})
+
+
+def _rest(adapter):
+    """(world position at the rest pose, size [m]) of the adapter's vehicle."""
+    m = adapter.model
+    return rest_extent(m, subtree(m, adapter.root_body))
+
+
+def scale_groups(adapters) -> list[list]:
+    """The vehicles of a scene in groups that share a 3-D view, in scene order: sorted by the size of their
+    drawing, a new group starts at a vehicle more than :data:`SCALE_FACTOR` times the smallest of the group
+    before it.  A vehicle whose views are centred on it (``VIEW_3D["centred"]``: it travels kilometres,
+    its attitude view follows it) is a group of its own."""
+    size = {a.name: _rest(a)[1] for a in adapters}
+    groups: list[list] = []
+    for a in sorted(adapters, key=lambda a: size[a.name]):  # stable: scene order within one size
+        alone = _spec(a).get("centred")
+        if alone or not groups or _spec(groups[-1][0]).get("centred") or size[a.name] > SCALE_FACTOR * size[groups[-1][0].name]:
+            groups.append([a])
+        else:
+            groups[-1].append(a)
+    order = {a.name: i for i, a in enumerate(adapters)}
+    return sorted(([a for a in adapters if a in g] for g in groups), key=lambda g: order[g[0].name])
+
+
+def _group_views(group: list, logged: dict, duration: float, label: bool) -> list:
+    """The 3-D views of one scale group: a centred vehicle's own views (attitude, km trajectory), else
+    one view of the world showing only the group's vehicles, framed by the viewer on them (a lone
+    vehicle with a camera of its own: that camera, moved to where the vehicle sits)."""
+    if len(group) == 1 and _spec(group[0]).get("centred"):
+        return _spatial_views(group[0], duration, title=f"{group[0].name}: ")
+    eye = None
+    if len(group) == 1 and _spec(group[0]).get("eye"):
+        (pos, target), at = _spec(group[0])["eye"], _rest(group[0])[0]
+        eye = (tuple(at + pos), tuple(at + target))
+    contents = [p for a in group for p in _world_contents(a, logged[a.name], label)]
+    return [rrb.Spatial3DView(origin="/world", name="3-D: " + ", ".join(a.name for a in group), contents=contents,
+                              line_grid=_line_grid(group), eye_controls=_eye(eye), overrides=_trails(group))]
+
+
+def _world_contents(adapter, logged: dict, label: bool) -> list[str]:
+    """What a vehicle has in /world: its bodies and the overlays :class:`mjatt.visuals.Overlays` draws for it
+    (frame and label in a scene, path, target triad where the run logs a reference attitude) and the
+    reference path the recorder draws where the run logs a position reference."""
+    v, spec = adapter.name, _spec(adapter)
+    out = [f"/world/{v}/**"]
+    if label or spec.get("velocity"):
+        out.append(f"/world/{v}_frame/**")
+    if spec.get("path"):
+        out.append(f"/world/{v}_path")
+    for signal, entity in (("ref_quat", "target"), ("ref_pos", "reference")):
+        if entity_of(v, adapter.ENTITIES, signal) in logged:
+            out.append(f"/world/{v}_{entity}")
+    return out
+
+
+def _line_grid(adapters) -> rrb.LineGrid3D:
+    """A ground grid unless every vehicle shown flies in space."""
+    return rrb.LineGrid3D(visible=any(_spec(a).get("grid", True) for a in adapters))
 
 
 def _time_panel() -> rrb.TimePanel:
@@ -145,18 +236,19 @@ def _views(adapter, logged: dict[str, int], panels, span: dict) -> list:
     return out
 
 
-def _spatial_views(adapter, duration: float) -> list:
+def _spatial_views(adapter, duration: float, title: str = "") -> list:
     """The vehicle's 3-D views: the world around it (no ground grid in space, a camera that frames the
-    vehicle) and, where declared, a vehicle-centred attitude view and a trajectory view in km."""
-    spec, v = getattr(adapter, "VIEW_3D", {}), adapter.name
-    grid = rrb.LineGrid3D(visible=spec.get("grid", True))
+    vehicle) and, where declared, a vehicle-centred attitude view and a trajectory view in km
+    (``title`` goes before their names)."""
+    spec, v = _spec(adapter), adapter.name
+    grid = _line_grid([adapter])
     views = []
     if spec.get("centred"):  # the vehicle at the origin: its attitude, body axes and velocity
         frame = f"/world/{v}_frame"
-        views.append(rrb.Spatial3DView(origin=frame, name="attitude (vehicle at origin)",
+        views.append(rrb.Spatial3DView(origin=frame, name=f"{title}attitude (vehicle at origin)",
                                        contents=[f"/world/{v}/**", f"{frame}/**"], line_grid=grid,
                                        eye_controls=_eye(spec.get("eye"))))
-        views.append(rrb.Spatial3DView(origin=f"/trajectory_km/{v}", name="trajectory [km from start]",
+        views.append(rrb.Spatial3DView(origin=f"/trajectory_km/{v}", name=f"{title}trajectory [km from start]",
                                        line_grid=rrb.LineGrid3D(visible=True, spacing=10.0),
                                        eye_controls=_eye(_km_framing(spec.get("km_per_s"), duration)),
                                        overrides={f"/trajectory_km/{v}/path": _up_to_cursor()}))

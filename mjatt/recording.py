@@ -53,7 +53,7 @@ import numpy as np
 import rerun as rr
 
 from mjatt import interrupts, provenance
-from mjatt.blueprint import SCENARIO_ENTITY, blueprint, series_lines
+from mjatt.blueprint import SCENARIO_ENTITY, blueprint, entity_of, series_lines
 from mjatt.errors import OutputError, RecordingWriteError
 from mjatt.visuals import BodyVisuals, Overlays
 
@@ -193,13 +193,6 @@ def series_names(entities: dict, signal: str, width: int) -> list[str]:
     if signal in entities:
         return entities[signal][1]
     return [f"{signal}[{i}]" for i in range(width)] if width > 1 else [signal]
-
-
-def entity_of(vehicle: str, entities: dict, signal: str) -> str:
-    """Entity path of a logged signal (the vehicle's ``ENTITIES`` table); controller telemetry and
-    anything else unlisted goes under ``control/``."""
-    sub = entities[signal][0] if signal in entities else f"control/{signal}"
-    return f"/{vehicle}/{sub}"
 
 
 class _Channel:

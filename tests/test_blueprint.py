@@ -8,12 +8,15 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import mujoco
+import numpy as np
 import pytest
 import rerun as rr
 
+from mjatt.blueprint import SCALE_FACTOR
 from mjatt.runner import simulate
 from mjatt.scenario import load_scenario
-from mjatt.scene import load_scene, simulate_scene
+from mjatt.scene import compose, load_scene, simulate_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted(p.stem for p in (ROOT / "mjatt" / "scenarios").glob("*.toml"))
@@ -91,15 +94,78 @@ def test_every_view_of_a_scenario_shows_logged_entities(name, tmp_path):
     assert not dangling(out), f"{name}: blueprint refers to entities not in the recording"
 
 
-@pytest.mark.parametrize("name", SCENES)
-def test_every_view_of_a_scene_shows_logged_entities(name, tmp_path):
+def short_scene(name: str, tmp_path: Path):
+    """The shipped scene ``name`` cut to SHORT seconds, recorded: (scene, .rrd path)."""
     text = (ROOT / "mjatt" / "scenes" / f"{name}.toml").read_text(encoding="utf-8")
     short = re.sub(r"(?m)^duration = .*$", f"duration = {SHORT}", text)
     assert short != text
     (tmp_path / f"{name}.toml").write_text(short, encoding="utf-8")
     out = tmp_path / f"{name}.rrd"
-    simulate_scene(load_scene(tmp_path / f"{name}.toml"), out=out, progress=False)
+    scene = load_scene(tmp_path / f"{name}.toml")
+    simulate_scene(scene, out=out, progress=False)
+    return scene, out
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_every_view_of_a_scene_shows_logged_entities(name, tmp_path):
+    _scene, out = short_scene(name, tmp_path)
     assert not dangling(out), f"{name}: blueprint refers to entities not in the recording"
+
+
+def spatial_views(rrd: Path) -> dict[str, list[str]]:
+    """3-D view name → what it draws: its contents queries, ``$origin`` resolved."""
+    reader = rr.chunk.RrdReader(str(rrd))
+    (bp,) = reader.blueprints()
+    views: dict[str, dict] = {}
+    for chunk in reader.stream(store=bp):
+        path = str(chunk.entity_path)
+        if not path.startswith("/view/") or "/ViewContents/overrides" in path:
+            continue
+        batch = chunk.to_record_batch()
+        view = views.setdefault(path.split("/")[2], {})
+        for col in ("ViewBlueprint:class_identifier", "ViewBlueprint:display_name", "ViewBlueprint:space_origin",
+                    "ViewContents:query"):
+            if col in batch.schema.names:
+                view[col.split(":")[1]] = batch.column(col).to_pylist()[-1]
+    return {v["display_name"][0]: [q.removeprefix("+ ").strip().replace("$origin", v["space_origin"][0])
+                                   for q in v.get("query", ["$origin/**"])]
+            for v in views.values() if v.get("class_identifier") == ["3D"]}
+
+
+def draws_bodies_of(queries: list[str], vehicle: str) -> bool:
+    """Whether a view with these contents draws the bodies of ``vehicle`` (entity /world/<vehicle>)."""
+    target = f"/world/{vehicle}/"
+    return any(target.startswith(q.removesuffix("**")) if q.endswith("/**") else q == target[:-1] for q in queries)
+
+
+def drawing_size(model: mujoco.MjModel, vehicle: str) -> float:
+    """Radius [m] of a scene vehicle's geoms about its root body (their bounding spheres, rest pose)."""
+    d = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, d)
+    bodies = [b for b in range(model.nbody) if model.body(b).name.startswith(f"{vehicle}/")]
+    root = min(bodies)
+    return max(np.linalg.norm(d.geom_xpos[g] - d.xpos[root]) + model.geom_rbound[g]
+               for g in range(model.ngeom) if model.geom_bodyid[g] in bodies)
+
+
+def test_vehicles_of_very_different_scale_get_a_3d_view_each(tmp_path):
+    """mixed-fleet: the Crazyflie, the satellite and the winged cone differ in size by more than
+    SCALE_FACTOR pairwise (measured here from MuJoCo's geoms), so each has exactly one 3-D view drawing its
+    bodies, and that view draws no other vehicle's; the eight equal satellites of constellation-8 share one."""
+    scene, out = short_scene("mixed-fleet", tmp_path)
+    names = [v["name"] for v in scene.vehicles]
+    model = compose(scene)
+    sizes = sorted(drawing_size(model, n) for n in names)
+    assert all(big > SCALE_FACTOR * small for small, big in zip(sizes, sizes[1:])), sizes
+    views = spatial_views(out)
+    for name in names:
+        own = [v for v, q in views.items() if draws_bodies_of(q, name)]
+        assert len(own) == 1, (name, own)
+        others = [n for n in names if n != name and draws_bodies_of(views[own[0]], n)]
+        assert not others, (name, own[0], others)
+    _scene, out = short_scene("constellation-8", tmp_path)
+    views = spatial_views(out)
+    assert len(views) == 1 and all(draws_bodies_of(q, f"sat{i}") for q in views.values() for i in range(1, 9)), views
 
 
 def test_panels_follow_the_run(tmp_path):
