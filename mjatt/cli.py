@@ -631,7 +631,7 @@ def _cmd_compare(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("RUST_LOG", "off")  # before rerun loads: a failed write is reported in one line below
-    from mjatt.errors import MjattInputError, RecordingWriteError
+    from mjatt.errors import MjattInputError, OutputWriteError, RecordingWriteError
 
     try:
         args = _parser().parse_args(argv)
@@ -647,6 +647,9 @@ def main(argv: list[str] | None = None) -> int:
     except RecordingWriteError as e:  # the run stopped there; the file keeps its intact prefix
         print(f"mjatt: error: {' '.join(str(e).split())}; the samples written before it are kept (mjatt inspect "
               "reads them)", file=sys.stderr)
+        return EXIT_WRITE_FAILED
+    except OutputWriteError as e:
+        print(f"mjatt: error: {' '.join(str(e).split())}", file=sys.stderr)
         return EXIT_WRITE_FAILED
     except KeyboardInterrupt as e:
         code = _interrupted_status(e)

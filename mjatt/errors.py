@@ -20,7 +20,7 @@ from __future__ import annotations
 
 __all__ = ["MjattInputError", "ScenarioError", "ResourceError", "ModelLoadError", "ModelError", "RecordingError",
            "ParamError", "OutputError", "EulerSingularityError", "SimulationDiverged", "RecordingWriteError",
-           "Interrupted", "CallbackError"]
+           "OutputWriteError", "Interrupted", "CallbackError"]
 
 
 class MjattInputError(ValueError):
@@ -72,6 +72,12 @@ class SimulationDiverged(RuntimeError):
 class RecordingWriteError(RuntimeError):
     """Writing the recording failed (disk full, file size limit, I/O error); the run stopped there.  The
     file keeps its intact prefix (whole frames), which ``mjatt inspect`` reads."""
+
+
+class OutputWriteError(RuntimeError):
+    """An output other than a recording (a sweep's cases.jsonl, its results and summary) could not be
+    written: disk full, file size limit, quota.  ``str()`` is the one line the user sees: what failed,
+    what is kept, and how to go on."""
 
 
 class Interrupted(KeyboardInterrupt):

@@ -70,7 +70,14 @@ whose nodes need the same mjatt, numpy and mujoco versions for identical results
 same bit for bit on every backend, worker count and completion order (the table is sorted by case).
 A worker that dies (crash, OOM kill) costs nothing: the cases it held re-run, one at a time, and one
 that kills its worker again is recorded as failed.  Ctrl-C stops submitting, lets the running cases
-finish and keeps them.
+finish and keeps them.  Ray is first started (or connected to) in a child process that is ended after
+``MJATT_RAY_START_TIMEOUT`` seconds (default 60): a Ray that cannot start — under an address-space
+limit, ``ulimit -v``, its processes fail — would otherwise keep ``ray.init`` waiting without end; the
+sweep then stops with one line (exit status 2) that says so and suggests ``--backend local``.
+
+**Faults.**  A write that fails (a full disk, a file size limit, a quota) stops the sweep with
+:class:`mjatt.errors.OutputWriteError` (exit status 4) naming the file; ``cases.jsonl`` keeps every case
+written before it as whole lines, and the same command resumes once there is space.
 
 Every mistake in a sweep file raises :class:`mjatt.scenario.ScenarioError` with one line naming the
 file, the key, the value and what is allowed (the CLI turns it into exit status 2).
@@ -99,7 +106,7 @@ from typing import Any
 import numpy as np
 
 from mjatt import provenance
-from mjatt.errors import ParamError, ScenarioError
+from mjatt.errors import OutputWriteError, ParamError, ScenarioError
 from mjatt.progress import status
 from mjatt.scenario import load_scenario
 from mjatt.schema import Field, plain, suggest, toml_value
@@ -927,6 +934,55 @@ def _import_ray(source: str):
     return ray
 
 
+#: how long a Ray start or connection may take [s] (MJATT_RAY_START_TIMEOUT): a Ray whose processes cannot
+#: start (e.g. under an address-space limit, ``ulimit -v``) or whose cluster does not answer otherwise
+#: makes ``ray.init`` wait without end
+RAY_START_TIMEOUT = 60.0
+
+
+def _address_space_limit() -> str | None:
+    import resource
+
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    return None if soft == resource.RLIM_INFINITY else f"{soft // 1024} kB"
+
+
+def _start_ray(ray, kwargs: dict, address: str | None, source: str) -> None:
+    """``ray.init(**kwargs)`` in bounded time.  A Ray that cannot start blocks inside its C++ core while
+    holding the GIL, so no thread or signal handler of this process can time it out: the same start is
+    first tried in a child process of its own session, which is ended (with every process it started)
+    when it takes longer than the timeout.  That costs one extra Ray start or connection (~5 s)."""
+    import subprocess
+
+    timeout = float(os.environ.get("MJATT_RAY_START_TIMEOUT", RAY_START_TIMEOUT))
+    what = f"connect to Ray at address = {address!r}" if address else "start a local Ray"
+    probe = ("import logging, ray, sys; kw = eval(sys.argv[1]); kw['logging_level'] = logging.WARNING; "
+             "ray.init(**kw); ray.shutdown()")
+    plain = {k: v for k, v in kwargs.items() if k != "logging_level"}
+    child = subprocess.Popen([sys.executable, "-c", probe, repr(plain)], stdin=subprocess.DEVNULL,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        _, err = child.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(child.pid, 9)  # the probe and the Ray processes it started share its session
+        child.wait()
+        limit = _address_space_limit()
+        why = (f"this process's address space is limited (ulimit -v: {limit}) and Ray's processes need more; "
+               "raise the limit, or" if limit else
+               f"no answer (MJATT_RAY_START_TIMEOUT={timeout:g} waits longer); check the cluster, or")
+        raise ScenarioError(f"{source}: backend = 'ray': could not {what} within {timeout:g} s: {why} "
+                            "run with --backend local") from None
+    if child.returncode != 0:
+        last = next((ln for ln in reversed(err.decode(errors="replace").splitlines()) if ln.strip()), "")
+        raise ScenarioError(f"{source}: backend = 'ray': could not {what}: {_one_line(last)}; "
+                            "run with --backend local")
+    try:
+        ray.init(**kwargs)
+    except (ConnectionError, RuntimeError, ValueError) as e:
+        raise ScenarioError(f"{source}: backend = 'ray': could not {what}: {_one_line(e)}; "
+                            "run with --backend local") from None
+
+
 def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: Callable, source: str) -> None:
     import logging
 
@@ -934,13 +990,7 @@ def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: 
     started = False
     if not ray.is_initialized():
         kw = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.WARNING}
-        try:
-            if address:
-                ray.init(address=address, **kw)
-            else:
-                ray.init(num_cpus=workers, **kw)
-        except (ConnectionError, RuntimeError, ValueError) as e:
-            raise ScenarioError(f"{source}: address = {address!r}: cannot start or reach Ray: {_one_line(e)}") from None
+        _start_ray(ray, dict(kw, address=address) if address else dict(kw, num_cpus=workers), address, source)
         started = True
     try:
         fn = ray.remote(num_cpus=1)(_run_case)
@@ -1002,10 +1052,42 @@ def read_cases(path: str | Path, repair: bool = False) -> dict[int, dict]:
     return rows
 
 
+def _os_reason(e: OSError) -> str:
+    import errno
+
+    known = {errno.ENOSPC: "the disk is full", errno.EFBIG: "the file size limit is reached",
+             errno.EDQUOT: "the disk quota is exhausted"}
+    return known.get(e.errno, e.strerror or str(e))
+
+
+def _cut_back(fh, path: Path, whole: int) -> None:
+    """After a failed append: drop the part of the line that reached the file (the file ends with whole
+    lines, as a resume expects) and let the handle go without flushing it again."""
+    try:
+        fh.close()  # may write more of the failed line: the cut below comes after it
+    except OSError:
+        pass
+    try:
+        with open(path, "r+b") as f:
+            f.truncate(whole)
+    except OSError:  # cannot even truncate: read_cases(repair=True) drops a cut last line on resume
+        pass
+
+
 def _write_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise _unwritable(path, e) from None
+
+
+def _unwritable(path: Path, e: OSError) -> OutputWriteError:
+    return OutputWriteError(f"{path}: cannot write it: {_os_reason(e)}; every finished case is kept in "
+                            f"{path.parent / 'cases.jsonl'} — run the same command again to write it once there is "
+                            "space")
 
 
 def _open_out(spec: SweepSpec, out: Path) -> None:
@@ -1147,9 +1229,17 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         row = {"case": i, "status": res["status"], "message": res["message"], "inputs": c.inputs,
                "overrides": list(c.overrides), "metrics": res["metrics"], "end_time": res["end_time"],
                "wall_time": res["wall_time"], "environment": res.get("environment")}
-        fh.write(json.dumps(row, allow_nan=False) + "\n")
-        fh.flush()
-        os.fsync(fh.fileno())
+        line = json.dumps(row, allow_nan=False) + "\n"
+        try:
+            whole = fh.tell()
+            fh.write(line)
+            fh.flush()
+            os.fsync(fh.fileno())
+        except OSError as e:
+            _cut_back(fh, cases_path, whole)
+            raise OutputWriteError(f"{cases_path}: cannot write case {i}: {_os_reason(e)}; the "
+                                   f"{len(rows)} cases written before it are kept — run the same command again "
+                                   "to go on once there is space") from None
         rows[i] = json.loads(json.dumps(row))
         computed += 1
         failed += res["status"] != "completed"
@@ -1228,8 +1318,12 @@ def _write_results(spec: SweepSpec, out: Path, cols: list[str], table: list[dict
             tbl = pa.Table.from_pylist(table) if table else pa.table({c: [] for c in cols})
             tbl = tbl.select(cols) if table else tbl
             tmp = path.with_name(path.name + ".tmp")
-            pq.write_table(tbl, tmp)
-            os.replace(tmp, path)
+            try:
+                pq.write_table(tbl, tmp)
+                os.replace(tmp, path)
+            except OSError as e:
+                tmp.unlink(missing_ok=True)
+                raise _unwritable(path, e) from None
             return path
     import csv
     import io
@@ -1309,7 +1403,10 @@ def _finish(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict
                       "metric": w_metric, "value": t.get(w_metric) if w_metric else None,
                       "seed": {"master": spec.seed, "case": i, "scenario_seed": rows_by[i]["inputs"].get("seed")},
                       "inputs": rows_by[i]["inputs"], "command": rerun_command(spec, i)})
-    plots, note = _plots(spec, out, table, metrics, _input_names(rows))
+    try:
+        plots, note = _plots(spec, out, table, metrics, _input_names(rows))
+    except OSError as e:
+        raise _unwritable(out / "plots", e) from None
     if note:
         notes.append(note)
     if record and not (out / "recordings").exists():

@@ -370,3 +370,85 @@ def test_a_worker_killed_mid_sweep_loses_no_case(tmp_path):
     s = result["s"]
     assert s["status_counts"] == {"completed": 4, "diverged": 0, "error": 0}  # in-flight cases were re-run
     assert s["results_digest"] == sw.run_sweep(spec, tmp_path / "serial", backend="serial")["results_digest"]
+
+
+# ------------------------------------------------------------------ faults of the machine
+def _mjatt(*args, preexec_fn=None, env=None, timeout=300):
+    return subprocess.run([sys.executable, "-m", "mjatt.cli", *args], capture_output=True, text=True,
+                          preexec_fn=preexec_fn, env=env, timeout=timeout)
+
+
+def _file_size_limit(limit):
+    import resource
+
+    def set_limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # then a write past the limit fails with EFBIG
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return set_limit
+
+
+@pytest.mark.parametrize("backend", ["serial", "local"])
+def test_a_full_output_folder_is_exit_4_keeps_whole_cases_and_resumes(tmp_path, backend):
+    """Before: ``internal error: OSError: [Errno 28] No space left on device``, exit 3.  A file size limit
+    stands in for the full disk (the same failed write, EFBIG instead of ENOSPC)."""
+    spec_path = tmp_path / "full.toml"
+    spec_path.write_text(f'base = "satellite-pd"\ncases = 12\nseed = 5\noverrides = ["duration=2"]\n'
+                         f'backend = "{backend}"\nworkers = 2\n[dispersions]\nattitude = {{ kind = "uniform" }}\n')
+    out = tmp_path / "out"
+    p = _mjatt("sweep", str(spec_path), "--out", str(out), preexec_fn=_file_size_limit(4000))
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 4, p.stderr
+    assert "Traceback" not in p.stderr and "cannot write case" in lines[-1] and "the file size limit" in lines[-1]
+    data = (out / "cases.jsonl").read_bytes()
+    kept = sw.read_cases(out / "cases.jsonl")
+    assert data.endswith(b"\n") and data.count(b"\n") == len(kept) and 0 < len(kept) < 12  # whole lines only
+    assert f"the {len(kept)} cases written before it are kept" in lines[-1]
+    resumed = sw.run_sweep(spec_path, out, progress=False)
+    assert resumed["run"]["reused"] == len(kept) and resumed["run"]["computed"] == 12 - len(kept)
+    assert resumed["results_digest"] == sw.run_sweep(spec_path, tmp_path / "fresh", progress=False)["results_digest"]
+
+
+def test_a_summary_that_cannot_be_written_is_exit_4_and_the_cases_are_kept(tmp_path, monkeypatch):
+    import errno
+
+    from mjatt.errors import OutputWriteError
+
+    spec = spec_of(cases=2, backend="serial")
+    real = Path.write_text
+
+    def full(self, *a, **k):
+        if self.name.startswith("summary"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(Path, "write_text", full)
+    with pytest.raises(OutputWriteError, match=r"summary\.json: cannot write it: the disk is full; every finished "
+                                               r"case is kept in .*cases\.jsonl"):
+        sw.run_sweep(spec, tmp_path, progress=False)
+    assert len(sw.read_cases(tmp_path / "cases.jsonl")) == 2
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+@pytest.mark.slow
+def test_a_ray_that_cannot_start_ends_in_bounded_time_with_one_line(tmp_path):
+    """Before: under ``ulimit -v 8000000`` (shared and HPC login nodes) ``--backend ray`` printed nothing and
+    hung until killed: Ray's processes cannot start, and ``ray.init`` waits inside its C++ core."""
+    import os
+    import resource
+
+    pytest.importorskip("ray")
+    spec_path = tmp_path / "ray.toml"
+    spec_path.write_text('base = "satellite-pd"\ncases = 2\nseed = 5\noverrides = ["duration=2"]\n'
+                         '[dispersions]\nattitude = { kind = "uniform" }\n')
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (8_000_000 * 1024, 8_000_000 * 1024))
+
+    t0 = time.monotonic()
+    p = _mjatt("sweep", str(spec_path), "--backend", "ray", "--workers", "2", "--out", str(tmp_path / "out"),
+               preexec_fn=limit, env=os.environ | {"MJATT_RAY_START_TIMEOUT": "15"}, timeout=120)
+    assert p.returncode == 2, p.stderr[-2000:]
+    assert time.monotonic() - t0 < 60
+    last = p.stderr.strip().splitlines()[-1]
+    assert last.startswith("mjatt: error: ") and "could not start a local Ray within 15 s" in last
+    assert "ulimit -v" in last and "--backend local" in last
