@@ -17,8 +17,8 @@ Exit status: 0 done; 1 the simulation diverged (the partial recording is kept an
 that is not finite or beyond MuJoCo's ±1e10, and any MuJoCo bad-state or bad-control warning, count as
 diverged); 2 bad input (one line on stderr names what is wrong and what is allowed); 3 an internal error
 (a bug, or an exception raised by a law: one line, ``MJATT_DEBUG=1`` shows the traceback); 4 the recording
-could not be written (a full disk, a file size limit: one line; the file keeps its intact prefix, which
-``mjatt inspect`` reads); 130 interrupted by Ctrl-C (SIGINT), 143 stopped by SIGTERM (both close the
+or a sweep's output could not be written (a full disk, a file size limit: one line; a recording keeps its
+intact prefix, which ``mjatt inspect`` reads; a sweep keeps its finished cases and resumes); 130 interrupted by Ctrl-C (SIGINT), 143 stopped by SIGTERM (both close the
 recording first, status "interrupted").
 
 Outputs: ``--out`` never writes through a symlink, refuses an existing file unless ``--force`` is given
@@ -66,8 +66,9 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mjatt", description="MuJoCo attitude-control simulator (mjatt).",
-                epilog="exit status: 0 done, 1 diverged, 2 bad input, 3 internal error, 4 the recording could not "
-                       "be written (its intact prefix is kept), 130 Ctrl-C, 143 SIGTERM (see README)")
+                epilog="exit status: 0 done, 1 diverged, 2 bad input, 3 internal error, 4 the recording or a sweep's "
+                       "output could not be written (what was written whole is kept), 130 Ctrl-C, 143 SIGTERM "
+                       "(see README)")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
 
     ls = sub.add_parser("list", help="shipped scenarios, controllers and models")
