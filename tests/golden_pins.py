@@ -47,8 +47,8 @@ PINS_NPZ = HERE / "golden" / "pins.npz"
 
 #: Each case's tolerance is FACTOR x its floor: the largest deviation of any of its quantities between
 #: this machine's CPU paths (:func:`cpu_paths`), measured when the pins are written and stored with them
-#: (a case whose last-bit differences grow — switching laws, the satellites' 10^5 rad/s wheels — has a
-#: larger floor than a smooth one).  A floor below MIN_FLOOR counts as MIN_FLOOR: paths that agree
+#: (a case whose last-bit differences grow — switching laws, the satellites, whose wheels reach ~3e5
+#: rad/s — has a larger floor than a smooth one).  A floor below MIN_FLOOR counts as MIN_FLOOR: paths that agree
 #: to the last bit here may not on a CPU with other kernels.
 FACTOR = 10
 MIN_FLOOR = 1e-14

@@ -137,9 +137,10 @@ def test_unchanged_run_has_no_failures(base_run, pins):
     assert gp.failures(gp.scenario_key(BASE), base_run, pins) == []
 
 
-#: (scenario, gain, its value): laws whose cases have a floor well below 1e-9 (a satellite PD case's floor
-#: is ~1e-10: its wheels spin at ~3e5 rad/s, so MuJoCo's ω × Iω of each wheel, zero about the spin axis,
-#: leaves rounding noise of ~1e-10 N m that depends on the last bits of sin/cos of the wheel angle)
+#: (scenario, gain, its value): laws whose cases have a floor well below 1e-9.  The satellite cases' floors
+#: are ~1e-10 (libm's last-bit differences grow there within 0.5 s, while a 1-ulp change of the initial
+#: rate dies out; the wheels reach ~3e5 rad/s), so a 1e-9 change is at their edge: satellite-pd's kp
+#: x (1 + 1e-9) moves control_effort by 1.76e-9 of its scale against the case's tolerance 1.48e-9.
 GAIN_CHANGES = [("hinf-proposed", "b1", 20.0), ("crazyflie-pd-square", "kp_pos", [5.0, 5.0, 10.0])]
 
 
