@@ -45,10 +45,12 @@ CASES = [  # (id, scenario, model edited from, edit, what the line must say, in 
      ["satellite model", "no actuator named 'disturbance_z'", "docs/models.md"]),
     ("no-rotor4", "crazyflie-pd-hover", "crazyflie", _drop_actuator("rotor4"),
      ["crazyflie model", "no actuator named 'rotor4'", "docs/models.md"]),
-    ("tilted-wheel", "satellite-pd", "satellite", _set("joint", "wheel_x", axis="1 0.2 0"),
-     ["satellite model", "joint 'wheel_x' has axis (0.980581, 0.196116, 0)", 'expected the bus x axis, axis="1 0 0"']),
-    ("wheel-without-lag", "satellite-pd", "satellite", _set("general", "wheel_y", dyntype="none"),
-     ["satellite model", "actuator 'wheel_y' has dyntype='none'", "dyntype='filter'"]),
+    # wheels of any geometry fly (tests/test_spacecraft_models.py); three axes in one plane cannot
+    ("coplanar-wheels", "satellite-pd", "satellite", _set("joint", "wheel_z", axis="1 1 0"),
+     ["satellite model", "the wheel axes span only 2 of the 3 bus axes (rank 2)", "wheel_x (1, 0, 0)",
+      "wheel_z (0.7071, 0.7071, 0)", "add a wheel off their plane"]),
+    ("wheel-with-integrator", "satellite-pd", "satellite", _set("general", "wheel_y", dyntype="integrator"),
+     ["satellite model", "actuator 'wheel_y' has dyntype='integrator'", "plain motor", "dyntype='filter'"]),
     ("rotor-without-lag", "crazyflie-pd-hover", "crazyflie", _set("general", "rotor2", dyntype="none"),
      ["crazyflie model", "'rotor2' need a first-order lag", "dyntype='filter'"]),
     ("crazyflie-on-satellite-model", "crazyflie-pd-hover", "satellite", lambda root: None,
@@ -102,7 +104,7 @@ def test_output_probe_leaves_no_file(mjatt_cmd, tmp_path):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("case", ["tilted-wheel", "wheel-without-lag", "crazyflie-on-satellite-model"])
+@pytest.mark.parametrize("case", ["coplanar-wheels", "wheel-with-integrator", "crazyflie-on-satellite-model"])
 def test_docs_quote_the_messages(case):
     """docs/models.md quotes these messages, with "(...)" for a part left out."""
     import mujoco
