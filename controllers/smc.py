@@ -49,7 +49,10 @@ difference.  (For 0 < β < 1 the derivation above holds for both: the extra Capu
   the printed structure (which factors multiply which term) and the Table 2 gains.
 * eq 24–25 print Q_e = q_e4 I + [q_e×]; with eq 16 and ω_e = ω_r − ω_s it is q_e4 I − [q_e×].
 * J in the law is the controller's nominal inertia (parameter ``inertia``), not the plant's — so the
-  +40 % / +60 % inertia cases test robustness as the thesis intends.
+  +40 % / +60 % inertia cases test robustness as the thesis intends.  By default it is the diagonal of the
+  J the vehicle's model file compiles to (``FROM_MODEL``; the shipped satellite: exactly Table 1's
+  diag(50, 75, 100)), before any ``[plant]`` change; products of inertia are left out (the law is
+  written for a diagonal J).
 """
 
 from __future__ import annotations
@@ -76,6 +79,9 @@ class _SlidingMode(DeclaredParams):
     """Shared skeleton: errors, gyroscopic term, sliding variable; subclasses supply the reaching term."""
 
     TELEMETRY = {"sliding": 3}
+    #: parameters the vehicle's compiled model supplies unless the scenario sets them: the nominal J is the
+    #: model's (bus and wheels about the centre of mass, without the spin inertia h_w carries)
+    FROM_MODEL = {"inertia": "inertia_diagonal"}
     SAMPLED = False  # True: needs sample_time (fractional memories)
     FRACTIONAL = False
 
@@ -125,8 +131,8 @@ class _SlidingMode(DeclaredParams):
 
 
 _COMMON = {
-    "inertia": Param("vec3", THESIS_INERTIA, "nominal J diagonal used by the law [kg m²]", low=0.0,
-                     strict_low=True),
+    "inertia": Param("vec3", THESIS_INERTIA, "nominal J diagonal used by the law [kg m²] (default: the model's J, "
+                     "thesis Table 1 for the shipped satellite)", low=0.0, strict_low=True),
 }
 _FRACTIONAL = {
     "caputo": Param("bool", False, "D^β ω_e in S as Caputo (true) or Grünwald–Letnikov (false, default); "

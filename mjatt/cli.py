@@ -7,7 +7,7 @@
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
                            [--record] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json | --model]
-    mjatt crosscheck VEHICLE [--perturb KEY=VALUE] [--json]   (every vehicle with an analytic model: mjatt list)
+    mjatt crosscheck VEHICLE [--perturb KEY=VALUE] [--set KEY=VALUE] [--json]   (every vehicle with an analytic model: mjatt list)
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
                          [--duration S] [--json]
@@ -34,6 +34,7 @@ import json
 import math
 import os
 import sys
+from inspect import signature
 from pathlib import Path
 
 from mjatt.errors import MjattInputError
@@ -110,6 +111,9 @@ def _parser() -> argparse.ArgumentParser:
     cc.add_argument("--perturb", action="append", default=[], metavar="KEY=VALUE",
                     help="a scenario override applied to the MuJoCo side only (a deliberate modelling error the "
                          "cross-check must catch), e.g. plant.aero_offsets=[0,0,0,0,1.92e-3,0]; repeatable")
+    cc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                    help="a scenario override for both sides (e.g. model=my_spacecraft.xml: check another model); "
+                         "repeatable")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -562,7 +566,12 @@ def _cmd_crosscheck(args) -> int:
         raise BadInput(f"crosscheck: vehicle {vehicle.name!r} has no analytic model; allowed: {', '.join(checkable)}")
     check = vehicle.get("crosscheck")
     with Heartbeat(f"crosscheck {vehicle.name}", enabled=True if sys.stderr.isatty() else None):  # no bar of its own
-        result = check(perturb=list(args.perturb)) if args.perturb else check()
+        kwargs = {"perturb": list(args.perturb)} if args.perturb else {}
+        if args.overrides:
+            if "overrides" not in signature(check).parameters:
+                raise BadInput(f"crosscheck: vehicle {vehicle.name!r} takes no --set")
+            kwargs["overrides"] = list(args.overrides)
+        result = check(**kwargs)
     print(json.dumps(_jsonable(result), indent=2) if args.json else vehicle.get("crosscheck_format")(result))
     return 0 if result.get("passed", True) else 1
 

@@ -369,7 +369,7 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
                             f"non-zero number of control periods ({period:g} s at control_rate "
                             f"{top['control_rate']:g} Hz)")
 
-    ctrl = _controller(data.get("controller", {"name": vehicle.controller}), source, vehicle)
+    ctrl = _controller(data.get("controller", {"name": vehicle.controller}), source, vehicle, top["model"])
     ref = _reference(data.get("reference", {}), source, vehicle)
     dists = [_disturbance(i, d, period, source) for i, d in enumerate(_list(data, "disturbances", source))]
 
@@ -431,11 +431,22 @@ def _list(data, key, source):
     return v
 
 
-def _controller(table: Any, source: str, vehicle) -> dict:
+def _from_model(cls, params: dict, vehicle, model) -> dict:
+    """The law parameters the vehicle's model supplies (the law's ``FROM_MODEL``, the descriptor's
+    ``law_defaults``) that the scenario does not set; none if the model cannot be read here (the run then
+    reports why)."""
+    wanted = {k: q for k, q in getattr(cls, "FROM_MODEL", {}).items() if k not in params}
+    if not wanted or vehicle.law_defaults is None:
+        return {}
+    quantities = vehicle.get("law_defaults")(model)
+    return {k: quantities[q] for k, q in wanted.items() if q in quantities}
+
+
+def _controller(table: Any, source: str, vehicle, model: str | None = None) -> dict:
     if not isinstance(table, dict):
         raise ScenarioError(f"{source}: [controller] must be a table, got {table!r}")
     name = table.get("name", vehicle.controller)
-    vehicle = vehicle.name
+    vehicle_spec, vehicle = vehicle, vehicle.name
     if not isinstance(name, str):
         raise ScenarioError(f"{source}: controller.name = {name!r} is not allowed: expected a string")
     if name not in controllers.REGISTRY:
@@ -452,6 +463,7 @@ def _controller(table: Any, source: str, vehicle) -> dict:
         if k not in cls.PARAMS:
             raise ScenarioError(f"{source}: unknown key controller.{k}{suggest(k, cls.PARAMS)} for "
                                 f"controller {name!r}; allowed: {', '.join(sorted(cls.PARAMS)) or 'none'}")
+    params.update(_from_model(cls, params, vehicle_spec, model))
     out = {"name": name}
     for k, spec in cls.PARAMS.items():
         try:

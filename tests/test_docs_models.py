@@ -92,7 +92,7 @@ def test_every_vehicle_has_a_table():
         assert rows, v
         for kind, name, found_by in rows:
             assert kind in KINDS, f"{v}: {name}: kind {kind!r}"
-            assert found_by in ("name", "its actuator"), f"{v}: {name}: found by {found_by!r}"
+            assert found_by in ("name", "its actuator", "structure"), f"{v}: {name}: found by {found_by!r}"
 
 
 @pytest.mark.parametrize("vehicle, kind, name", _row_params())
@@ -112,11 +112,12 @@ def test_site_found_through_its_actuator(vehicle, kind, name):
 
 def test_tables_list_every_name_the_adapters_look_up():
     from mjatt.vehicles.crazyflie.adapter import ROTORS
-    from mjatt.vehicles.satellite.adapter import DISTURBANCES, WHEELS
+    from mjatt.vehicles.satellite.adapter import DISTURBANCES
     from mjatt.vehicles.winged_cone.adapter import SURFACES
 
     needed = {
-        "satellite": {("body", "bus"), *(("joint", w) for w in WHEELS), *(("actuator", a) for a in WHEELS + DISTURBANCES)},
+        # the wheels are found by structure (rows "structure"); the bus and disturbance names are defaults
+        "satellite": {("body", "bus"), *(("actuator", a) for a in DISTURBANCES)},
         "crazyflie": {("body", "crazyflie"), *(("actuator", a) for a in ROTORS + DISTURBANCES)},
         "winged_cone": {("body", "winged_cone"), ("site", "aero_centre"), *(("actuator", a) for a in SURFACES)},
     }

@@ -63,6 +63,9 @@ class Vehicle:
         crosscheck: ``"module:function"`` → the analytic cross-check's result dict (``"passed"``).
         crosscheck_format: ``"module:function"`` → the cross-check's text report.
         env: ``"module:function"`` → ``(physics, task, time_limit, control_timestep)`` of its dm_env task.
+        law_defaults: ``"module:function"``, ``f(model) -> {quantity: value}`` for a scenario's ``model``
+            (name or path): what the compiled model says of the quantities a law takes from the model by
+            default (the law's ``FROM_MODEL`` table, ``{param: quantity}``); explicit ``[controller]`` values win.
         folder: a plug-in's folder (its model file and ``scenarios/`` are found there).
     """
 
@@ -83,6 +86,7 @@ class Vehicle:
     crosscheck: str | None = None
     crosscheck_format: str | None = None
     env: str | None = None
+    law_defaults: str | None = None
     folder: Path | None = None
 
     def get(self, part: str) -> Any:

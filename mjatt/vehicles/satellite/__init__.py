@@ -42,4 +42,5 @@ VEHICLE = Vehicle(
     crosscheck=f"{_P}.crosscheck:crosscheck_satellite",
     crosscheck_format=f"{_P}.crosscheck:format_crosscheck",
     env=f"{_P}.env:make_env",
+    law_defaults=f"{_P}.nominal:law_defaults",
 )

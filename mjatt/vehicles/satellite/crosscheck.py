@@ -34,7 +34,7 @@ from mjatt.vehicles.satellite.analytic import simulate_analytic
 from mjatt.models import load_model
 from mjatt.rotations import error_angle, qconj, qmul
 from mjatt.runner import prepare_plant
-from mjatt.scenario import load_scenario, scenario_from_dict
+from mjatt.scenario import _set_path, load_scenario, parse_override, scenario_from_dict
 
 __all__ = ["TARGETS", "MEASURED", "UNITS", "crosscheck_satellite", "format_crosscheck", "compare_satellite"]
 
@@ -48,13 +48,18 @@ MEASURED = {
 TARGETS = {case: {k: target_from(v) for k, v in m.items()} for case, m in MEASURED.items()}
 
 
-def open_loop_scenario(duration: float = 20.0):
-    """Thesis Table 1 state, open-loop sinusoidal body torque, no disturbance, no saturation."""
-    return scenario_from_dict({
+def open_loop_scenario(duration: float = 20.0, overrides=()):
+    """Thesis Table 1 state, open-loop sinusoidal body torque, no disturbance, no saturation (``overrides``:
+    ``--set``-style changes, e.g. another model)."""
+    data = {
         "name": "crosscheck-open-loop", "duration": duration,
         "initial": {"quat": [0.5, 0.5, 0.5, 0.5], "omega": [0.02, -0.07, 0.05], "h_w": [0.0, 0.0, 0.0]},
         "controller": {"name": "open_loop"},
-    })
+    }
+    for item in overrides:
+        key, value = parse_override(item, "--set")
+        _set_path(data, key, value, "--set")
+    return scenario_from_dict(data, source="--set" if overrides else "<dict>")
 
 
 def compare_satellite(scenario, model=None, perturb=()) -> dict:
@@ -67,15 +72,21 @@ def compare_satellite(scenario, model=None, perturb=()) -> dict:
     model, adapter = prepare_plant(scenario, base)  # the same plant the runner builds from `base`
     mj, mj_wall, _times, _dist = mujoco_reference(perturbed(scenario, perturb), base)
     t1 = time.perf_counter()
+    triad = adapter.triad
     an = simulate_analytic(scenario, inertia=adapter.inertia(), wheel_tau=adapter.wheel_tau,
-                           torque_limit=adapter.torque_limit)
+                           torque_limit=adapter.torque_limit, axes=None if triad else adapter.axes,
+                           allocation=None if triad else adapter.allocation,
+                           wheel_saturation=adapter.wheel_saturation)
     t2 = time.perf_counter()
     s = mj.signals
     d_omega = np.linalg.norm(s["omega"] - an.omega, axis=1)
     d_angle = error_angle(qmul(qconj(s["quat"]), an.quat))
-    d_h = np.linalg.norm(s["h_w"] - an.h_w, axis=1)
+    # each wheel's own momentum I_s,i (ω·a_i + Ω_i) from the logged rates (for the triad: the logged h_w)
+    h_mj = s["h_w"] if triad else adapter.spin_inertia * (s["omega"] @ adapter.axes + s["wheel_speed"])
+    d_h = np.linalg.norm(h_mj - an.h_w, axis=1)
     return {
-        "scenario": scenario.name, "duration": float(scenario.duration),
+        "scenario": scenario.name, "model": str(scenario.model), "wheels": len(adapter.wheel_act),
+        "duration": float(scenario.duration),
         "samples": int(len(mj.times)),
         "max_omega_diff": float(d_omega.max()),
         "max_angle_diff": float(d_angle.max()),
@@ -90,16 +101,20 @@ def compare_satellite(scenario, model=None, perturb=()) -> dict:
     }
 
 
-def crosscheck_satellite(open_loop_duration: float = 20.0, closed_loop_duration: float = 200.0, perturb=()) -> dict:
+def crosscheck_satellite(open_loop_duration: float = 20.0, closed_loop_duration: float = 200.0, perturb=(),
+                         overrides=()) -> dict:
     """Both cases; a JSON-serialisable dict ``{"vehicle", "passed", "targets", "units", "target_rule", "cases"}``.
-    Targets hold for the default durations; ``perturb``: MuJoCo-side overrides (a deliberate modelling error)."""
-    pd = load_scenario("satellite-pd", overrides=[f"duration={closed_loop_duration!r}"])
+    Targets hold for the default durations; ``perturb``: MuJoCo-side overrides (a deliberate modelling error);
+    ``overrides``: scenario overrides for both sides (CLI ``--set``), e.g. ``model=PYRAMID.xml``: another
+    spacecraft model, judged by the same targets (:data:`TARGETS`)."""
+    pd = load_scenario("satellite-pd", overrides=[f"duration={closed_loop_duration!r}", *overrides])
     cases = {}
-    for name, scenario in (("open_loop", open_loop_scenario(open_loop_duration)), ("closed_loop_pd", pd)):
+    for name, scenario in (("open_loop", open_loop_scenario(open_loop_duration, overrides)), ("closed_loop_pd", pd)):
         row = compare_satellite(scenario, perturb=perturb)
         judge(row, TARGETS[name])
         cases[name] = row
-    return {"vehicle": "satellite", "passed": all(c["passed"] for c in cases.values()),
+    return {"vehicle": "satellite", "model": pd.model, "overrides": list(overrides),
+            "passed": all(c["passed"] for c in cases.values()),
             "targets": {k: TARGETS[k] for k in cases}, "measured_reference": {k: MEASURED[k] for k in cases},
             "units": dict(UNITS), "target_rule": TARGET_RULE, "perturb": list(perturb), "cases": cases}
 
@@ -110,6 +125,8 @@ def format_crosscheck(result: dict) -> str:
     head = f"{'case':<16}{'T [s]':>7}" + "".join(f"{t:>16}{'target':>10}" for _, t in cols) + "  result"
     lines = [f"cross-check {result['vehicle']}: MuJoCo vs analytic thesis eq 11 (max |difference| over the samples)",
              result.get("target_rule", TARGET_RULE)]
+    if result.get("overrides"):
+        lines.append("both sides: " + "; ".join(result["overrides"]))
     if result.get("perturb"):
         lines.append("MuJoCo side perturbed: " + "; ".join(result["perturb"]))
     lines += [head, "-" * len(head)]
