@@ -34,6 +34,7 @@ import json
 import math
 import os
 import sys
+import warnings
 from inspect import signature
 from pathlib import Path
 
@@ -638,8 +639,16 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+def _warning_line(message, category, filename, lineno, line=None, _plain=warnings.formatwarning) -> str:
+    """mjatt's own warnings (a model's physics the laws do not model, ...) as one line, like its errors."""
+    if category.__module__.startswith("mjatt"):
+        return f"mjatt: warning: {' '.join(str(message).split())}\n"
+    return _plain(message, category, filename, lineno, line)
+
+
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("RUST_LOG", "off")  # before rerun loads: a failed write is reported in one line below
+    warnings.formatwarning = _warning_line
     from mjatt.errors import MjattInputError, RecordingWriteError
 
     try:

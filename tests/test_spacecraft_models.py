@@ -246,12 +246,19 @@ def test_disturbances_without_actuators_match_the_actuator_path():
 
 
 @pytest.mark.slow
-def test_pyramid_crosscheck_passes_with_the_shipped_targets():
-    from mjatt.vehicles.satellite.crosscheck import crosscheck_satellite
+@pytest.mark.parametrize("file", ["pyramid.xml", "fourth_wheel.xml"])
+def test_crosscheck_passes_with_the_shipped_targets(mjatt_cmd, file):
+    """``mjatt crosscheck satellite --set model=...``: eq 11 with the axis matrix against MuJoCo, judged by the
+    shipped model's targets (measured on the pyramid: Δω 1.5e-15 / 1.1e-11 rad/s, per-wheel Δh 6.8e-9 N m s)."""
+    import json
 
-    result = crosscheck_satellite(overrides=[f"model={MODELS / 'pyramid.xml'}"])
-    assert result["passed"], result
-    assert all(c["wheels"] == 4 for c in result["cases"].values())
+    p = subprocess.run(mjatt_cmd + ["crosscheck", "satellite", "--set", f"model={MODELS / file}", "--json"],
+                       capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stdout + p.stderr
+    result = json.loads(p.stdout)
+    assert result["passed"] and result["model"] == str(MODELS / file)
+    wheels = len(SPACECRAFT[file][0])
+    assert all(c["wheels"] == wheels and c["passed"] for c in result["cases"].values())
 
 
 def _doc_block(marker: str) -> str:
@@ -272,3 +279,36 @@ def test_the_docs_pyramid_is_the_tested_pyramid():
     np.testing.assert_allclose(a.inertia(), J, rtol=0, atol=1e-11)
     commands = _doc_block("satellite/pyramid-run").split("\n")
     assert "mjatt crosscheck satellite --set model=pyramid.xml" in commands
+
+
+def test_an_ambiguous_bus_is_named_in_plant(tmp_path):
+    """Two free bodies with wheels: without a name map the run is refused in one line asking for
+    [plant] bus; with it, the named one is the spacecraft."""
+    from mjatt.errors import ScenarioError
+
+    text = (MODELS / "pyramid.xml").read_text(encoding="utf-8").replace('<body name="bus">', '<body name="sc">')
+    other = ('<body name="other" pos="5 0 0"><freejoint/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>'
+             '<body name="ow"><inertial pos="0 0 0" mass="0.1" diaginertia="1e-3 1e-3 1e-3"/>'
+             '<joint name="ow" axis="1 0 0"/></body></body>\n  </worldbody>')
+    text = text.replace("</worldbody>", other, 1).replace("</actuator>", '<motor name="ow" joint="ow"/></actuator>')
+    path = tmp_path / "two.xml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ScenarioError, match=r"cannot tell which body is the bus \(free bodies with wheels: 'sc', "
+                                            r"'other'\); name it: \[plant\] bus = 'NAME'"):
+        prepare_plant(load_scenario("satellite-pd", overrides=[f"model={path}"]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SpacecraftWarning)
+        _m, a = prepare_plant(load_scenario("satellite-pd", overrides=[f"model={path}", "plant.bus=sc"]))
+    assert a.wheel_names == ["rw1", "rw2", "rw3", "rw4"]
+    with pytest.raises(ScenarioError, match=r"\[plant\] bus = 'scc': no body of that name \(did you mean 'sc'\?\)"):
+        prepare_plant(load_scenario("satellite-pd", overrides=[f"model={path}", "plant.bus=scc"]))
+
+
+def test_cli_warns_in_one_line_about_a_wheel_nothing_commands(mjatt_cmd, tmp_path):
+    p = subprocess.run(mjatt_cmd + ["run", "satellite-pd", "--set", f"model={MODELS / 'fourth_wheel.xml'}",
+                                    "--set", "duration=1", "--set", 'plant.wheels=["wheel_x", "wheel_y", "wheel_z"]',
+                                    "--out", str(tmp_path / "x.rrd")], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    warned = [ln for ln in p.stderr.splitlines() if "warning" in ln]
+    assert warned == ["mjatt: warning: satellite model: nothing commands actuator(s) 'wheel_s' (not in the wheel set "
+                      "the allocation uses, nor disturbance actuators): they stay at zero"], p.stderr

@@ -258,6 +258,7 @@ class SatelliteAdapter(FreeBodyAdapter):
     def _tables(self) -> None:
         """Logged signals and their series for this wheel array (the class tables for the thesis's triad)."""
         n = len(self.wheel_act)
+        self.SIGNALS, self.ENTITIES = type(self).SIGNALS, type(self).ENTITIES
         if self.triad and self.wheel_names == [self.prefix + w for w in WHEELS]:
             return
         labels = [w.removeprefix(self.prefix) for w in self.wheel_names]

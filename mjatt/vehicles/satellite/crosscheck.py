@@ -14,6 +14,14 @@ applied to :data:`MEASURED`, the shipped model's deviations).  The result is a p
 analytic model keeps the nominal J and τ_w: e.g. the wheels' spin inertia 0.7259e-4 kg m² left inside J,
 ``--perturb plant.inertia=[50.00007259,75.00007259,100.00007259]``, fails the closed-loop case.
 
+Another spacecraft model (``--set model=PYRAMID.xml``, any number of wheels) is judged by the same targets:
+the rule is 10 × what the shipped model measured, and the deviations come from the integrators (MuJoCo's RK4
+at the model's timestep against DOP853 at 1e-12), not from the wheel geometry.  Measured on the four-wheel
+pyramid of tests/models (RK4, 1 ms, filter lags): open loop 1.5e-15 rad/s, 2.0e-14 rad, 3.1e-14 N m s; PD
+closed loop 1.1e-11 rad/s, 1.6e-11 rad, 6.8e-9 N m s per wheel — each inside the shipped targets (margins 4
+to 70).  A model with another integrator or timestep can miss them: that is a finding about the model's
+numerics, and the report says which integrator and timestep it ran.
+
 Each case also records MuJoCo's integrator, timestep and the wheel lag's ``dyntype``, because they
 decide the result: under RK4, MuJoCo 4.0.1 advances a ``filterexact`` activation with the RK4-averaged
 derivative times τ(1 − e^(−h/τ)), a first-order scheme (effective lag ≈ τ + h/2), while ``filter``

@@ -1,7 +1,7 @@
 """The satellite's dm_env task (:mod:`mjatt.envs`).
 
-Action: the three wheel motor torque commands T_w [N m] (ctrl of ``wheel_x/y/z``, ±1 N m from the model;
-note T_w = −T for a desired body torque T).  Observation: ``quat`` (w-first), ``omega`` [rad/s],
+Action: the wheel motor torque commands T_w [N m] (ctrl of the wheel actuators; the shipped model's
+``wheel_x/y/z``, ±1 N m; note T_w = −T for a desired body torque T on that model).  Observation: ``quat`` (w-first), ``omega`` [rad/s],
 ``h_w`` [N m s].  Episode start: a seeded attitude uniform on SO(3), rate uniform in ±0.05 rad/s per
 axis.  Reward: 1 − θ_e/π with θ_e the attitude-error angle to the identity (in [0, 1]).  Control
 timestep 0.01 s, time limit 200 s.

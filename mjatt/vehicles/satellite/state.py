@@ -21,7 +21,9 @@ class AttitudeState:
         t: simulation time [s].
         quat: attitude q_s, (4,) w-first, body → world.
         omega: body rate ω_s, (3,) [rad/s], body frame.
-        h_w: absolute wheel spin momentum h_w, (3,) [N m s], body frame (thesis eq 9).
+        h_w: absolute wheel spin momentum h_w, (3,) [N m s], body frame (thesis eq 9): the bus-frame sum
+            Σ a_i h_i over the N wheels (for the thesis's three wheels on the bus axes, their momenta), the
+            vector the gyroscopic term ω × (J ω + h_w) needs.
     """
 
     t: float
