@@ -312,3 +312,16 @@ def test_cli_warns_in_one_line_about_a_wheel_nothing_commands(mjatt_cmd, tmp_pat
     warned = [ln for ln in p.stderr.splitlines() if "warning" in ln]
     assert warned == ["mjatt: warning: satellite model: nothing commands actuator(s) 'wheel_s' (not in the wheel set "
                       "the allocation uses, nor disturbance actuators): they stay at zero"], p.stderr
+
+
+def test_gear_scales_a_wheels_column_of_the_torque_map():
+    """rw1 with gear 2: B = A diag(2, 1, 1, 1); the allocation is Bᵀ (B Bᵀ)⁻¹ and the bus feels −B f."""
+    text = (MODELS / "pyramid.xml").read_text(encoding="utf-8").replace('<general name="rw1" class="wheel" joint="rw1"/>',
+                                                                         '<general name="rw1" class="wheel" joint="rw1" gear="2"/>')
+    a = _adapter_from_text(text)
+    B = PYRAMID_AXES * np.array([2.0, 1.0, 1.0, 1.0])
+    np.testing.assert_allclose(a.allocation.pinv, B.T @ np.linalg.inv(B @ B.T), rtol=0, atol=1e-12)
+    d = mujoco.MjData(a.model)
+    f = np.array([0.1, -0.2, 0.3, 0.05])
+    a.set_state(d, [1, 0, 0, 0], np.zeros(3), hdot_w=f)
+    np.testing.assert_allclose(a.applied_torque(d), -B @ f, atol=1e-15)
