@@ -7,7 +7,7 @@
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
                            [--record] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json | --model]
-    mjatt crosscheck VEHICLE [--perturb KEY=VALUE] [--json]   (every vehicle with an analytic model: mjatt list)
+    mjatt crosscheck VEHICLE [--perturb KEY=VALUE] [--set KEY=VALUE] [--json]   (every vehicle with an analytic model: mjatt list)
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
     mjatt tune satellite --method cost --controller NAME [--seed N] [--maxiter N] [--popsize N]
                          [--duration S] [--json]
@@ -34,6 +34,8 @@ import json
 import math
 import os
 import sys
+import warnings
+from inspect import signature
 from pathlib import Path
 
 from mjatt.errors import MjattInputError
@@ -111,6 +113,9 @@ def _parser() -> argparse.ArgumentParser:
     cc.add_argument("--perturb", action="append", default=[], metavar="KEY=VALUE",
                     help="a scenario override applied to the MuJoCo side only (a deliberate modelling error the "
                          "cross-check must catch), e.g. plant.aero_offsets=[0,0,0,0,1.92e-3,0]; repeatable")
+    cc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                    help="a scenario override for both sides (e.g. model=my_spacecraft.xml: check another model); "
+                         "repeatable")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -563,7 +568,12 @@ def _cmd_crosscheck(args) -> int:
         raise BadInput(f"crosscheck: vehicle {vehicle.name!r} has no analytic model; allowed: {', '.join(checkable)}")
     check = vehicle.get("crosscheck")
     with Heartbeat(f"crosscheck {vehicle.name}", enabled=True if sys.stderr.isatty() else None):  # no bar of its own
-        result = check(perturb=list(args.perturb)) if args.perturb else check()
+        kwargs = {"perturb": list(args.perturb)} if args.perturb else {}
+        if args.overrides:
+            if "overrides" not in signature(check).parameters:
+                raise BadInput(f"crosscheck: vehicle {vehicle.name!r} takes no --set")
+            kwargs["overrides"] = list(args.overrides)
+        result = check(**kwargs)
     print(json.dumps(_jsonable(result), indent=2) if args.json else vehicle.get("crosscheck_format")(result))
     return 0 if result.get("passed", True) else 1
 
@@ -630,8 +640,16 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+def _warning_line(message, category, filename, lineno, line=None, _plain=warnings.formatwarning) -> str:
+    """mjatt's own warnings (a model's physics the laws do not model, ...) as one line, like its errors."""
+    if category.__module__.startswith("mjatt"):
+        return f"mjatt: warning: {' '.join(str(message).split())}\n"
+    return _plain(message, category, filename, lineno, line)
+
+
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("RUST_LOG", "off")  # before rerun loads: a failed write is reported in one line below
+    warnings.formatwarning = _warning_line
     from mjatt.errors import MjattInputError, OutputWriteError, RecordingWriteError
 
     try:
