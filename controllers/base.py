@@ -62,7 +62,9 @@ class DeclaredParams:
                 + ", ".join(sorted(self.PARAMS))
             )
         for name, spec in self.PARAMS.items():
-            setattr(self, name, spec.coerce(name, params.get(name, spec.default)))
+            value = params.get(name, spec.default)
+            # a parameter without a default that is not given stays None: the law takes it from its vehicle
+            setattr(self, name, None if value is None and spec.default is None else spec.coerce(name, value))
 
     def params(self) -> dict[str, Any]:
         """The parameter values in use, as plain Python (lists for vectors)."""

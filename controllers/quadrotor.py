@@ -89,50 +89,28 @@ import scipy.linalg
 
 from mjatt.controllers.base import DeclaredParams, Param, ParamError
 from mjatt.controllers.trajectories import Hover
-from mjatt.vehicles.crazyflie.state import QuadrotorState
+from mjatt.multirotor import MultirotorModel, QuadrotorState
 
 __all__ = [
-    "QuadrotorState", "QuadLQR", "QuadPD", "QuadSMC", "OpenLoopThrust", "VecParam",
-    "MASS", "INERTIA", "INERTIA_PRODUCTS", "ARM", "ARM_LENGTH", "KF", "KAPPA", "T_ROT", "OMEGA_MAX", "OMEGA_MIN",
-    "U1_RANGE", "TORQUE_MAX", "ANGLE_MAX", "GRAVITY", "HOVER_THRUST", "THRUST_MAX",
-    "PUBLISHED_K", "PUBLISHED_POLES", "LQR_Q", "LQR_R",
-    "mixer_matrix", "mix", "unmix", "eq11_matrix", "allocate", "inertia_matrix",
+    "QuadrotorState", "QuadLQR", "QuadPD", "QuadSMC", "OpenLoopThrust", "VecParam", "ANGLE_MAX", "LQR_Q", "LQR_R",
+    "LQR_R_THRUST", "mixer_matrix", "mix", "unmix", "eq11_matrix", "allocate", "inertia_matrix",
     "quat_to_euler_zyx", "euler_zyx_to_quat", "euler_rates", "rotation_zyx", "wrap_angle", "state_vector",
-    "hover_linearisation", "lqr_gain",
+    "hover_linearisation", "lqr_gain", "collective_range", "moment_authority",
 ]
 
-# ---- Table II ---------------------------------------------------------------------------------------
-MASS = 0.028                                       #: m [kg]
-INERTIA = (16.571710e-6, 16.655602e-6, 29.261652e-6)  #: I_x, I_y, I_z [kg m²] (diagonal form)
-INERTIA_PRODUCTS = (0.830806e-6, 0.718277e-6, 1.800197e-6)  #: identified I_xy, I_xz, I_yz [kg m²] (option)
-ARM_LENGTH = 0.065                                 #: l [m], adjacent-rotor spacing
-ARM = 0.046                                        #: a = l/√2 rounded as the paper does: eq 4's moment arm [m]
-KF = 1.61e-8                                       #: K_F [N s²]: f = K_F Ω²
-KAPPA = 0.006                                      #: κ [m]: τ_i = κ f_i
-T_ROT = 0.05                                       #: rotor time constant [s] (eq 6)
-OMEGA_MAX = 3050.0                                 #: [rad/s]
-OMEGA_MIN = 0.0                                    #: [rad/s]
-U1_RANGE = (0.07, 0.71)                            #: total-thrust clip [N]
-TORQUE_MAX = 1e-3                                  #: |U2..U4| clip [N m]
-ANGLE_MAX = 0.5                                    #: |φ_d|, |θ_d| clip [rad]
-GRAVITY = 9.81                                     #: [m/s²]
-HOVER_THRUST = MASS * GRAVITY / 4.0                #: m g / 4 = 0.06867 N per rotor
-THRUST_MAX = KF * OMEGA_MAX ** 2                   #: K_F Ω_max² = 0.14977 N per rotor
+# The vehicle's physical constants (Table II, the published K) live with the vehicle
+# (mjatt/vehicles/crazyflie/paper.py) and reach a law through the MultirotorModel it is built for.
 
-#: Published LQR gain, eq 22–24 verbatim (rows: rotors 1–4; columns: x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇).
-PUBLISHED_K = np.array([
-    [-0.0157, 0.0158, 0.0223, -0.0090, 0.0091, 0.0177, -0.0259, -0.0254, -0.0220, -0.0027, -0.0025, -0.0080],
-    [0.0157, 0.0155, 0.0223, 0.0089, 0.0086, 0.0177, -0.0230, 0.0249, 0.0224, -0.0017, 0.0024, 0.0077],
-    [0.0156, -0.0155, 0.0223, 0.0088, -0.0087, 0.0177, 0.0234, 0.0242, -0.0226, 0.0018, 0.0021, -0.0076],
-    [-0.0156, -0.0158, 0.0223, -0.0087, -0.0090, 0.0177, 0.0254, -0.0237, 0.0222, 0.0026, -0.0020, 0.0079],
-])
-PUBLISHED_K.setflags(write=False)
-#: closed-loop poles of PUBLISHED_K on :func:`hover_linearisation` (computed from paper 001's K, 2 decimals)
-PUBLISHED_POLES = (-10.37 + 7.92j, -10.37 - 7.92j, -9.78 + 8.68j, -9.78 - 8.68j, -3.25 + 2.84j, -3.25 - 2.84j,
-                   -2.21 + 2.24j, -2.21 - 2.24j, -2.21 + 2.24j, -2.21 - 2.24j, -1.26 + 1.26j, -1.26 - 1.26j)
-#: the weights that reproduce PUBLISHED_K (ours: found so that the Riccati solution gives K)
+ANGLE_MAX = 0.5                                    #: |φ_d|, |θ_d| clip [rad] (Table II; a law clip)
+#: the weights that reproduce paper 001's K (ours: found so that the Riccati solution gives K)
 LQR_Q = (1.0, 1.0, 2.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 0.0, 0.0, 0.0)
 LQR_R = 1000.0
+#: the actuator control LQR_R is stated for: the Crazyflie's hover thrust m g / 4 [N].  On any other
+#: vehicle the Riccati design keeps that weight on each actuator's control relative to its own scale
+#: (Bryson's rule: R_jj = LQR_R (LQR_R_THRUST / s_j)², s_j its hover control or, for an actuator that
+#: gives no thrust at hover, the moment m g ρ / 4 at the radius of gyration ρ per unit of its moment gain),
+#: so the same weights fly a 28 g and a 1.3 kg vehicle.
+LQR_R_THRUST = 0.06867
 
 
 # ---- parameters with more than three components -------------------------------------------------------
@@ -229,33 +207,29 @@ def _state_list(state: QuadrotorState) -> list[float]:
 
 # ---- mixer (eq 4) and its inverse (eq 11) ----------------------------------------------------------------
 
-def mixer_matrix(arm: float = ARM, kappa: float = KAPPA) -> np.ndarray:
+def mixer_matrix(arm: float, kappa: float) -> np.ndarray:
     """Eq 4: [U1 U2 U3 U4] = M f, a = l/√2."""
     a, k = arm, kappa
     return np.array([[1.0, 1.0, 1.0, 1.0], [-a, -a, a, a], [-a, a, a, -a], [-k, k, -k, k]])
 
 
-_M_DEFAULT = mixer_matrix()
-
-
-def mix(f, arm: float = ARM, kappa: float = KAPPA) -> np.ndarray:
+def mix(f, arm: float, kappa: float) -> np.ndarray:
     """U = M f (eq 4): total thrust [N] and roll, pitch, yaw torques [N m] of rotor thrusts f [N]."""
     return mixer_matrix(arm, kappa) @ np.asarray(f, float)
 
 
-def unmix(U, arm: float = ARM, kappa: float = KAPPA) -> np.ndarray:
+def unmix(U, arm: float, kappa: float) -> np.ndarray:
     """f = M⁻¹ U, no clipping (eq 11 times K_F)."""
     return np.linalg.solve(mixer_matrix(arm, kappa), np.asarray(U, float))
 
 
-def eq11_matrix(arm_length: float = ARM_LENGTH, kappa: float = KAPPA, kf: float = KF) -> np.ndarray:
+def eq11_matrix(arm_length: float, kappa: float, kf: float) -> np.ndarray:
     """Eq 11 as printed (Ω² = this @ U), with l the arm length; equals (K_F M)⁻¹ for a = l/√2."""
     c, d, e = 1.0 / (4 * kf), math.sqrt(2.0) / (4 * kf * arm_length), 1.0 / (4 * kappa * kf)
     return np.array([[c, -d, -d, -e], [c, -d, d, e], [c, d, d, -e], [c, d, -d, e]])
 
 
-def allocate(U, *, arm: float = ARM, kappa: float = KAPPA, kf: float = KF, omega_min: float = OMEGA_MIN,
-             omega_max: float = OMEGA_MAX, clip: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def allocate(U, *, arm: float, kappa: float, kf: float, omega_min: float, omega_max: float, clip: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eq 11 and its square root: U → Ω² → Ω clipped to [Ω_min, Ω_max] → f = K_F Ω².
 
     Returns (f [N] (4,), Ω [rad/s] (4,), flags (4,): −1 where Ω was raised to Ω_min (including
@@ -270,7 +244,7 @@ def allocate(U, *, arm: float = ARM, kappa: float = KAPPA, kf: float = KF, omega
     return kf * w2, np.sqrt(w2), flags
 
 
-def inertia_matrix(inertia=INERTIA, products=(0.0, 0.0, 0.0)) -> np.ndarray:
+def inertia_matrix(inertia, products=(0.0, 0.0, 0.0)) -> np.ndarray:
     """3×3 inertia from the diagonal (I_x, I_y, I_z) and products (I_xy, I_xz, I_yz) [kg m²]."""
     ix, iy, iz = inertia
     xy, xz, yz = products
@@ -279,35 +253,33 @@ def inertia_matrix(inertia=INERTIA, products=(0.0, 0.0, 0.0)) -> np.ndarray:
 
 # ---- linearisation and LQR --------------------------------------------------------------------------------
 
-def hover_linearisation(mass: float = MASS, inertia=INERTIA, arm: float = ARM, kappa: float = KAPPA,
-                        gravity: float = GRAVITY) -> tuple[np.ndarray, np.ndarray]:
-    """(A 12×12, B 12×4) of eq 1–4 about hover for x of eq 8 and u = f − m g/4 (eq 9).
+def hover_linearisation(mass: float, inertia, arm: float | None = None, kappa: float | None = None,
+                        gravity: float = 9.81, allocation=None) -> tuple[np.ndarray, np.ndarray]:
+    """(A 12×12, B 12×N) of eq 1–4 about hover for x of eq 8 and u = f − f_hover (eq 9).
 
-    ẍ = g θ, ÿ = −g φ, z̈ = ΣΔf/m, [φ̈ θ̈ ψ̈] = I⁻¹ [U2 U3 U4] (eq 4 mixer).  ``inertia``: the diagonal
-    (3,) or a full 3×3 tensor.  The rotor lag is not part of the design model (the paper's 12 states).
+    ẍ = g θ, ÿ = −g φ, z̈ = Σ B[0] Δu / m, [φ̈ θ̈ ψ̈] = I⁻¹ B[1:4] Δu with B the eq 4 mixer of ``arm`` and
+    ``kappa`` or, given, the model's 4×N ``allocation``.  ``inertia``: the diagonal (3,) or a full 3×3
+    tensor.  The rotor lag is not part of the design model (the paper's 12 states).
     """
     I = np.asarray(inertia, float)
     I = np.diag(I) if I.ndim == 1 else I
+    M = mixer_matrix(arm, kappa) if allocation is None else np.asarray(allocation, float)
     A = np.zeros((12, 12))
     A[0:3, 3:6] = np.eye(3)
     A[6:9, 9:12] = np.eye(3)
     A[3, 7] = gravity
     A[4, 6] = -gravity
-    B = np.zeros((12, 4))
-    M = mixer_matrix(arm, kappa)
-    B[5] = 1.0 / mass
+    B = np.zeros((12, M.shape[1]))
+    B[5] = M[0] / mass if allocation is not None else 1.0 / mass
     B[9:12] = np.linalg.solve(I, M[1:])
     return A, B
 
 
-def lqr_gain(Q, R, A: np.ndarray | None = None, B: np.ndarray | None = None) -> np.ndarray:
+def lqr_gain(Q, R, A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """K = R⁻¹ Bᵀ P with P from the continuous algebraic Riccati equation (MATLAB ``lqr``).
 
-    Q: (12,) diagonal or 12×12; R: scalar (R = r I₄), (4,) diagonal or 4×4.  A, B default to
-    :func:`hover_linearisation` with Table II values.
+    Q: (12,) diagonal or 12×12; R: scalar (R = r I), (N,) diagonal or N×N.
     """
-    if A is None or B is None:
-        A, B = hover_linearisation()
     Q = np.asarray(Q, float)
     Q = np.diag(Q) if Q.ndim == 1 else Q
     m = B.shape[1]
@@ -317,54 +289,149 @@ def lqr_gain(Q, R, A: np.ndarray | None = None, B: np.ndarray | None = None) -> 
     return np.linalg.solve(R, B.T @ P)
 
 
+# ---- what a model's actuators can give ---------------------------------------------------------------------
+
+def collective_range(allocation, ctrl_range) -> tuple[float, float]:
+    """The collective thrust [N] within the controls' ranges: Σ of each actuator's extremes along B[0]."""
+    b = np.asarray(allocation, float)[0]
+    ends = np.where(b[:, None] == 0, 0.0, b[:, None] * np.asarray(ctrl_range, float))
+    return float(ends.min(axis=1).sum()), float(ends.max(axis=1).sum())
+
+
+def moment_authority(allocation, ctrl_range, hover) -> float:
+    """The largest |moment| [N m] the controls can add about every body axis from ``hover``, along the
+    pseudo-inverse direction and within their ranges (the smallest of the three axes): the model's own
+    counterpart of Table II's torque clip."""
+    B = np.asarray(allocation, float)
+    lo, hi = np.asarray(ctrl_range, float).T
+    P = np.linalg.pinv(B)
+    out = np.inf
+    for axis in (1, 2, 3):
+        d = P[:, axis]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room = np.where(d > 0, (hi - hover) / d, np.where(d < 0, (lo - hover) / d, np.inf))
+        out = min(out, float(np.min(room)))
+    return out
+
+
 # ---- the laws -----------------------------------------------------------------------------------------------
 
+_FROM_MODEL = "; default: from the model (paper 001's Table II on its vehicle)"
 _VEHICLE = {
-    "mass": Param("float", MASS, "nominal mass m used by the law [kg] (Table II)", low=0.0, strict_low=True),
-    "inertia": Param("vec3", INERTIA, "nominal I_x, I_y, I_z used by the law [kg m²] (Table II)", low=0.0,
+    "mass": Param("float", None, "nominal mass m used by the law [kg]" + _FROM_MODEL, low=0.0, strict_low=True),
+    "inertia": Param("vec3", None, "nominal I_x, I_y, I_z used by the law [kg m²]" + _FROM_MODEL, low=0.0,
                      strict_low=True),
-    "arm": Param("float", ARM, "moment arm a = l/√2 of eq 4 [m]", low=0.0, strict_low=True),
-    "kappa": Param("float", KAPPA, "thrust-to-yaw-torque factor κ [m] (eq 5)", low=0.0, strict_low=True),
-    "kf": Param("float", KF, "thrust factor K_F [N s²] (eq 5)", low=0.0, strict_low=True),
-    "omega_min": Param("float", OMEGA_MIN, "minimum rotor speed Ω_min [rad/s]", low=0.0),
-    "omega_max": Param("float", OMEGA_MAX, "maximum rotor speed Ω_max [rad/s]", low=0.0, strict_low=True),
-    "gravity": Param("float", GRAVITY, "g [m/s²]", low=0.0),
+    "inertia_products": Param("vec3", None, "I_xy, I_xz, I_yz of the law's inertia [kg m²]; default: from the model "
+                              "(0 on paper 001's vehicle; the identified tensor has (0.830806, 0.718277, 1.800197)e-6)"),
+    "arm": Param("float", None, "moment arm a = l/√2 of eq 4 [m]; given (with kappa), the law mixes with eq 4 "
+                 "whatever the model's layout" + _FROM_MODEL, low=0.0, strict_low=True),
+    "kappa": Param("float", None, "thrust-to-yaw-torque factor κ [m] (eq 5)" + _FROM_MODEL, low=0.0, strict_low=True),
+    "kf": Param("float", None, "thrust factor K_F [N s²] (eq 5): with omega_min/max the rotor range K_F Ω²"
+                + _FROM_MODEL + "; elsewhere the range is the actuators' ctrlrange", low=0.0, strict_low=True),
+    "omega_min": Param("float", None, "minimum rotor speed Ω_min [rad/s]" + _FROM_MODEL, low=0.0),
+    "omega_max": Param("float", None, "maximum rotor speed Ω_max [rad/s]" + _FROM_MODEL, low=0.0, strict_low=True),
+    "gravity": Param("float", None, "g [m/s²]" + _FROM_MODEL, low=0.0),
     "limits": Param("bool", True, "apply the law's Table II clips (each reported in telemetry)"),
 }
 _CASCADE_LIMITS = {
-    "u1_range": Param("vec2", U1_RANGE, "clip of U1 [N] (Table II)", low=0.0),
-    "torque_max": Param("float", TORQUE_MAX, "clip of |U2|, |U3|, |U4| [N m] (Table II)", low=0.0, strict_low=True),
+    "u1_range": Param("vec2", None, "clip of U1 [N]; default: Table II on paper 001's vehicle, else the collective "
+                      "thrust the actuators can give", low=0.0),
+    "torque_max": Param("float", None, "clip of |U2|, |U3|, |U4| [N m]; default: Table II on paper 001's vehicle, "
+                        "else the smallest moment the actuators can add about any axis at hover", low=0.0,
+                        strict_low=True),
     "angle_max": Param("float", ANGLE_MAX, "clip of |φ_d|, |θ_d| [rad] (Table II)", low=0.0, strict_low=True),
     "desired_derivatives": Param("str", "difference", "rates (and for SMC accelerations) of φ_d, θ_d: backward "
                                  "differences ('difference') or zero ('none')", choices=("difference", "none")),
     "feedforward": Param("bool", False, "add the reference acceleration to the position PD (eq 10 has none)"),
 }
+_EQ4_KEYS = ("arm", "kappa", "kf", "omega_min", "omega_max")
 
 
 class _QuadLaw(DeclaredParams):
-    VEHICLE = "crazyflie"
-    """Shared: parameters, reference, Euler angles/rates, the eq 11 allocation with its clips."""
+    """Shared: parameters (explicit, else the vehicle's), reference, the allocation with its clips.
 
+    ``vehicle``: the :class:`~mjatt.multirotor.MultirotorModel` the law flies (the runner passes the
+    nominal compiled model).  On paper 001's vehicle (``vehicle.published``) every unset parameter takes
+    the paper's printed value and the allocation is eq 11 (Ω² clipped to [Ω_min², Ω_max²]) — the paper's
+    arithmetic.  On any other model they come from the model and the allocation is the bounded
+    pseudo-inverse of its 4×N map: f = clip(B⁺ U, ctrlrange) (``sat_rotor`` flags the clipped actuators).
+    """
+
+    VEHICLE = "crazyflie"
     SAMPLED = False
     TELEMETRY: dict[str, int] = {}
 
-    def __init__(self, reference=None, **params):
+    def __init__(self, reference=None, vehicle: MultirotorModel | None = None, **params):
         self._init_params(params)
         self.reference = reference if reference is not None else Hover()
-        self._M = mixer_matrix(self.arm, self.kappa)
+        self.vehicle = vehicle
+        self.notes: list[str] = []
+        self._resolve_vehicle(vehicle)
         self._check()
         self.telemetry: dict[str, np.ndarray] = {}
         self.reset()
 
+    def _resolve_vehicle(self, vehicle) -> None:
+        """Every unset vehicle parameter from ``vehicle``; the allocation path (eq 4/11 or the model's B)."""
+        published = vehicle.published["constants"] if vehicle is not None and vehicle.published else {}
+        for k, v in published.items():
+            if k in self.PARAMS and getattr(self, k) is None:
+                setattr(self, k, self.PARAMS[k].coerce(k, list(v) if isinstance(v, tuple) else v))
+        if vehicle is not None and not published:
+            I = np.asarray(vehicle.inertia, float)
+            for k, v in (("mass", vehicle.mass), ("gravity", vehicle.gravity),
+                         ("inertia", np.diag(I).tolist()), ("inertia_products", [I[0, 1], I[0, 2], I[1, 2]])):
+                if k in self.PARAMS and getattr(self, k) is None:
+                    setattr(self, k, self.PARAMS[k].coerce(k, v))
+        if "inertia_products" in self.PARAMS and self.inertia_products is None:
+            self.inertia_products = np.zeros(3)
+        missing = [k for k in ("mass", "inertia", "gravity") if getattr(self, k) is None]
+        self.eq4 = self.arm is not None and self.kappa is not None
+        if self.eq4:
+            missing += [k for k in _EQ4_KEYS if getattr(self, k) is None]
+        elif vehicle is None:
+            missing += ["arm", "kappa"]
+        if missing:
+            raise ParamError(f"{type(self).__name__} needs the vehicle it flies (vehicle=, the runner passes the "
+                             f"model's) or explicit {', '.join(missing)}")
+        products = getattr(self, "inertia_products", None)
+        self.full_inertia = products is not None and bool(np.any(products))
+        self.inertia_tensor = inertia_matrix(self.inertia, products if products is not None else (0.0, 0.0, 0.0))
+        if self.eq4:
+            self._M = mixer_matrix(self.arm, self.kappa)
+            self.n = 4
+            lo, hi = self.kf * self.omega_min ** 2, self.kf * self.omega_max ** 2
+            self.f_range = np.array([[lo, hi]] * 4)
+        else:
+            self._M = np.asarray(vehicle.allocation, float)
+            self.n = self._M.shape[1]
+            self.f_range = np.asarray(vehicle.ctrl_range, float).copy()
+            if self.kf is not None and self.omega_max is not None:
+                self.f_range[:] = [self.kf * (self.omega_min or 0.0) ** 2, self.kf * self.omega_max ** 2]
+            self._Mpinv = np.linalg.pinv(self._M)
+        self.f_hover = np.linalg.pinv(self._M) @ np.array([self.mass * self.gravity, 0.0, 0.0, 0.0])
+        if not published and vehicle is not None:
+            self.notes.append(f"{type(self).__name__}: mass {self.mass:.6g} kg, inertia and the {self.n}-actuator "
+                              "allocation from the model (paper 001's constants are for its own vehicle only)")
+
     def _check(self) -> None:
-        if self.omega_min > self.omega_max:
+        if self.eq4 and self.omega_min > self.omega_max:
             raise ParamError(f"omega_min = {self.omega_min:g} exceeds omega_max = {self.omega_max:g}")
 
     def reset(self) -> None:
         self.telemetry = {}
 
     def _allocate(self, U: np.ndarray):
-        """:func:`allocate` with the inverse mixer precomputed (same arithmetic, per-call fast path)."""
+        """U → actuator controls: eq 11 on the eq 4 mixer (:func:`allocate` with the inverse mixer
+        precomputed: same arithmetic, per-call fast path), else the bounded pseudo-inverse of the model's B.
+        Returns (f, Ω or None, flags)."""
+        if not self.eq4:
+            f = self._Mpinv @ U
+            if not self.limits:
+                return f, None, np.zeros(self.n)
+            lo, hi = self.f_range[:, 0], self.f_range[:, 1]
+            flags = np.where(f < lo, -1.0, np.where(f > hi, 1.0, 0.0))
+            return np.minimum(np.maximum(f, lo), hi), None, flags
         if self._Minv is None:
             self._Minv = np.linalg.inv(self._M)
         w2 = (self._Minv @ U) / self.kf
@@ -376,6 +443,10 @@ class _QuadLaw(DeclaredParams):
         return self.kf * w2, np.sqrt(w2), flags
 
     _Minv = None
+
+    def _inertia_times(self, a: np.ndarray) -> np.ndarray:
+        """I a: the diagonal product of the paper (bit for bit) unless the inertia has products."""
+        return self.inertia_tensor @ a if self.full_inertia else self.inertia * a
 
 
 def _flags(x, lo, hi) -> np.ndarray:
@@ -390,6 +461,16 @@ class _Cascade(_QuadLaw):
 
     TELEMETRY = {"euler": 3, "euler_des": 3, "accel_des": 3, "u_demand": 4, "u_cmd": 4, "u_alloc": 4,
                  "rotor_speed": 4, "sat_angle": 2, "sat_u1": 1, "sat_torque": 3, "sat_rotor": 4}
+
+    def _resolve_vehicle(self, vehicle) -> None:
+        super()._resolve_vehicle(vehicle)
+        if self.u1_range is None:
+            self.u1_range = np.array(collective_range(self._M, self.f_range))
+        if self.torque_max is None:
+            self.torque_max = moment_authority(self._M, self.f_range, self.f_hover)
+        if not self.eq4:  # the model's N actuators; no rotor speeds without K_F
+            self.TELEMETRY = {k: (self.n if k == "sat_rotor" else w) for k, w in type(self).TELEMETRY.items()
+                              if k != "rotor_speed"}
 
     def _check(self) -> None:
         super()._check()
@@ -458,6 +539,8 @@ class _Cascade(_QuadLaw):
         self.telemetry = {"euler": eul, "euler_des": eul_d, "accel_des": a, "u_demand": U, "u_cmd": U_cmd,
                           "u_alloc": self._M @ f, "rotor_speed": omega, "sat_angle": sat_angle,
                           "sat_u1": sat_u1, "sat_torque": sat_tq, "sat_rotor": sat_rotor}
+        if omega is None:
+            del self.telemetry["rotor_speed"]
         self._extra_telemetry()
         return f
 
@@ -493,7 +576,7 @@ class QuadPD(_Cascade):
         return F[2] / (math.cos(eul[0]) * math.cos(eul[1])) if self.tilt_compensation else F[2]
 
     def _torques(self, e, e_dot, acc_d, eul_rate) -> np.ndarray:
-        return self.inertia * (self.kp_att * e + self.kd_att * e_dot)
+        return self._inertia_times(self.kp_att * e + self.kd_att * e_dot)
 
 
 class QuadSMC(_Cascade):
@@ -535,8 +618,11 @@ class QuadSMC(_Cascade):
         self._s[1:] = s
         ix, iy, iz = self.inertia
         dphi, dth, dpsi = eul_rate
-        gyro = np.array([(iy - iz) * dth * dpsi, (iz - ix) * dphi * dpsi, (ix - iy) * dphi * dth])
-        return self.inertia * (acc_d + self.lam_att * e_dot + self.k_att * s / (np.abs(s) + self.eps_att)) - gyro
+        if self.full_inertia:  # eq 2 with the full tensor: U = I ω̇ + ω × I ω (the printed terms for diagonal I)
+            gyro = -np.cross(eul_rate, self.inertia_tensor @ eul_rate)
+        else:
+            gyro = np.array([(iy - iz) * dth * dpsi, (iz - ix) * dphi * dpsi, (ix - iy) * dphi * dth])
+        return self._inertia_times(acc_d + self.lam_att * e_dot + self.k_att * s / (np.abs(s) + self.eps_att)) - gyro
 
     def _extra_telemetry(self) -> None:
         self.telemetry["sliding"] = self._s.copy()
@@ -547,29 +633,56 @@ _NO_SAT.setflags(write=False)
 
 
 class QuadLQR(_QuadLaw):
-    """Full-state LQR, eq 7–9: f = m g/4 − K (x − x_ref); K published (eq 22–24) or from the CARE."""
+    """Full-state LQR, eq 7–9: f = f_hover − K (x − x_ref); K published (eq 22–24, on paper 001's vehicle only)
+    or from the CARE on the model's hover linearisation."""
 
     TELEMETRY = {"euler": 3, "state_error": 12, "u_demand": 4, "u_alloc": 4, "sat_rotor": 4}
     PARAMS = {
-        "gain": Param("str", "published", "K: the paper's eq 22–24 ('published') or solved from q_diag, r "
-                      "('riccati')", choices=("published", "riccati")),
+        "gain": Param("str", None, "K: the paper's eq 22–24 ('published', paper 001's vehicle only) or solved "
+                      "from q_diag, r ('riccati'); default: published on the paper's vehicle, riccati elsewhere",
+                      choices=("published", "riccati")),
         "q_diag": VecParam("vec", LQR_Q, "diagonal of Q for x = [x y z ẋ ẏ ż φ θ ψ φ̇ θ̇ ψ̇] ('riccati')",
                            low=0.0, size=12),
-        "r": Param("float", LQR_R, "R = r I₄ [1/N²] ('riccati')", low=0.0, strict_low=True),
-        "inertia_products": Param("vec3", (0.0, 0.0, 0.0), "I_xy, I_xz, I_yz of the design model [kg m²] "
-                                  "('riccati'; the identified tensor has (0.830806, 0.718277, 1.800197)e-6)"),
+        "r": Param("float", None, "R = r I [1/N²] ('riccati'); default: 1000 on paper 001's vehicle, else the same "
+                   "weight per actuator relative to its scale (LQR_R_THRUST)", low=0.0, strict_low=True),
         **_VEHICLE,
     }
 
-    def __init__(self, reference=None, **params):
-        super().__init__(reference, **params)
+    def __init__(self, reference=None, vehicle: MultirotorModel | None = None, **params):
+        super().__init__(reference, vehicle, **params)
+        published = vehicle.published if vehicle is not None else None
+        if self.gain == "published" and not published:
+            raise ParamError("gain = 'published' is paper 001's K for its Crazyflie; this model is another vehicle: "
+                             "use gain = 'riccati' (the default here)")
+        if self.gain is None:
+            self.gain = "published" if published and self.eq4 else "riccati"
         if self.gain == "published":
-            self.K = PUBLISHED_K.copy()
+            self.K = np.array(published["K"])
         else:
-            A, B = hover_linearisation(self.mass, inertia_matrix(self.inertia, self.inertia_products), self.arm,
-                                       self.kappa, self.gravity)
-            self.K = lqr_gain(self.q_diag, self.r, A, B)
-        self.hover_thrust = self.mass * self.gravity / 4.0
+            A, B = hover_linearisation(self.mass, self.inertia_tensor, self.arm, self.kappa, self.gravity,
+                                       None if self.eq4 else self._M)
+            self.K = lqr_gain(self.q_diag, self._weights(published), A, B)
+            if not published:
+                self.notes.append(f"QuadLQR: gain designed from the model (Riccati on its hover linearisation, "
+                                  f"Q = diag{tuple(self.q_diag.tolist())}, R = diag of {np.round(self._weights(None), 6).tolist()})")
+        if self.eq4:
+            self.hover_thrust = self.mass * self.gravity / 4.0
+            self.f_lo, self.f_hi = self.kf * self.omega_min ** 2, self.kf * self.omega_max ** 2
+        else:
+            self.hover_thrust = self.f_hover
+            self.f_lo, self.f_hi = self.f_range[:, 0], self.f_range[:, 1]
+            self.TELEMETRY = {**type(self).TELEMETRY, "u_demand": self.n, "sat_rotor": self.n}
+
+    def _weights(self, published):
+        """R: r I (r = LQR_R on the paper's vehicle); elsewhere Bryson's rule on each actuator's scale."""
+        if self.r is not None or published:
+            return self.r if self.r is not None else LQR_R
+        # an actuator that gives no thrust at hover (a moment motor) is scaled by the moment of a quarter of
+        # the weight at the radius of gyration ρ = sqrt(mean I / m), per unit of its moment gain
+        rho = math.sqrt(float(np.mean(self.inertia)) / self.mass)
+        moment = 0.25 * self.mass * self.gravity * rho / np.maximum(np.abs(self._M[1:]).max(axis=0), 1e-300)
+        scale = np.where(np.abs(self.f_hover) > 1e-9 * np.abs(self.f_hover).max(), np.abs(self.f_hover), moment)
+        return LQR_R * (LQR_R_THRUST / scale) ** 2
 
     def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
         ref = self.reference(t)
@@ -581,14 +694,18 @@ class QuadLQR(_QuadLaw):
                       wrap_angle(x[8] - ref.yaw), x[9], x[10], x[11] - ref.yaw_rate])
         f = self.hover_thrust - self.K @ e                                       # eq 9
         f_demand = f
-        sat = _NO_SAT
+        sat = _NO_SAT if self.eq4 else np.zeros(self.n)
         if self.limits:
-            lo, hi = self.kf * self.omega_min ** 2, self.kf * self.omega_max ** 2
-            fl = f.tolist()
-            # inside the limits (the usual case) clipping returns f itself and flags nothing; a NaN that
-            # min/max skip stays NaN through the clip and flags 0 either way
-            if not (lo <= min(fl) and max(fl) <= hi):
-                sat = _flags(f, lo, hi)
+            lo, hi = self.f_lo, self.f_hi
+            if self.eq4:
+                fl = f.tolist()
+                # inside the limits (the usual case) clipping returns f itself and flags nothing; a NaN that
+                # min/max skip stays NaN through the clip and flags 0 either way
+                if not (lo <= min(fl) and max(fl) <= hi):
+                    sat = _flags(f, lo, hi)
+                    f = np.minimum(np.maximum(f, lo), hi)
+            elif np.any(f < lo) or np.any(f > hi):
+                sat = np.where(f < lo, -1.0, np.where(f > hi, 1.0, 0.0))
                 f = np.minimum(np.maximum(f, lo), hi)
         self.telemetry = {"euler": x[6:9], "state_error": e, "u_demand": f_demand,
                           "u_alloc": self._M @ f, "sat_rotor": sat}
@@ -605,15 +722,23 @@ class OpenLoopThrust(DeclaredParams):
     SAMPLED = False
     TELEMETRY: dict[str, int] = {}
     PARAMS = {
-        "bias": VecParam("vec", HOVER_THRUST, "constant thrust per rotor [N] (default m g/4)", size=4),
+        "bias": VecParam("vec", None, "constant thrust per rotor [N]; default: the vehicle's hover controls "
+                         "(m g/4 on paper 001's vehicle)", size=4),
         "amplitude": VecParam("vec", (5e-4, -4e-4, 3e-4, 2e-4), "sinusoid amplitude per rotor [N]", size=4),
         "frequency": VecParam("vec", (1.0, 1.7, 2.3, 3.1), "sinusoid frequency per rotor [Hz]", low=0.0, size=4),
         "phase": VecParam("vec", (0.0, 0.5, 1.0, 1.5), "sinusoid phase per rotor [rad]", size=4),
     }
 
-    def __init__(self, reference=None, **params):
+    def __init__(self, reference=None, vehicle: MultirotorModel | None = None, **params):
         self._init_params(params)
         self.reference = reference  # unused: open loop
+        if self.bias is None:
+            if vehicle is None:
+                raise ParamError("OpenLoopThrust needs the vehicle it flies (vehicle=) or an explicit bias")
+            c = vehicle.published["constants"] if vehicle.published else None
+            hover = (np.full(4, c["mass"] * c["gravity"] / 4.0) if c else
+                     np.linalg.pinv(vehicle.allocation) @ np.array([vehicle.mass * vehicle.gravity, 0.0, 0.0, 0.0]))
+            self.bias = self.PARAMS["bias"].coerce("bias", hover.tolist())
         self.telemetry: dict[str, np.ndarray] = {}
 
     def reset(self) -> None:

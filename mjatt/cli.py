@@ -110,6 +110,9 @@ def _parser() -> argparse.ArgumentParser:
     cc.add_argument("--perturb", action="append", default=[], metavar="KEY=VALUE",
                     help="a scenario override applied to the MuJoCo side only (a deliberate modelling error the "
                          "cross-check must catch), e.g. plant.aero_offsets=[0,0,0,0,1.92e-3,0]; repeatable")
+    cc.add_argument("--set", action="append", default=[], dest="overrides", metavar="KEY=VALUE",
+                    help="a scenario override of every case on both sides, e.g. model=my_quad.xml (a vehicle whose "
+                         "cross-check accepts it); repeatable")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -264,12 +267,14 @@ def _cmd_run(args) -> int:
                                     "status": result.status, "message": result.message,
                                     "recording": str(out), "metrics": result.metrics,
                                     "sim_time": float(result.times[-1]), "wall_time": result.wall_time,
-                                    **fields}), indent=2))
+                                    "notes": result.extra.get("notes", []), **fields}), indent=2))
     else:
         print(f"scenario {scenario.name}: {scenario.description}" if scenario.description else f"scenario {scenario.name}")
         print(f"  from {scenario.source}\n  model {model_label}")
         if env_note:
             print(f"  {env_note}")
+        for note in result.extra.get("notes", []):  # what the vehicle and the law took from the model
+            print(f"  note: {note}")
         print(f"{result.status}: {result.times[-1]:g} s simulated in {result.wall_time:.2f} s wall")
         if result.metrics:
             print(_metrics_table(result.metrics, scenario.vehicle))
@@ -562,7 +567,14 @@ def _cmd_crosscheck(args) -> int:
         raise BadInput(f"crosscheck: vehicle {vehicle.name!r} has no analytic model; allowed: {', '.join(checkable)}")
     check = vehicle.get("crosscheck")
     with Heartbeat(f"crosscheck {vehicle.name}", enabled=True if sys.stderr.isatty() else None):  # no bar of its own
-        result = check(perturb=list(args.perturb)) if args.perturb else check()
+        kw = {"perturb": list(args.perturb)} if args.perturb else {}
+        if args.overrides:
+            import inspect as _inspect
+
+            if "overrides" not in _inspect.signature(check).parameters:
+                raise BadInput(f"crosscheck {vehicle.name}: --set is not supported by this vehicle's cross-check")
+            kw["overrides"] = list(args.overrides)
+        result = check(**kw)
     print(json.dumps(_jsonable(result), indent=2) if args.json else vehicle.get("crosscheck_format")(result))
     return 0 if result.get("passed", True) else 1
 

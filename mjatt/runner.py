@@ -154,7 +154,8 @@ def prepare_plant(scenario: Scenario, model: mujoco.MjModel | None = None):
     """
     m = copy.copy(model) if model is not None else load_model(scenario.model)
     try:
-        adapter = vehicles.adapter(scenario.vehicle)(m)
+        cls = vehicles.adapter(scenario.vehicle)
+        adapter = cls(m, parts=scenario.parts) if scenario.parts else cls(m)
     except ModelError as e:
         raise ModelError(f"{scenario.source}: model = {scenario.model!r}: {e}") from None
     adapter.set_saturation(scenario.saturation)
@@ -191,7 +192,7 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     """
     m, adapter = prepare_plant(scenario, model)
     steps = control_steps(scenario, m)
-    ctrl = controller if controller is not None else scenario.make_controller()
+    ctrl = controller if controller is not None else scenario.make_controller(getattr(adapter, "law_model", None))
     d = mujoco.MjData(m)
     vehicle = VehicleRun(scenario, adapter, ctrl, d)
     recorder = None
@@ -205,19 +206,30 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         status, message, done, wall = run_loop(m, d, [vehicle], scenario, steps, recorder, progress)
         with interrupts.deferred():  # the metrics and the close belong together
             result = vehicle.result(done, status, message, wall)
+            result.extra["notes"] = notes = notes_of(adapter, ctrl)
             if recorder is not None:
                 recorder.close(result.metrics, {"status": status, "message": message,
-                                                "end_time": float(result.times[-1]) if done else 0.0})
+                                                "end_time": float(result.times[-1]) if done else 0.0,
+                                                **({"notes": "\n".join(notes)} if notes else {})})
                 result.recording = Path(out)
     return result
+
+
+def notes_of(*parts) -> list[str]:
+    """What the adapter and the law say about the run before it starts (e.g. parameters taken from the model,
+    a CoM off the body origin): their ``notes`` lists, in that order."""
+    return [n for p in parts for n in getattr(p, "notes", ())]
 
 
 def control_steps(scenario: Scenario, m: mujoco.MjModel) -> int:
     """Physics steps per control period; the period must be a whole number of model timesteps."""
     steps = scenario.control_period / m.opt.timestep
     if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+        rate = 1.0 / m.opt.timestep
+        can = ", ".join(f"{rate / k:g}" for k in (1, 2, 4, 5, 10))
         raise ScenarioError(f"{scenario.source}: control_rate = {scenario.control_rate:g} is not allowed: the "
-                            f"control period must be a whole number of model timesteps ({m.opt.timestep:g} s)")
+                            f"control period must be a whole number of model timesteps ({m.opt.timestep:g} s); "
+                            f"rates that can: {rate:g} Hz divided by a whole number ({can}, ... Hz)")
     return int(round(steps))
 
 
@@ -250,6 +262,7 @@ class VehicleRun:
         self.telemetry: dict[str, np.ndarray] = {}
         self.derived = {k: np.zeros((rows, w)) if w > 1 else np.zeros(rows) for k, w in adapter.DERIVED.items()}
         self.max_rate = scenario.limits["max_rate"]
+        self._k = 0
         self.saturate = scenario.saturation
         self._state = None
         self._derived_upto = 0  # rows [0, this) hold their derived signals
@@ -262,6 +275,10 @@ class VehicleRun:
         self.unrecorded = ({"disturbance"} if not self.has_dist else set()) | ({self.demand_name}
                                                                               if not self.saturate else set())
         adapter.bind(data, self.sig)
+        # the vehicle's own envelope (the [limits] keys its descriptor declares): a callable (data, k) -> ''
+        # or why the vehicle left it, checked after each control period like the body rate
+        envelope = getattr(adapter, "envelope", None)
+        self.envelope = envelope(scenario.limits, self.refs) if envelope is not None else None
 
     def recording_spec(self):
         """(adapter, signal widths, reference path) for :class:`mjatt.recording.Recorder`."""
@@ -280,6 +297,7 @@ class VehicleRun:
     def sample(self, data, k: int, t: float) -> None:
         """Sample k: the adapter logs its signals and hands back the state; the law's command."""
         state = self._state = self.adapter.read(data, t, self.sig, k)
+        self._k = k
         u = self.ctrl.compute(t, state)
         self.demand[k] = u
         if self.saturate:
@@ -313,7 +331,7 @@ class VehicleRun:
         wx, wy, wz = self.omega.tolist()
         lim = self.max_rate
         if abs(wx) <= lim and abs(wy) <= lim and abs(wz) <= lim:
-            return ""
+            return self.envelope(data, self._k) if self.envelope is not None else ""
         qv = self.omega
         return ("non-finite state" if not np.all(np.isfinite(qv)) else
                 f"body rate {np.abs(qv).max():.3g} rad/s exceeds limits.max_rate = {lim:g}")

@@ -21,7 +21,8 @@ A scenario file (see ``mjatt/scenarios/satellite-pd.toml`` for a commented examp
     [controller] name = "pd", then the law's own parameters (``mjatt list`` shows them)
     [[disturbances]] type = "constant" | "noise", ... (mjatt.disturbances)
     [metrics]   settling_band, settling_mode, settling_signal, reach_tol
-    [limits]    max_rate (rad/s): stop the run as diverged beyond it
+    [limits]    max_rate (rad/s): stop the run as diverged beyond it; plus the vehicle's envelope keys
+                (its descriptor's ``limits``; multirotor: max_position_error, floor, max_tilt)
     [recording] chunk (samples per chunk), every (record every k-th sample; default 1, all)
 
 Every mistake raises :class:`ScenarioError` with one line naming the file, the key, the value and
@@ -119,6 +120,8 @@ class Scenario:
     recording: dict[str, Any]
     source: str = "<dict>"
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: the explicit name map of the vehicle's parts (``[parts]``, the descriptor's ``parts`` schema)
+    parts: dict[str, Any] = field(default_factory=dict)
 
     @property
     def control_period(self) -> float:
@@ -142,8 +145,12 @@ class Scenario:
         cls = vehicles.get(self.vehicle).get("references")[self.reference["type"]][0]
         return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in self.reference.items() if k != "type"})
 
-    def make_controller(self):
+    def make_controller(self, vehicle=None):
+        """The scenario's law; ``vehicle``: the description of the model it flies (an adapter's
+        ``law_model``), for laws that take their physical parameters from the model."""
         params = {k: v for k, v in self.controller.items() if k != "name"}
+        if vehicle is not None:
+            params["vehicle"] = vehicle
         return controllers.make(self.controller["name"], reference=self.make_reference(),
                                 sample_time=self.control_period, **params)
 
@@ -331,7 +338,7 @@ def _table(data: dict, name: str, schema: dict, source: str) -> dict:
 def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     """Validate a scenario table (as parsed from TOML) and fill in defaults."""
     data = copy.deepcopy(data)
-    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference", "initial", "plant"}
+    allowed = set(TOP) | set(TABLES) | {"controller", "disturbances", "reference", "initial", "plant", "parts"}
     for k in data:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key {k!r}{suggest(k, allowed)}; "
@@ -356,8 +363,11 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
         raise ScenarioError(f"{source}: {e}") from None
     top["vehicle"] = vehicle.name  # one name everywhere (an alias resolves here)
     _move_keys(data, vehicle.get("moved_keys"))
-    tables = {name: _table(data, name, schema, source) for name, schema in TABLES.items()}
+    tables = {name: _table(data, name, schema, source) for name, schema in TABLES.items() if name != "limits"}
+    # [limits]: the shared keys plus the vehicle's own envelope (its descriptor's ``limits``)
+    tables["limits"] = _table(data, "limits", {**TABLES["limits"], **vehicle.get("limits")}, source)
     tables["plant"] = _table(data, "plant", vehicle.get("plant"), source)
+    parts = _table(data, "parts", vehicle.get("parts"), source)  # the explicit name map, if any
     tables["initial"] = _table(data, "initial", vehicle.adapter_cls.INITIAL, source)
     if top["model"] is None:
         top["model"] = vehicle.model
@@ -378,7 +388,10 @@ def scenario_from_dict(data: dict, source: str = "<dict>") -> Scenario:
     raw["reference"] = ref
     raw["controller"] = ctrl
     raw["disturbances"] = dists
-    return Scenario(**top, **tables, reference=ref, controller=ctrl, disturbances=dists, source=source, raw=raw)
+    if parts:
+        raw["parts"] = parts
+    return Scenario(**top, **tables, reference=ref, controller=ctrl, disturbances=dists, source=source, raw=raw,
+                    parts=parts)
 
 
 def _plain_name(name: str) -> bool:
@@ -454,6 +467,8 @@ def _controller(table: Any, source: str, vehicle) -> dict:
                                 f"controller {name!r}; allowed: {', '.join(sorted(cls.PARAMS)) or 'none'}")
     out = {"name": name}
     for k, spec in cls.PARAMS.items():
+        if k not in params and spec.default is None:
+            continue  # no default: absent means "from the model" (the law reads it from its vehicle)
         try:
             v = spec.coerce(f"controller.{k}", params.get(k, spec.default))
         except ParamError as e:

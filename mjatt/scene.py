@@ -207,7 +207,8 @@ def simulate_scene(scene: Scene, out=None, progress: bool | None = None) -> Scen
         members.append((sc, adapter))
     steps = control_steps(members[0][0], model)
     d = mujoco.MjData(model)
-    runs = [VehicleRun(sc, adapter, sc.make_controller(), d) for sc, adapter in members]
+    runs = [VehicleRun(sc, adapter, sc.make_controller(getattr(adapter, "law_model", None)), d)
+            for sc, adapter in members]
     recorder = None
     if out is not None:
         from mjatt.recording import Recorder

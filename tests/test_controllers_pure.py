@@ -39,7 +39,8 @@ def test_every_law_follows_the_protocol():
     for name, (cls, doc) in REGISTRY.items():
         vehicle = vehicles.get(controllers.vehicle_of(name))
         state = vehicle.get("sample_state")()
-        c = controllers.make(name, sample_time=0.01)
+        built_for = {"vehicle": vehicle.get("law_model")()} if vehicle.law_model else {}
+        c = controllers.make(name, sample_time=0.01, **built_for)
         c.reset()
         try:
             u = c.compute(0.0, state)

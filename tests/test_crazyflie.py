@@ -11,11 +11,46 @@ import pytest
 
 import mjatt.rotations as rot
 from mjatt.controllers.base import ParamError
-from mjatt.controllers.quadrotor import (ARM, ARM_LENGTH, GRAVITY, HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, KAPPA, KF,
-                                   LQR_Q, LQR_R, MASS, OMEGA_MAX, PUBLISHED_K, PUBLISHED_POLES, T_ROT, THRUST_MAX,
-                                   OpenLoopThrust, QuadLQR, QuadPD, QuadrotorState, QuadSMC, allocate,
-                                   eq11_matrix, euler_rates, euler_zyx_to_quat, hover_linearisation, inertia_matrix,
-                                   lqr_gain, mix, mixer_matrix, quat_to_euler_zyx, rotation_zyx, unmix)
+from mjatt.controllers import quadrotor as _q
+from mjatt.controllers.quadrotor import (LQR_Q, LQR_R, QuadrotorState, euler_rates, euler_zyx_to_quat, inertia_matrix,
+                                   lqr_gain, quat_to_euler_zyx, rotation_zyx)
+from mjatt.vehicles.crazyflie.paper import (ARM, ARM_LENGTH, GRAVITY, HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, KAPPA, KF,
+                                            MASS, OMEGA_MAX, OMEGA_MIN, PUBLISHED_K, PUBLISHED_POLES, T_ROT, THRUST_MAX,
+                                            paper_vehicle)
+
+# the laws and helpers on paper 001's vehicle (what the runner hands them for the shipped model)
+PAPER = paper_vehicle()
+
+
+def mixer_matrix(arm=ARM, kappa=KAPPA):
+    return _q.mixer_matrix(arm, kappa)
+
+
+def mix(f):
+    return _q.mix(f, ARM, KAPPA)
+
+
+def unmix(U):
+    return _q.unmix(U, ARM, KAPPA)
+
+
+def eq11_matrix():
+    return _q.eq11_matrix(ARM_LENGTH, KAPPA, KF)
+
+
+def allocate(U):
+    return _q.allocate(U, arm=ARM, kappa=KAPPA, kf=KF, omega_min=OMEGA_MIN, omega_max=OMEGA_MAX)
+
+
+def hover_linearisation(inertia=INERTIA):
+    return _q.hover_linearisation(MASS, inertia, ARM, KAPPA, GRAVITY)
+
+
+def _law(cls):
+    return lambda *a, **k: cls(*a, vehicle=PAPER, **k)
+
+
+QuadPD, QuadSMC, QuadLQR, OpenLoopThrust = (_law(c) for c in (_q.QuadPD, _q.QuadSMC, _q.QuadLQR, _q.OpenLoopThrust))
 from mjatt.controllers.trajectories import Hover, Square, Step
 from mjatt.vehicles.crazyflie.analytic import quad_rhs, simulate_quadrotor
 from mjatt.disturbances import NoiseTorque
@@ -244,7 +279,7 @@ def test_lqr_reproduces_published_k():
     max|K|: the published φ/θ columns are asymmetric across rotors (−0.0259 vs −0.0230), which no
     diagonal-inertia model gives; with the identified full tensor the same (Q, R) gives 4.5 %.
     """
-    K = lqr_gain(LQR_Q, LQR_R)
+    K = lqr_gain(LQR_Q, LQR_R, *hover_linearisation())
     dK = K - PUBLISHED_K
     fro = np.linalg.norm(dK) / np.linalg.norm(PUBLISHED_K)
     mx = np.abs(dK).max()
@@ -269,7 +304,7 @@ def test_lqr_reproduces_published_k():
 
 
 def test_identity_weights_do_not_reproduce_k():
-    K = lqr_gain(np.ones(12), 1.0)
+    K = lqr_gain(np.ones(12), 1.0, *hover_linearisation())
     assert np.abs(K).max() > 20 * np.abs(PUBLISHED_K).max()
 
 

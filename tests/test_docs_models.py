@@ -39,6 +39,11 @@ KINDS = {"body": mujoco.mjtObj.mjOBJ_BODY, "joint": mujoco.mjtObj.mjOBJ_JOINT,
          "actuator": mujoco.mjtObj.mjOBJ_ACTUATOR, "site": mujoco.mjtObj.mjOBJ_SITE}
 
 
+#: how a table says an element is found: by its name (required), by name if present ("name, optional"),
+#: as an actuator's transmission target ("its actuator"), or by the model's structure ("structure")
+FOUND_BY = ("name", "name, optional", "its actuator", "structure")
+
+
 def _doc() -> str:
     return DOC.read_text(encoding="utf-8")
 
@@ -92,7 +97,7 @@ def test_every_vehicle_has_a_table():
         assert rows, v
         for kind, name, found_by in rows:
             assert kind in KINDS, f"{v}: {name}: kind {kind!r}"
-            assert found_by in ("name", "its actuator"), f"{v}: {name}: found by {found_by!r}"
+            assert found_by in FOUND_BY, f"{v}: {name}: found by {found_by!r}"
 
 
 @pytest.mark.parametrize("vehicle, kind, name", _row_params())
@@ -112,16 +117,20 @@ def test_site_found_through_its_actuator(vehicle, kind, name):
 
 def test_tables_list_every_name_the_adapters_look_up():
     from mjatt.vehicles.crazyflie.adapter import ROTORS
+    from mjatt.vehicles.crazyflie.geometry import DISTURBANCE_NAMES
     from mjatt.vehicles.satellite.adapter import DISTURBANCES, WHEELS
     from mjatt.vehicles.winged_cone.adapter import SURFACES
 
     needed = {
         "satellite": {("body", "bus"), *(("joint", w) for w in WHEELS), *(("actuator", a) for a in WHEELS + DISTURBANCES)},
-        "crazyflie": {("body", "crazyflie"), *(("actuator", a) for a in ROTORS + DISTURBANCES)},
+        "crazyflie": {("body", "crazyflie")},
         "winged_cone": {("body", "winged_cone"), ("site", "aero_centre"), *(("actuator", a) for a in SURFACES)},
     }
     for v, rows in _tables().items():
         by_name = {(k, n) for k, n, f in rows if f == "name"}
+        if v == "crazyflie":  # rotors are found by structure, the disturbance actuators by name if present
+            assert {("actuator", a) for a in ROTORS} <= {(k, n) for k, n, f in rows if f == "structure"}
+            assert {("actuator", a) for a in DISTURBANCE_NAMES} <= {(k, n) for k, n, f in rows if f == "name, optional"}
         assert vehicles.adapter(v).BODY in {n for k, n in by_name if k == "body"}
         assert needed[v] <= by_name, f"{v}: the doc's table lacks {sorted(needed[v] - by_name)}"
 
@@ -136,6 +145,11 @@ def test_removing_a_named_actuator_is_a_model_error(vehicle, kind, name):
     m = mujoco.MjModel.from_xml_string(_without(vehicle, name))
     with pytest.raises(ModelError, match=re.escape(repr(name))):
         vehicles.adapter(vehicle)(m)
+
+
+@pytest.mark.parametrize("vehicle, kind, name", _row_params("actuator", "name, optional"))
+def test_removing_an_optional_actuator_still_builds_the_adapter(vehicle, kind, name):
+    vehicles.adapter(vehicle)(mujoco.MjModel.from_xml_string(_without(vehicle, name)))
 
 
 # ---- (c) the quoted error messages -----------------------------------------------------------------

@@ -55,11 +55,18 @@ class Vehicle:
         metric_docs: ``"module:attr"`` of ``{metric: (definition, unit)}``.
         plant: the ``[plant]`` schema ``{key: (kind, default, doc)}`` (kinds of :mod:`mjatt.scenario`),
             or ``"module:attr"`` of it; the adapter's ``apply_plant`` applies the validated table.
+        limits: the vehicle's envelope keys of the scenario's ``[limits]`` (schema as ``plant``), which its
+            adapter's optional ``envelope(limits, refs)`` turns into a per-period check ``(data, k) -> ''``
+            or why the vehicle left it (the run then ends as diverged).
+        parts: the scenario's ``[parts]`` schema, an explicit name map for models whose structure is
+            ambiguous (handed to the adapter as ``parts=``), or a ref.
         moved_keys: accepted old spellings ``{"initial.key": "plant.key"}`` of scenario keys (or a ref).
         aliases: other accepted names (CLI and scenarios).
         laws: ``"module:attr"`` of extra laws ``{name: (class, description)}`` the vehicle brings
             (plug-ins; the shipped laws are in :mod:`mjatt.controllers`).
         sample_state: ``"module:function"`` → a typed state the vehicle's laws accept (protocol tests).
+        law_model: ``"module:function"`` → the description a law of this vehicle is built for when no
+            compiled model hands it one (its adapter's ``law_model``; studies, protocol tests).
         crosscheck: ``"module:function"`` → the analytic cross-check's result dict (``"passed"``).
         crosscheck_format: ``"module:function"`` → the cross-check's text report.
         env: ``"module:function"`` → ``(physics, task, time_limit, control_timestep)`` of its dm_env task.
@@ -77,9 +84,12 @@ class Vehicle:
     metric_docs: str
     plant: dict | str = field(default_factory=dict)
     moved_keys: dict | str = field(default_factory=dict)
+    limits: dict | str = field(default_factory=dict)
+    parts: dict | str = field(default_factory=dict)
     aliases: tuple[str, ...] = ()
     laws: str | None = None
     sample_state: str | None = None
+    law_model: str | None = None
     crosscheck: str | None = None
     crosscheck_format: str | None = None
     env: str | None = None

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjatt.controllers.quadrotor import HOVER_THRUST, TORQUE_MAX
+from mjatt.vehicles.crazyflie.paper import HOVER_THRUST, TORQUE_MAX
 from mjatt.studies.crazyflie001.study import ACCEPT_RMS, CASES, LAWS, _label, _stat
 
 __all__ = ["figures"]

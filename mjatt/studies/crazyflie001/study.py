@@ -31,8 +31,9 @@ import sys
 
 import numpy as np
 
-from mjatt.controllers.quadrotor import (HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, LQR_Q, LQR_R, PUBLISHED_K,
-                                   hover_linearisation, inertia_matrix, lqr_gain, mixer_matrix)
+from mjatt.controllers.quadrotor import LQR_Q, LQR_R, hover_linearisation, inertia_matrix, lqr_gain, mixer_matrix
+from mjatt.vehicles.crazyflie.paper import (ARM, GRAVITY, HOVER_THRUST, INERTIA, INERTIA_PRODUCTS, KAPPA, MASS,
+                                            PUBLISHED_K)
 from mjatt.metrics import settling_time
 from mjatt.studies.pipeline import Case, Study, run_study
 from mjatt.studies.report import where_the_files_are
@@ -133,15 +134,15 @@ def lqr_reproduction() -> dict:
     """Published K (eq 22–24) against K = lqr(A, B, Q, R) with the project's Q, R (diagonal and full
     inertia), identity weights for scale, the closed-loop poles, and the yaw column's leak into roll and
     pitch torque (M K[:, ψ], per rad of yaw error)."""
-    A, B = hover_linearisation()
+    A, B = hover_linearisation(MASS, INERTIA, ARM, KAPPA, GRAVITY)
     Kp = np.asarray(PUBLISHED_K, float)
     Kr = lqr_gain(LQR_Q, LQR_R, A, B)
-    Af, Bf = hover_linearisation(inertia=inertia_matrix(INERTIA, INERTIA_PRODUCTS))
+    Af, Bf = hover_linearisation(MASS, inertia_matrix(INERTIA, INERTIA_PRODUCTS), ARM, KAPPA, GRAVITY)
     Kf = lqr_gain(LQR_Q, LQR_R, Af, Bf)
     Ki = lqr_gain(np.ones(12), 1.0, A, B)
     dK = Kr - Kp
     i, j = np.unravel_index(int(np.abs(dK).argmax()), dK.shape)
-    M = mixer_matrix()
+    M = mixer_matrix(ARM, KAPPA)
     poles_p = np.sort_complex(np.linalg.eigvals(A - B @ Kp))
     ev, vec = np.linalg.eig(A - B @ Kp)
     vec = np.abs(vec) / np.linalg.norm(vec, axis=0)

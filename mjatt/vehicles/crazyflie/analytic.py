@@ -30,8 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjatt.analytic import hold_step
-from mjatt.controllers.quadrotor import (ARM, GRAVITY, INERTIA, KAPPA, KF, MASS, T_ROT, THRUST_MAX, QuadrotorState,
-                                   mixer_matrix, quat_to_euler_zyx)
+from mjatt.controllers.quadrotor import mixer_matrix, quat_to_euler_zyx
+from mjatt.multirotor import QuadrotorState
+from mjatt.vehicles.crazyflie.paper import ARM, GRAVITY, INERTIA, KAPPA, KF, MASS, T_ROT, THRUST_MAX
 
 __all__ = ["QuadAnalyticResult", "quad_rhs", "simulate_quadrotor"]
 
@@ -63,9 +64,11 @@ class QuadAnalyticResult:
 
 def quad_rhs(mass: float, inertia, mixer: np.ndarray, t_rot, gravity: float = GRAVITY, lag: str = "thrust",
              kf: float = KF):
-    """Right-hand side f(t, y, f_cmd, d) for y = (p, v, q, ω, r) (17 values), r = f (thrust lag) or Ω.
+    """Right-hand side f(t, y, f_cmd, d) for y = (p, v, q, ω, r) (13 + N values), r = f (thrust lag) or Ω.
 
-    ``inertia``: (3,) diagonal or 3×3; ``t_rot``: scalar or (4,); ``d``: body moment (3,) [N m].
+    ``mixer``: the 4×N allocation (eq 4's M, or a model's B); ``inertia``: (3,) diagonal or 3×3; ``t_rot``:
+    scalar or (N,), 0 for an actuator without a lag (its force is the held command; r is not integrated);
+    ``d``: body moment (3,) [N m].
     """
     if lag not in ("thrust", "omega"):
         raise ValueError(f"lag = {lag!r}: expected 'thrust' or 'omega'")
@@ -73,12 +76,18 @@ def quad_rhs(mass: float, inertia, mixer: np.ndarray, t_rot, gravity: float = GR
     I = np.diag(I) if I.ndim == 1 else I
     I_inv = np.linalg.inv(I)
     M = np.asarray(mixer, float)
-    inv_tau = 1.0 / np.broadcast_to(np.asarray(t_rot, float), (4,))
+    n = M.shape[1]
+    tau = np.broadcast_to(np.asarray(t_rot, float), (n,))
+    lagged = tau > 0
+    every_lagged = bool(np.all(lagged))
+    inv_tau = 1.0 / np.where(lagged, tau, 1.0)
     omega_lag = lag == "omega"
 
     def f(t, y, f_cmd, d):
-        v, q, w, r = y[3:6], y[6:10], y[10:13], y[13:17]
+        v, q, w, r = y[3:6], y[6:10], y[10:13], y[13:]
         thrust = kf * r * r if omega_lag else r
+        if not every_lagged:
+            thrust = np.where(lagged, thrust, f_cmd)
         U = M @ thrust
         qw, qx, qy, qz = q
         # R(q) e3 (body z in the world) of the normalised q, as MuJoCo uses it; q stays unit to ~1e-13
@@ -92,7 +101,8 @@ def quad_rhs(mass: float, inertia, mixer: np.ndarray, t_rot, gravity: float = GR
                                 qw * wy - qx * wz + qz * wx,
                                 qw * wz + qx * wy - qy * wx])
         target = np.sqrt(np.maximum(f_cmd, 0.0) / kf) if omega_lag else f_cmd
-        return np.concatenate([v, a, q_dot, w_dot, (target - r) * inv_tau])
+        r_dot = (target - r) * inv_tau
+        return np.concatenate([v, a, q_dot, w_dot, r_dot if every_lagged else np.where(lagged, r_dot, 0.0)])
 
     return f
 
@@ -102,7 +112,7 @@ def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.
                        moment_disturbance=None, mass: float = MASS, inertia=INERTIA, arm: float = ARM,
                        kappa: float = KAPPA, t_rot=T_ROT, gravity: float = GRAVITY, kf: float = KF,
                        thrust_limit=(0.0, THRUST_MAX), lag: str = "thrust", rtol: float = 1e-12,
-                       atol: float = 1e-14) -> QuadAnalyticResult:
+                       atol: float = 1e-14, mixer=None) -> QuadAnalyticResult:
     """Integrate eq 1–6 with ``controller`` sampled at ``times`` (zero-order hold in between).
 
     Args:
@@ -113,37 +123,48 @@ def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.
         thrust0: initial actual thrusts (4,) [N] (the lag state); default m g/4 each (hover).
         moment_disturbance: (N + 1, 3) body moments d [N m], row k held over [times[k], times[k+1]).
         mass, inertia ((3,) or 3×3), arm, kappa, t_rot, gravity, kf: the model (Table II by default).
-        thrust_limit: (low, high) clip of the command (MuJoCo's ctrlrange), or None.
+        thrust_limit: (low, high) clip of the command (MuJoCo's ctrlrange), an (N, 2) array of them, or None.
+        mixer: a model's 4×N allocation instead of eq 4's (then ``arm`` and ``kappa`` are unused).
         lag: "thrust" (MJCF) or "omega" (paper eq 6).
     """
     times = np.asarray(times, float)
     n = len(times) - 1
     if n < 1 or np.any(np.diff(times) <= 0):
         raise ValueError("times must be increasing with at least 2 entries")
-    rhs = quad_rhs(mass, inertia, mixer_matrix(arm, kappa), t_rot, gravity, lag, kf)
+    M = mixer_matrix(arm, kappa) if mixer is None else np.asarray(mixer, float)
+    n_act = M.shape[1]
+    rhs = quad_rhs(mass, inertia, M, t_rot, gravity, lag, kf)
+    lagged = np.broadcast_to(np.asarray(t_rot, float), (n_act,)) > 0
     if hasattr(controller, "reset"):
         controller.reset()
     dist = np.zeros((n + 1, 3)) if moment_disturbance is None else np.asarray(moment_disturbance, float)
     if dist.shape != (n + 1, 3):
         raise ValueError(f"moment_disturbance must be ({n + 1}, 3), got {dist.shape}")
-    f0 = np.full(4, mass * gravity / 4.0) if thrust0 is None else np.asarray(thrust0, float)
+    if thrust0 is None:
+        f0 = (np.full(4, mass * gravity / 4.0) if mixer is None else
+              np.linalg.pinv(M) @ np.array([mass * gravity, 0.0, 0.0, 0.0]))
+    else:
+        f0 = np.asarray(thrust0, float)
     r0 = np.sqrt(f0 / kf) if lag == "omega" else f0
     y = np.concatenate([pos0, vel0, quat0, omega0, r0]).astype(float)
-    out = np.zeros((n + 1, 17))
-    cmd = np.zeros((n + 1, 4))
+    out = np.zeros((n + 1, 13 + n_act))
+    cmd = np.zeros((n + 1, n_act))
+    lim = None if thrust_limit is None else np.asarray(thrust_limit, float)
     nfev = 0
     for k in range(n + 1):
         out[k] = y
         state = QuadrotorState(times[k], y[0:3].copy(), y[3:6].copy(), y[6:10].copy(), y[10:13].copy())
         f_cmd = np.asarray(controller.compute(times[k], state), float)
-        if thrust_limit is not None:
-            f_cmd = np.clip(f_cmd, thrust_limit[0], thrust_limit[1])
+        if lim is not None:
+            f_cmd = np.clip(f_cmd, lim[0], lim[1]) if lim.ndim == 1 else np.clip(f_cmd, lim[:, 0], lim[:, 1])
         cmd[k] = f_cmd
         if k == n:
             break
         y, used = hold_step(rhs, times[k], times[k + 1], y, (f_cmd, dist[k]), rtol, atol)
+        if not np.all(lagged):  # an actuator without a lag gave the held command over the period
+            y[13:][~lagged] = f_cmd[~lagged]
         nfev += used
-    r = out[:, 13:17]
+    r = out[:, 13:]
     thrust = kf * r * r if lag == "omega" else r
     norm_err = float(np.max(np.abs(np.linalg.norm(out[:, 6:10], axis=1) - 1.0)))
     return QuadAnalyticResult(times, out[:, 0:3], out[:, 3:6], out[:, 6:10], out[:, 10:13], thrust, cmd, norm_err,

@@ -34,16 +34,18 @@ overrides to the MuJoCo side only (the analytic side keeps the nominal model's p
 
 from __future__ import annotations
 
+import copy
 import time
 
 import mujoco
 import numpy as np
 
-from mjatt.controllers.quadrotor import mixer_matrix
 from mjatt.vehicles.crazyflie.analytic import simulate_quadrotor
+from mjatt.vehicles.crazyflie.paper import HOVER_THRUST
 from mjatt.analytic import TARGET_RULE, judge, mujoco_reference, perturbed, target_from
 from mjatt.rotations import attitude_error, error_angle
-from mjatt.runner import prepare_plant
+from mjatt.models import load_model
+from mjatt.runner import prepare_plant, simulate
 from mjatt.scenario import load_scenario, scenario_from_dict
 
 __all__ = ["TARGETS", "MEASURED", "UNITS", "OPEN_LOOP_AMPLITUDE", "open_loop_scenario", "model_params", "compare_crazyflie_engines",
@@ -84,31 +86,42 @@ def open_loop_scenario(duration: float = 1.0):
 
 
 def model_params(model: mujoco.MjModel, adapter, saturation: bool = True) -> dict:
-    """The analytic model's keyword arguments, read from a compiled (prepared) Crazyflie model.
+    """The analytic model's keyword arguments, read from a compiled (prepared) multirotor model.
 
-    mass = the body subtree's mass, inertia = the full 3×3 tensor about the CoM in the body frame
-    (``adapter.inertia()``; diagonal for the shipped model), arm = |x| = |y| of the rotor sites,
-    κ = |gear[5]|, T_rot per rotor from ``dynprm[0]``, g = −gravity_z, thrust clip = the rotors'
-    ctrlrange (None without saturation).  Raises ValueError if the model is not the symmetric eq 4
-    layout the analytic mixer assumes (checked against the adapter's mixer built from sites and gears).
+    mass = the body's mass, inertia = the full 3×3 tensor about the CoM in the body frame, mixer = the
+    adapter's 4×N allocation (eq 4's M on the shipped model, bit for bit), T_rot per actuator from
+    ``dynprm[0]`` (0: no lag), g = −gravity_z, thrust clip = the actuators' ctrlranges (None without
+    saturation).  On the shipped model ``arm`` and ``kappa`` are eq 4's (its allocation is eq 4's).
     """
     ids = adapter.rotor_act
-    xy = model.site_pos[model.actuator_trnid[ids, 0], :2]
-    arm = float(abs(xy[0, 0]))
-    kappa = float(abs(model.actuator_gear[ids[0], 5]))
-    dM = float(np.abs(adapter.mixer - mixer_matrix(arm, kappa)).max())
-    if dM > 1e-12:
-        raise ValueError(f"the model's rotor layout is not eq 4's (max |ΔM| = {dM:.3g}): the analytic "
-                         "model cannot represent it")
-    dyn = {mujoco.mjtDyn(int(model.actuator_dyntype[a])).name.removeprefix("mjDYN_").lower() for a in ids}
-    if dyn != {"filter"}:
+    r = adapter.rotor
+    lagged = r.lag >= 0
+    dyn = {mujoco.mjtDyn(int(model.actuator_dyntype[a])).name.removeprefix("mjDYN_").lower() for a in ids[lagged]}
+    if dyn - {"filter"}:
         raise ValueError(f"rotor lag dyntype {sorted(dyn)}: the analytic thrust lag matches 'filter' only")
-    rng = model.actuator_ctrlrange[ids]
-    if saturation and not np.allclose(rng, rng[0]):
-        raise ValueError("rotor ctrlranges differ: the analytic model takes one thrust clip")
-    return {"mass": float(adapter.mass), "inertia": adapter.inertia(), "arm": arm, "kappa": kappa,
-            "t_rot": model.actuator_dynprm[ids, 0].copy(), "gravity": float(adapter.gravity),
-            "thrust_limit": (float(rng[0, 0]), float(rng[0, 1])) if saturation else None}
+    if not np.all(adapter.rotor_gain == 1.0):
+        raise ValueError("the analytic model takes the actuator's control as its force (gain 1)")
+    t_rot = np.where(lagged, model.actuator_dynprm[ids, 0], 0.0)
+    rng = adapter.thrust_range
+    out = {"mass": float(adapter.mass), "inertia": r.inertia.copy(), "mixer": adapter.mixer.copy(),
+           "t_rot": t_rot, "gravity": float(adapter.gravity),
+           "thrust_limit": (None if not saturation else
+                            (float(rng[0, 0]), float(rng[0, 1])) if np.all(rng == rng[0]) else rng.copy())}
+    if adapter.published:  # the shipped model: eq 4 itself, as the analytic model has always mixed
+        c = adapter.law_model.published["constants"]
+        out.update(arm=c["arm"], kappa=c["kappa"], mixer=None)
+    return out
+
+
+def _without_air(model: mujoco.MjModel) -> tuple[mujoco.MjModel, str]:
+    """(model, '') or a copy without MuJoCo's fluid forces and the line that says so: eq 1–6 have no air."""
+    if model.opt.density == 0 and model.opt.viscosity == 0:
+        return model, ""
+    dry = copy.copy(model)
+    note = (f"the model's air (density {model.opt.density:g}, viscosity {model.opt.viscosity:g}) is switched off on "
+            "the MuJoCo side: paper 001's eq 1-6 have no fluid forces")
+    dry.opt.density, dry.opt.viscosity = 0.0, 0.0
+    return dry, note
 
 
 def _deviations(s: dict, an) -> dict:
@@ -137,7 +150,8 @@ def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, 
     mj, mj_wall, times, dist = mujoco_reference(perturbed(scenario, perturb), model)
     t1 = time.perf_counter()
     ini = scenario.initial
-    an = simulate_quadrotor(scenario.make_controller(), times, pos0=ini["pos"], vel0=ini["vel"], quat0=ini["quat"],
+    law = scenario.make_controller(adapter.law_model)
+    an = simulate_quadrotor(law, times, pos0=ini["pos"], vel0=ini["vel"], quat0=ini["quat"],
                             omega0=ini["omega"], thrust0=ini.get("thrust"), moment_disturbance=dist, lag=lag,
                             **params)
     t2 = time.perf_counter()
@@ -164,37 +178,116 @@ def compare_crazyflie_engines(scenario, model: mujoco.MjModel | None = None, *, 
         "control_rate": float(scenario.control_rate),
         "rotor_dyntype": mujoco.mjtDyn(int(prepared.actuator_dyntype[adapter.rotor_act[0]])).name
         .removeprefix("mjDYN_").lower(),
-        "params": {"mass": params["mass"], "inertia": np.asarray(params["inertia"]).tolist(), "arm": params["arm"],
-                   "kappa": params["kappa"], "t_rot": np.asarray(params["t_rot"]).tolist(),
-                   "gravity": params["gravity"],
-                   "thrust_limit": list(params["thrust_limit"]) if params["thrust_limit"] is not None else None},
+        "params": {"mass": params["mass"], "inertia": np.asarray(params["inertia"]).tolist(),
+                   "allocation": (adapter.mixer if params["mixer"] is None else params["mixer"]).tolist(),
+                   "t_rot": np.asarray(params["t_rot"]).tolist(), "gravity": params["gravity"],
+                   "thrust_limit": (np.asarray(params["thrust_limit"]).tolist()
+                                    if params["thrust_limit"] is not None else None)},
         "wall_mujoco_s": mj_wall, "wall_analytic_s": t2 - t1,
     }
     return row
 
 
+def _case_scenario(name: str | None, overrides, open_loop_duration: float, closed_loop_duration):
+    """The case's scenario with the ``--set`` overrides; on a model whose timestep the scenario's control
+    rate does not fit, the model's own physics rate (so the same cases run on any model)."""
+    sc = open_loop_scenario(open_loop_duration) if name is None else load_scenario(
+        name, overrides=[] if closed_loop_duration is None else [f"duration={float(closed_loop_duration)!r}"])
+    if not overrides:
+        return sc, None
+    sc = perturbed(sc, overrides)
+    model = load_model(sc.model)
+    steps = sc.control_period / model.opt.timestep
+    if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+        sc = perturbed(sc, [f"control_rate={1.0 / model.opt.timestep!r}"])
+    return sc, model
+
+
+def _open_loop_amplitude(adapter) -> np.ndarray:
+    """:data:`OPEN_LOOP_AMPLITUDE` as fractions of the paper's hover thrust, applied to each actuator's own
+    scale: its hover control or, for one that gives no thrust at hover, half its range."""
+    hover = adapter.hover_thrust()
+    lo, hi = adapter.thrust_range.T
+    scale = np.where(np.abs(hover) > 1e-9 * np.abs(hover).max(), np.abs(hover),
+                     np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.abs(hover).max()))
+    if len(scale) != len(OPEN_LOOP_AMPLITUDE):
+        raise ValueError(f"the open-loop case drives 4 actuators; the model has {len(scale)}")
+    return np.asarray(OPEN_LOOP_AMPLITUDE) / HOVER_THRUST * scale
+
+
+def _mujoco_deviation(scenario, model, other) -> dict:
+    """max deviations (the cross-check's five) between two MuJoCo runs of ``scenario`` on two models."""
+    a, b = (simulate(scenario, model=m, progress=False) for m in (model, other))
+    for r in (a, b):
+        if r.status != "completed":
+            raise RuntimeError(f"MuJoCo run of {scenario.name!r} did not complete: {r.message}")
+    sb = b.signals
+
+    class _Other:  # the refined run in the analytic result's shape
+        pos, vel, quat, omega, thrust = sb["pos"], sb["vel"], sb["quat"], sb["omega"], sb["thrust_applied"]
+
+    return {k: float(v.max()) for k, v in _deviations(a.signals, _Other).items()}
+
+
+def _refined(model: mujoco.MjModel) -> mujoco.MjModel:
+    """The model under RK4 at a tenth of its timestep: its own integration error made ~10⁴× smaller."""
+    fine = copy.copy(model)
+    fine.opt.timestep = model.opt.timestep / 10.0
+    fine.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    return fine
+
+
+#: how targets are set for a model that is not the shipped one (see crosscheck_crazyflie)
+MODEL_TARGET_RULE = ("targets for this model: 10 × the deviation between MuJoCo as the model integrates it and "
+                     "MuJoCo under RK4 at a tenth of its timestep (the integration error the analytic model "
+                     "cannot share; measured each time, independent of the analytic model), rounded up to 2 digits")
+
+
 def crosscheck_crazyflie(open_loop_duration: float = 1.0, closed_loop_duration: float | None = None,
-                         sensitivity: bool = True, perturb=()) -> dict:
+                         sensitivity: bool = True, perturb=(), overrides=()) -> dict:
     """All three cases; ``{"vehicle", "passed", "targets", "cases": {name: {...}}}`` (JSON-serialisable).
 
     ``closed_loop_duration``: shorten both closed-loop scenarios [s] (None: as shipped, 30 s — about
     45 s of analytic integration each).  ``sensitivity``: also run the open loop with the paper's Ω lag
-    in the analytic model (it must exceed the targets, or the case fails).  ``perturb``: MuJoCo-side
-    overrides (a deliberate modelling error).  Targets hold for the shipped durations.
+    in the analytic model (it must exceed the targets, or the case fails; only for a model with a thrust
+    lag).  ``perturb``: MuJoCo-side overrides (a deliberate modelling error).  ``overrides``: ``--set``
+    overrides of every case (e.g. ``model=x2.xml``: any multirotor model).  The shipped model is judged
+    by :data:`TARGETS` (:data:`mjatt.analytic.TARGET_RULE`); another model by :data:`MODEL_TARGET_RULE`,
+    the same rule (10 × a measured deviation) applied to a reference measured on that model: its own
+    integration error (MuJoCo against MuJoCo at a tenth of the timestep under RK4), so an explicit-Euler
+    10 ms model gets targets as wide as its integrator is coarse and an RK4 1 ms one stays as tight as the
+    shipped model's.  A model with air runs without it (both sides; the note says so).
     """
-    cases = {}
+    cases, targets, measured, notes = {}, {}, {}, []
     for name, (scn, desc) in CASES.items():
-        if scn is None:
-            sc = open_loop_scenario(open_loop_duration)
-        else:
-            sc = load_scenario(scn, overrides=[] if closed_loop_duration is None
-                               else [f"duration={float(closed_loop_duration)!r}"])
-        row = compare_crazyflie_engines(sc, perturb=perturb)
+        sc, model = _case_scenario(scn, overrides, open_loop_duration, closed_loop_duration)
+        prepared, adapter = prepare_plant(sc, model)
+        if scn is None and not adapter.published:  # the open loop's excitation in this model's own scale
+            sc = perturbed(sc, [f"controller.amplitude={_open_loop_amplitude(adapter).tolist()!r}"])
+        if model is not None:
+            model, note = _without_air(model)
+            if note and note not in notes:
+                notes.append(note)
+        shipped = adapter.published
+        try:
+            row = compare_crazyflie_engines(sc, model, perturb=perturb)
+        except RuntimeError as e:  # e.g. the vehicle cannot fly the case (it left its envelope): a failed case
+            if shipped:
+                raise
+            cases[name] = {"scenario": sc.name, "description": desc, "duration": float(sc.duration), "passed": False,
+                           "failures": [" ".join(str(e).split())], "targets": {}}
+            continue
         row["description"] = desc
-        tg = TARGETS[name]
+        if shipped:
+            measured[name], tg = MEASURED[name], TARGETS[name]
+        else:
+            measured[name] = _mujoco_deviation(sc, model if model is not None else prepared,
+                                               _refined(model if model is not None else prepared))
+            tg = {k: target_from(v) for k, v in measured[name].items()}
+        targets[name] = tg
         judge(row, tg)
-        if name == "open_loop" and sensitivity:
-            om = compare_crazyflie_engines(sc, lag="omega", perturb=perturb)
+        if name == "open_loop" and sensitivity and adapter.lagged:
+            om = compare_crazyflie_engines(sc, model, lag="omega", perturb=perturb)
             detected = bool(any(om[f"max_{k}_diff"] > tg[k] for k in ("pos", "vel", "angle", "rate")))
             row["sensitivity_omega_lag"] = {
                 **{f"max_{k}_diff": om[f"max_{k}_diff"] for k in tg if k != "thrust"}, "detected": detected,
@@ -205,9 +298,10 @@ def crosscheck_crazyflie(open_loop_duration: float = 1.0, closed_loop_duration: 
                 row["failures"].append("Omega lag not detected")
                 row["passed"] = False
         cases[name] = row
+    rule = TARGET_RULE if measured == {k: MEASURED[k] for k in cases} else MODEL_TARGET_RULE
     return {"vehicle": "crazyflie", "passed": all(c["passed"] for c in cases.values()),
-            "targets": {k: TARGETS[k] for k in cases}, "measured_reference": {k: MEASURED[k] for k in cases},
-            "units": dict(UNITS), "target_rule": TARGET_RULE, "perturb": list(perturb), "cases": cases}
+            "targets": targets, "measured_reference": measured, "units": dict(UNITS), "target_rule": rule,
+            "perturb": list(perturb), "overrides": list(overrides), "notes": notes, "cases": cases}
 
 
 def format_crosscheck_crazyflie(result: dict) -> str:
@@ -219,8 +313,14 @@ def format_crosscheck_crazyflie(result: dict) -> str:
              result.get("target_rule", TARGET_RULE)]
     if result.get("perturb"):
         lines.append("MuJoCo side perturbed: " + "; ".join(result["perturb"]))
+    if result.get("overrides"):
+        lines.append("every case with: " + "; ".join(result["overrides"]))
+    lines += [f"note: {n}" for n in result.get("notes", [])]
     lines += [head, "-" * len(head)]
     for name, c in result["cases"].items():
+        if "max_pos_diff" not in c:  # a case that could not be compared
+            lines.append(f"{name:<30}{c['duration']:>6g} FAIL ({'; '.join(c['failures'])})")
+            continue
         lines.append(f"{name:<30}{c['duration']:>6g} {'figure':<8}" + "".join(f"{c[f'max_{k}_diff']:>13.2e}" for k in keys)
                      + "  " + ("pass" if c["passed"] else "FAIL (" + ", ".join(c["failures"]) + ")"))
         lines.append(f"{'':<37}{'target':<8}" + "".join(f"{c['targets'][k]:>13.2g}" for k in keys))
@@ -229,10 +329,11 @@ def format_crosscheck_crazyflie(result: dict) -> str:
             lines.append(f"{'':<37}{'Ω lag':<8}" + "".join(f"{sens[f'max_{k}_diff']:>13.2e}" for k in keys if k != "thrust")
                          + f"{'':>13}  " + ("detected (required)" if sens["detected"] else "NOT detected: FAIL"))
     ol = result["cases"].get("open_loop", {})
-    c = next(iter(result["cases"].values()))
+    c = next(c for c in result["cases"].values() if "integrator" in c)
     lines.append(f"MuJoCo {c['integrator']}, h = {c['timestep']:g} s, control {c['control_rate']:g} Hz, rotor lag "
                  f"dyntype {c['rotor_dyntype']}; open loop: excursion {ol.get('excursion', float('nan')):.2f} m, "
                  f"max tilt {ol.get('max_tilt_deg', float('nan')):.0f} deg")
-    lines.append("Ω lag: the analytic model with the paper's eq 6 rotor lag, a modelling error the targets must detect")
+    if ol.get("sensitivity_omega_lag"):
+        lines.append("Ω lag: the analytic model with the paper's eq 6 rotor lag, a modelling error the targets must detect")
     lines.append("overall: " + ("pass" if result["passed"] else "FAIL"))
     return "\n".join(lines)
