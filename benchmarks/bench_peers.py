@@ -228,7 +228,7 @@ def basilisk_satellite(p: dict, duration: float, fsw_dt: float):
 
 # ---- RotorPy: the Crazyflie on the same square ------------------------------------------------------------------
 def rotorpy_params() -> dict:
-    """RotorPy quad_params with the paper-001 Crazyflie constants (controllers/quadrotor.py).
+    """RotorPy quad_params with the paper-001 Crazyflie constants (mjatt/vehicles/crazyflie/paper.py).
 
     RotorPy's own Crazyflie dict (rotorpy.vehicles.crazyflie_params) is the base; replaced: mass 0.028 kg,
     inertia diag(16.571710e-6, 16.655602e-6, 29.261652e-6) kg m², rotor positions (±a, ±a, 0) with
@@ -238,7 +238,7 @@ def rotorpy_params() -> dict:
     flapping and translational drag are set to 0 (mjatt's Crazyflie model has none).  The SE3 controller's
     gains are RotorPy's defaults (kp_pos (6.5, 6.5, 15), kd_pos (4, 4, 9), kp_att 310, kd_att 57).
     """
-    from mjatt.controllers import quadrotor as Q
+    from mjatt.vehicles.crazyflie import paper as Q
     from rotorpy.vehicles.crazyflie_params import quad_params
 
     a = Q.ARM

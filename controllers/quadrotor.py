@@ -108,7 +108,8 @@ LQR_R = 1000.0
 #: the actuator control LQR_R is stated for: the Crazyflie's hover thrust m g / 4 [N].  On any other
 #: vehicle the Riccati design keeps that weight on each actuator's control relative to its own scale
 #: (Bryson's rule: R_jj = LQR_R (LQR_R_THRUST / s_j)², s_j its hover control or, for an actuator that
-#: gives no thrust at hover, the moment m g ρ / 4 at the radius of gyration ρ per unit of its moment gain),
+#: gives no thrust at hover, the moment m g ρ / 4 at the radius of gyration ρ per unit of its moment gain,
+#: or half its range where that is smaller),
 #: so the same weights fly a 28 g and a 1.3 kg vehicle.
 LQR_R_THRUST = 0.06867
 
@@ -679,8 +680,11 @@ class QuadLQR(_QuadLaw):
             return self.r if self.r is not None else LQR_R
         # an actuator that gives no thrust at hover (a moment motor) is scaled by the moment of a quarter of
         # the weight at the radius of gyration ρ = sqrt(mean I / m), per unit of its moment gain
+        # — or by its range where that is smaller (Bryson: the largest control it may take)
         rho = math.sqrt(float(np.mean(self.inertia)) / self.mass)
         moment = 0.25 * self.mass * self.gravity * rho / np.maximum(np.abs(self._M[1:]).max(axis=0), 1e-300)
+        lo, hi = self.f_range.T
+        moment = np.minimum(moment, np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.inf))
         scale = np.where(np.abs(self.f_hover) > 1e-9 * np.abs(self.f_hover).max(), np.abs(self.f_hover), moment)
         return LQR_R * (LQR_R_THRUST / scale) ** 2
 

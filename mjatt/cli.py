@@ -220,7 +220,7 @@ def _cmd_list(args) -> int:
     for n, c in ctrls.items():
         print(f"  {n:<{cw}}  [{c['vehicle']}] {c['description']}")
         for k, p in c["params"].items():
-            default = str(p["default"])
+            default = "(the model's)" if p["default"] is None else str(p["default"])  # taken from the vehicle
             print(f"      {k:<{kw}}  default {default:<{dw}}  {p['doc']}" if len(default) <= dw else
                   f"      {k:<{kw}}  default {default}\n      {'':<{kw}}          {'':<{dw}}  {p['doc']}")
     print("models (scenario key 'model': a name below, or an MJCF path; docs/models.md says what it must contain):")

@@ -117,7 +117,7 @@ def test_tune_frequency_json(mjatt_cmd):
 @pytest.mark.parametrize("edit, scenario, needle", [
     (("<general name=\"disturbance_z\"", "<general name=\"disturbance_w\""), "satellite-pd",
      "satellite model: no actuator named 'disturbance_z'"),
-    (None, "crazyflie-pd-hover", "crazyflie model: no body named 'crazyflie'"),
+    (None, "crazyflie-pd-hover", "crazyflie model: no actuator acts on body 'bus'"),
 ])
 def test_model_errors_are_one_line_exit_2(mjatt_cmd, tmp_path, edit, scenario, needle):
     """A custom MJCF that lacks what its vehicle needs: one line naming the vehicle and the element, exit 2."""

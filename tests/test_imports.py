@@ -35,7 +35,8 @@ def test_every_module_imports_standalone():
     assert not failed, failed
 
 
-PURE = ["mjatt.controllers", "mjatt.vehicles", "mjatt.vehicles.satellite.state", "mjatt.vehicles.crazyflie.state",
+PURE = ["mjatt.controllers", "mjatt.vehicles", "mjatt.multirotor", "mjatt.vehicles.crazyflie.paper",
+        "mjatt.vehicles.satellite.state", "mjatt.vehicles.crazyflie.state",
         "mjatt.vehicles.winged_cone.state", "mjatt.vehicles.winged_cone.aero", "mjatt.rotations", "mjatt.euler",
         "mjatt.errors", "mjatt.disturbances", "mjatt.metrics"]
 

@@ -103,10 +103,13 @@ def test_models_fly_the_square_with_no_controller_overrides(name, law):
         assert "gain designed from the model (Riccati" in notes
 
 
+@pytest.mark.parametrize("law", ["quad_pd", "quad_lqr"])
 @pytest.mark.parametrize("name", sorted(RATES))
-def test_hover_thrust_is_the_weight_and_levels_the_moments(name):
-    """After 5 s of hover the applied controls give B u = [m g, 0, 0, 0] (no air: drag vanishes at rest)."""
-    sc, r = flown("crazyflie-pd-hover", name, "duration=5.0")
+def test_hover_thrust_is_the_weight_and_levels_the_moments(name, law):
+    """From the hover scenario's 0.17 m offset, after 5 s the applied controls give B u = [m g, 0, 0, 0]
+    (drag vanishes at rest)."""
+    sc, r = flown("crazyflie-pd-hover", name, "duration=5.0", law=law)
+    assert r.status == "completed", r.message
     m, a = prepare_plant(sc)
     w = a.mixer @ r.signals["thrust_applied"][-1]
     np.testing.assert_allclose(w[0], a.mass * a.gravity, rtol=1e-3)
@@ -192,3 +195,39 @@ def test_disturbances_without_disturbance_actuators_go_through_xfrc_applied():
     felt = np.abs(b.signals["pos"] - quiet.signals["pos"]).max()
     assert felt > 1e-3
     assert np.abs(a.signals["pos"] - b.signals["pos"]).max() < 0.05 * felt
+
+
+def test_an_explicit_name_map_picks_and_orders_the_actuators_with_did_you_mean():
+    """[parts] names the body and the commanded actuators (in that order); a misspelling is refused."""
+    over = [f"model={model_file('hexarotor')!r}", "parts.body='hexa'", "parts.actuators=['r6','r1','r2','r3','r4','r5']"]
+    _m, a = prepare_plant(load_scenario("crazyflie-pd-hover", overrides=over))
+    assert a.rotor.names == ("r6", "r1", "r2", "r3", "r4", "r5")
+    np.testing.assert_allclose(a.mixer[1:3, 0], [-0.25 * math.sin(math.radians(60)), -0.25 * math.cos(math.radians(60))],
+                               atol=1e-7)  # r6 sits at 300 degrees: roll arm y, pitch arm −x
+    with pytest.raises(ModelError, match=r"actuator 'thrustt4' \(parts.actuators\) .*did you mean 'thrust4'"):
+        prepare_plant(load_scenario("crazyflie-pd-hover", overrides=[
+            f"model={model_file('asym_quad')!r}", "parts.actuators=['thrust1','thrust2','thrust3','thrustt4']"]))
+    with pytest.raises(ScenarioError, match=r"unknown key parts.actuator \(did you mean 'actuators'\?\)"):
+        load_scenario("crazyflie-pd-hover", overrides=[*over[:2], "parts.actuator=['r1']"])
+
+
+def test_an_actuator_nothing_commands_gets_a_warning_naming_it(tmp_path):
+    """A gimbal motor on a hinged child body: not on the vehicle's rigid body, so no law commands it."""
+    def gimbal(s):
+        s = s.replace('<body name="rotors">', '<body name="camera" pos="0.1 0 0"><joint name="pan" type="hinge"/>'
+                      '<geom type="sphere" size=".02" mass=".01"/></body>\n      <body name="rotors">')
+        return s.replace("</actuator>", '  <motor name="pan_motor" joint="pan" ctrlrange="-1 1"/>\n  </actuator>')
+    _m, a = prepare_plant(load_scenario("crazyflie-pd-hover", overrides=[f"model={_variant(tmp_path, 'asym_quad', gimbal)!r}"]))
+    assert any("'pan_motor'" in n and "nothing this vehicle commands" in n for n in a.notes), a.notes
+
+
+@pytest.mark.parametrize("name", ["asym_quad", "wrench_quad"])
+def test_crosscheck_runs_on_a_model_that_is_not_the_papers(name):
+    """`mjatt crosscheck crazyflie --set model=...`: the same cases, judged by 10 × the model's own
+    integration error (MuJoCo against MuJoCo at a tenth of the timestep under RK4); air switched off."""
+    from mjatt.vehicles.crazyflie.crosscheck import MODEL_TARGET_RULE, crosscheck_crazyflie
+
+    r = crosscheck_crazyflie(closed_loop_duration=2.0, overrides=[f"model={model_file(name)!r}"])
+    assert r["passed"], {k: c["failures"] for k, c in r["cases"].items()}
+    assert r["target_rule"] == MODEL_TARGET_RULE
+    assert any("switched off" in n for n in r["notes"]) == (name == "asym_quad")  # only asym_quad has air

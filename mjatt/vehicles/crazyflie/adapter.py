@@ -123,7 +123,8 @@ class CrazyflieAdapter(FreeBodyAdapter):
         body (below ``prefix``) that carries actuators."""
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + CrazyflieAdapter.BODY) >= 0:
             return CrazyflieAdapter.BODY
-        free = sorted({int(model.jnt_bodyid[j]) for j in range(model.njnt) if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_FREE)})
+        free = sorted({int(model.jnt_bodyid[j]) for j in range(model.njnt)
+                       if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_FREE)})
         names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or "" for b in free]
         found = [(b, n) for b, n in zip(free, names) if n.startswith(prefix)]
         acted = {int(model.site_bodyid[model.actuator_trnid[a, 0]]) for a in range(model.nu)

@@ -63,7 +63,7 @@ class QuadAnalyticResult:
 
 
 def quad_rhs(mass: float, inertia, mixer: np.ndarray, t_rot, gravity: float = GRAVITY, lag: str = "thrust",
-             kf: float = KF):
+             kf: float = KF, world_moment: bool = False):
     """Right-hand side f(t, y, f_cmd, d) for y = (p, v, q, ω, r) (13 + N values), r = f (thrust lag) or Ω.
 
     ``mixer``: the 4×N allocation (eq 4's M, or a model's B); ``inertia``: (3,) diagonal or 3×3; ``t_rot``:
@@ -94,6 +94,8 @@ def quad_rhs(mass: float, inertia, mixer: np.ndarray, t_rot, gravity: float = GR
         zb = np.array([2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), qw * qw - qx * qx - qy * qy + qz * qz])
         a = zb * (U[0] / (mass * (qw * qw + qx * qx + qy * qy + qz * qz)))
         a[2] -= gravity
+        if world_moment:  # d is a world-frame torque held over the period: its body components turn with q
+            d = _body_from_world(q, d)
         w_dot = I_inv @ (U[1:] + d - np.cross(w, I @ w))
         wx, wy, wz = w
         q_dot = 0.5 * np.array([-qx * wx - qy * wy - qz * wz,   # ½ q ⊗ (0, ω)
@@ -107,12 +109,28 @@ def quad_rhs(mass: float, inertia, mixer: np.ndarray, t_rot, gravity: float = GR
     return f
 
 
+def _rotation(q) -> np.ndarray:
+    """Body → world rotation of a quaternion (normalised, as MuJoCo uses it)."""
+    w, x, y, z = np.asarray(q, float) / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def _world_from_body(q, v) -> np.ndarray:
+    return _rotation(q) @ np.asarray(v, float)
+
+
+def _body_from_world(q, v) -> np.ndarray:
+    return _rotation(q).T @ np.asarray(v, float)
+
+
 def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.0, 0.0),
                        quat0=(1.0, 0.0, 0.0, 0.0), omega0=(0.0, 0.0, 0.0), thrust0=None,
                        moment_disturbance=None, mass: float = MASS, inertia=INERTIA, arm: float = ARM,
                        kappa: float = KAPPA, t_rot=T_ROT, gravity: float = GRAVITY, kf: float = KF,
                        thrust_limit=(0.0, THRUST_MAX), lag: str = "thrust", rtol: float = 1e-12,
-                       atol: float = 1e-14, mixer=None) -> QuadAnalyticResult:
+                       atol: float = 1e-14, mixer=None, moment_frame: str = "body") -> QuadAnalyticResult:
     """Integrate eq 1–6 with ``controller`` sampled at ``times`` (zero-order hold in between).
 
     Args:
@@ -125,6 +143,9 @@ def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.
         mass, inertia ((3,) or 3×3), arm, kappa, t_rot, gravity, kf: the model (Table II by default).
         thrust_limit: (low, high) clip of the command (MuJoCo's ctrlrange), an (N, 2) array of them, or None.
         mixer: a model's 4×N allocation instead of eq 4's (then ``arm`` and ``kappa`` are unused).
+        moment_frame: "body" (eq 2: d acts in the body frame, as the MJCF's disturbance actuators apply it)
+            or "world_held" (d turned into the world frame at each sample and held there over the period:
+            what a model without disturbance actuators gets through ``xfrc_applied``).
         lag: "thrust" (MJCF) or "omega" (paper eq 6).
     """
     times = np.asarray(times, float)
@@ -133,7 +154,10 @@ def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.
         raise ValueError("times must be increasing with at least 2 entries")
     M = mixer_matrix(arm, kappa) if mixer is None else np.asarray(mixer, float)
     n_act = M.shape[1]
-    rhs = quad_rhs(mass, inertia, M, t_rot, gravity, lag, kf)
+    if moment_frame not in ("body", "world_held"):
+        raise ValueError(f"moment_frame = {moment_frame!r}: expected 'body' or 'world_held'")
+    world = moment_frame == "world_held"
+    rhs = quad_rhs(mass, inertia, M, t_rot, gravity, lag, kf, world)
     lagged = np.broadcast_to(np.asarray(t_rot, float), (n_act,)) > 0
     if hasattr(controller, "reset"):
         controller.reset()
@@ -160,7 +184,8 @@ def simulate_quadrotor(controller, times, *, pos0=(0.0, 0.0, 1.0), vel0=(0.0, 0.
         cmd[k] = f_cmd
         if k == n:
             break
-        y, used = hold_step(rhs, times[k], times[k + 1], y, (f_cmd, dist[k]), rtol, atol)
+        d_k = _world_from_body(y[6:10], dist[k]) if world else dist[k]
+        y, used = hold_step(rhs, times[k], times[k + 1], y, (f_cmd, d_k), rtol, atol)
         if not np.all(lagged):  # an actuator without a lag gave the held command over the period
             y[13:][~lagged] = f_cmd[~lagged]
         nfev += used

@@ -30,6 +30,11 @@ mass +0.01 % → 4e-4 m, T_rot +0.1 % → 1.7e-4 m, and the paper's Ω lag (eq 6
 lag → 6e-4 m.  The open-loop case re-runs that last one (``sensitivity_omega_lag``) every time: it must
 exceed the targets, or the cross-check fails.  ``perturb`` (CLI ``--perturb KEY=VALUE``) applies scenario
 overrides to the MuJoCo side only (the analytic side keeps the nominal model's parameters).
+
+**Any multirotor model** (CLI ``--set model=...``, :func:`crosscheck_crazyflie` ``overrides``): the analytic
+side takes the model's 4×N allocation, full inertia, per-actuator lags (none for a plain motor) and
+disturbance frame; targets follow :data:`MODEL_TARGET_RULE` (10 × the model's own integration error);
+MuJoCo's fluid forces are switched off for the cross-check (a note says so).
 """
 
 from __future__ import annotations
@@ -105,6 +110,8 @@ def model_params(model: mujoco.MjModel, adapter, saturation: bool = True) -> dic
     rng = adapter.thrust_range
     out = {"mass": float(adapter.mass), "inertia": r.inertia.copy(), "mixer": adapter.mixer.copy(),
            "t_rot": t_rot, "gravity": float(adapter.gravity),
+           # without disturbance actuators the adapter holds the moment in the world frame (xfrc_applied)
+           "moment_frame": "body" if len(adapter.dist_act) else "world_held",
            "thrust_limit": (None if not saturation else
                             (float(rng[0, 0]), float(rng[0, 1])) if np.all(rng == rng[0]) else rng.copy())}
     if adapter.published:  # the shipped model: eq 4 itself, as the analytic model has always mixed

@@ -146,7 +146,8 @@ def multirotor_from_model(model, body: int, prefix: str = "", vehicle: str = "cr
     labels = tuple(label for _, label in on_body)
     B = np.zeros((4, len(ids)))
     for j, (a, label) in enumerate(on_body):
-        if int(model.actuator_gaintype[a]) != int(mujoco.mjtGain.mjGAIN_FIXED) or int(model.actuator_biastype[a]) != int(mujoco.mjtBias.mjBIAS_NONE):
+        if (int(model.actuator_gaintype[a]) != int(mujoco.mjtGain.mjGAIN_FIXED)
+                or int(model.actuator_biastype[a]) != int(mujoco.mjtBias.mjBIAS_NONE)):
             raise fail(f"actuator {label!r}: the allocation needs force = gain × control (gaintype fixed, "
                        "biastype none)")
         if model.actuator_trnid[a, 1] >= 0:
@@ -170,7 +171,8 @@ def multirotor_from_model(model, body: int, prefix: str = "", vehicle: str = "cr
     limited = model.actuator_ctrllimited[ids].astype(bool)
     rng = np.where(limited[:, None], model.actuator_ctrlrange[ids], [-np.inf, np.inf])
     lag = np.array([model.actuator_actadr[a] if int(model.actuator_dyntype[a]) in _FILTERS else -1 for a in ids])
-    other_dyn = [label for a, label in on_body if model.actuator_actadr[a] >= 0 and int(model.actuator_dyntype[a]) not in _FILTERS]
+    other_dyn = [label for a, label in on_body
+                 if model.actuator_actadr[a] >= 0 and int(model.actuator_dyntype[a]) not in _FILTERS]
     if other_dyn:
         raise fail(f"actuator(s) {', '.join(map(repr, other_dyn))} have activation dynamics other than a "
                    "first-order lag (dyntype filter or filterexact)")
