@@ -114,8 +114,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="a scenario override applied to the MuJoCo side only (a deliberate modelling error the "
                          "cross-check must catch), e.g. plant.aero_offsets=[0,0,0,0,1.92e-3,0]; repeatable")
     cc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
-                    help="a scenario override for both sides (e.g. model=my_spacecraft.xml: check another model); "
-                         "repeatable")
+                    help="a scenario override of every case on both sides (e.g. model=my_spacecraft.xml, "
+                         "model=my_quad.xml: check another model); repeatable")
     cc.add_argument("--json", action="store_true")
 
     tu = sub.add_parser("tune", help="design gains: frequency-domain (PD, PD^β) or eq 37 cost (any law)")
@@ -223,7 +223,7 @@ def _cmd_list(args) -> int:
     for n, c in ctrls.items():
         print(f"  {n:<{cw}}  [{c['vehicle']}] {c['description']}")
         for k, p in c["params"].items():
-            default = str(p["default"])
+            default = "(the model's)" if p["default"] is None else str(p["default"])  # taken from the vehicle
             print(f"      {k:<{kw}}  default {default:<{dw}}  {p['doc']}" if len(default) <= dw else
                   f"      {k:<{kw}}  default {default}\n      {'':<{kw}}          {'':<{dw}}  {p['doc']}")
     print("models (scenario key 'model': a name below, or an MJCF path; docs/models.md says what it must contain):")
@@ -270,12 +270,14 @@ def _cmd_run(args) -> int:
                                     "status": result.status, "message": result.message,
                                     "recording": str(out), "metrics": result.metrics,
                                     "sim_time": float(result.times[-1]), "wall_time": result.wall_time,
-                                    **fields}), indent=2))
+                                    "notes": result.extra.get("notes", []), **fields}), indent=2))
     else:
         print(f"scenario {scenario.name}: {scenario.description}" if scenario.description else f"scenario {scenario.name}")
         print(f"  from {scenario.source}\n  model {model_label}")
         if env_note:
             print(f"  {env_note}")
+        for note in result.extra.get("notes", []):  # what the vehicle and the law took from the model
+            print(f"  note: {note}")
         print(f"{result.status}: {result.times[-1]:g} s simulated in {result.wall_time:.2f} s wall")
         if result.metrics:
             print(_metrics_table(result.metrics, scenario.vehicle))
