@@ -4,7 +4,7 @@ A controller is a plain object with
 
 * ``reset()`` — forget all internal state (filters, memories) before a run;
 * ``compute(t, state) -> np.ndarray`` — the command at sample time ``t`` [s] from a typed state
-  (for attitude laws :class:`mjatt.vehicles.satellite.state.AttitudeState`; the command is the desired body torque
+  (for attitude laws :class:`mjatt.spacecraft.AttitudeState`; the command is the desired body torque
   T [N m], body frame — the vehicle adapter turns it into actuator commands);
 * ``telemetry`` — a dict of extra signals from the last ``compute`` (e.g. ``"sliding"`` for the sliding
   variable S), logged by the runner and used for reaching times.  Empty when there are none.

@@ -68,7 +68,7 @@ import numpy as np
 from mjatt.controllers.base import DeclaredParams, Param, ParamError
 from mjatt.euler import (DEFAULT_MARGIN, body_rates_matrix, body_rates_matrix_dot, euler_rates, quat_to_euler,
                          wrap_angle)
-from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
+from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = ["DualLoopISMC", "EulerSMC", "EulerRatePD", "PAPER_INERTIA", "cross", "euler_reference", "inertia_matrix",
            "inner_loop", "outer_loop", "switch"]

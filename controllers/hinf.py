@@ -82,7 +82,7 @@ import numpy as np
 
 from mjatt.controllers.base import DeclaredParams, Param
 from mjatt.rotations import attitude_error
-from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
+from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = [
     "NonlinearHinf", "DalsmoEgeland", "check_design", "DesignReport", "Condition", "storage_constants",

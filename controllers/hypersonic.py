@@ -13,7 +13,7 @@ to ±20° (|δ| ≤ 20°, ``sat_range`` telemetry).  The reference is an :class:
 g_s is eq 6; f_f is eq 8 (α-, β- and rate-polynomials only: CLa, CDa, Cma, Cmq, CYb, Cnb, Cnp, Cnr,
 Clb, Clp, Clr; the zero-deflection parts of the surface polynomials are left to Δ_f, as eq 12 does);
 g_fδ is eq 11 with the **per-degree linear coefficients** of the deflection polynomials at δ = 0
-(:func:`mjatt.vehicles.winged_cone.aero.control_jacobian`, × 180/π for radians).  The nominal model evaluates
+(:func:`mjatt.winged_cone_aero.control_jacobian`, × 180/π for radians).  The nominal model evaluates
 the polynomials with the law's own ``alpha_scale`` and ``transfer`` (it knows the airframe's
 configuration — by default the airframe's, handed over in the state — never the plant's
 uncertainty).  The transfer terms follow the configuration: ``site``
@@ -84,8 +84,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjatt.controllers.base import DeclaredParams, Param, ParamError
-from mjatt.vehicles.winged_cone import aero
-from mjatt.vehicles.winged_cone.state import HypersonicState
+from mjatt import winged_cone_aero as aero
+from mjatt.hypersonic import HypersonicState
 
 __all__ = ["HypersonicState", "AttitudeCommand", "NominalModel", "PrescribedPerformance", "NDO",
            "IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC", "ndo_test", "NdoTestResult", "g_s_matrix"]

@@ -27,7 +27,7 @@ from mjatt.controllers.base import DeclaredParams, Param
 from mjatt.controllers.fractional import GrunwaldLetnikov, Oustaloup
 from mjatt.controllers.pd import THESIS_KD, THESIS_KP
 from mjatt.rotations import attitude_error
-from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
+from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = ["PDBeta", "THESIS_BETA"]
 

@@ -62,7 +62,7 @@ import numpy as np
 from mjatt.controllers.base import DeclaredParams, Param
 from mjatt.controllers.fractional import GrunwaldLetnikov
 from mjatt.rotations import attitude_error, error_kinematics
-from mjatt.vehicles.satellite.state import AttitudeState, ConstantAttitude
+from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = ["PDSMC", "PDSMCPowerRate", "PDBetaSMC", "PDBetaSMCPowerRate", "THESIS_INERTIA", "switch"]
 

@@ -1,6 +1,6 @@
 """Read a run's ``.rrd`` back: scenario, entities, duration, signals per vehicle, and the metrics
 recomputed from the logged signals (they equal the run's own: same arrays, same vehicle metrics function
-:func:`mjatt.runner.vehicle_metrics`).
+:func:`mjatt.vehicles.metrics_of`).
 
 A single run stores its resolved scenario at ``/scenario`` and its vehicle's signals under
 ``/<vehicle>/...``; a scene stores the scene at ``/scenario`` and each vehicle's resolved scenario at
@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import struct
 import tempfile
 import tomllib
 import warnings
@@ -38,13 +37,10 @@ import numpy as np
 
 from mjatt import vehicles
 from mjatt.errors import RecordingError
+from mjatt.rrd_frames import whole_frames
 from mjatt.recording import ENVIRONMENT_DOCUMENT, SCENARIO_ENTITY, entity_of, environment_text, leaf_values, samples_digest
 
 __all__ = ["Recording", "RecordingError", "Track", "read_recording", "whole_frames"]
-
-#: an .rrd file: a 12-byte header ("RRF2", version, options), then frames of a 16-byte header (kind and
-#: payload length, little-endian u64) and the payload; kind 0 ends the stream (a footer may follow)
-_FILE_HEADER, _FRAME_HEADER, _END = 12, 16, 0
 
 
 @dataclass
@@ -64,12 +60,10 @@ class Track:
 
     def recompute_metrics(self) -> dict[str, float]:
         """Metrics from the logged signals with the scenario's own configuration (the function the run used)."""
-        from mjatt.runner import vehicle_metrics
-
         if len(self.times) < 2:
             return {}
         try:
-            return vehicle_metrics(self.vehicle, self.times, self.signals, self.scenario)
+            return vehicles.metrics_of(self.vehicle, self.times, self.signals, self.scenario)
         except KeyError as e:
             raise RecordingError(f"{self.name}: cannot recompute the metrics: the recording has no signal "
                                  f"{e.args[0]!r} (recorded: {', '.join(sorted(self.signals)) or 'none'})") from None
@@ -139,27 +133,6 @@ def _first(value):
     while isinstance(value, list) and len(value) == 1:
         value = value[0]
     return value
-
-
-def whole_frames(path: str | Path) -> tuple[int, list[int], int, bool]:
-    """(length of the prefix made of whole frames, the end offset of each whole frame, the file size,
-    whether the stream's end frame is among them).  Reads only the frame headers."""
-    size = os.path.getsize(path)
-    ends: list[int] = []
-    with open(path, "rb") as fh:
-        if fh.read(4) != b"RRF2":
-            return 0, ends, size, False
-        pos = _FILE_HEADER
-        while pos + _FRAME_HEADER <= size:
-            fh.seek(pos)
-            kind, length = struct.unpack("<QQ", fh.read(_FRAME_HEADER))
-            if pos + _FRAME_HEADER + length > size:
-                break
-            pos += _FRAME_HEADER + length
-            ends.append(pos)
-            if kind == _END:
-                return size, ends, size, True  # what follows the end frame is the footer
-    return (ends[-1] if ends else _FILE_HEADER), ends, size, False
 
 
 def _stream(path: Path) -> list:

@@ -55,6 +55,7 @@ import rerun as rr
 from mjatt import interrupts, provenance
 from mjatt.blueprint import SCENARIO_ENTITY, blueprint, entity_of, series_lines
 from mjatt.errors import OutputError, RecordingWriteError
+from mjatt.rrd_frames import whole_frames
 from mjatt.visuals import BodyVisuals, Overlays
 
 __all__ = ["Recorder", "SCENARIO_ENTITY", "MODEL_ENTITY", "ENVIRONMENT_DOCUMENT", "entity_of", "environment_text",
@@ -343,8 +344,6 @@ class Recorder:
                 else:
                     _let_go(self.rec)
                 if self.broken is not None:  # cut back to the last chunk written whole (all its entities)
-                    from mjatt.inspect import whole_frames
-
                     with open(self.path, "r+b") as fh:
                         fh.truncate(min(self.whole, whole_frames(self.path)[0]))
             finally:

@@ -468,9 +468,8 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
 
 
 def vehicle_metrics(vehicle: str, times: np.ndarray, signals: dict, scenario: dict) -> dict[str, float]:
-    """The metrics of ``vehicle`` (its descriptor's function) from logged samples and the resolved
-    scenario table — what a run reports and what ``mjatt inspect`` recomputes from a recording."""
-    return vehicles.get(vehicle).get("metrics")(times, signals, scenario)
+    """The metrics of ``vehicle`` (:func:`mjatt.vehicles.metrics_of`, which ``mjatt inspect`` calls too)."""
+    return vehicles.metrics_of(vehicle, times, signals, scenario)
 
 
 def _logged(sig, derived, telemetry, refs, dist, s) -> dict[str, np.ndarray]:

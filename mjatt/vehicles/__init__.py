@@ -28,7 +28,7 @@ from pathlib import Path
 from mjatt.errors import ScenarioError
 from mjatt.vehicles.base import Vehicle
 
-__all__ = ["Vehicle", "registry", "get", "names", "register", "load_plugin", "UnknownVehicle"]
+__all__ = ["Vehicle", "registry", "get", "names", "register", "load_plugin", "UnknownVehicle", "metrics_of"]
 
 _REGISTRY: dict[str, Vehicle] = {}
 _ALIASES: dict[str, str] = {}
@@ -140,3 +140,10 @@ def get(name: str) -> Vehicle:
 def adapter(name: str) -> type:
     """The adapter class of vehicle ``name``."""
     return get(name).adapter_cls
+
+
+def metrics_of(name: str, times, signals: dict, scenario: dict) -> dict[str, float]:
+    """The metrics of vehicle ``name`` (its descriptor's function) from logged samples and the resolved
+    scenario table — what a run reports (:mod:`mjatt.runner`) and what ``mjatt inspect`` recomputes from a
+    recording (:mod:`mjatt.inspect`): one function, so the two agree."""
+    return get(name).get("metrics")(times, signals, scenario)

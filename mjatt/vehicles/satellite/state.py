@@ -1,58 +1,16 @@
-"""Typed vehicle states and references handed to controllers.
+"""The satellite's typed state and constant reference (thesis): what a spacecraft law reads.  Pure numpy.
 
-Pure numpy (controllers import this; it must never import mujoco).  All vectors are numpy arrays in
-SI units; quaternions are w-first and map body → world; rates are body-frame.
+The types themselves live in the neutral :mod:`mjatt.spacecraft` (the laws import them from there, so that
+``mjatt.controllers`` does not import the vehicles); this module keeps the vehicle's names for them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
+from mjatt.spacecraft import AttitudeState, ConstantAttitude
+
 __all__ = ["AttitudeState", "ConstantAttitude", "sample_state"]
-
-
-@dataclass(slots=True)
-class AttitudeState:
-    """What an attitude controller may read at a sample instant.
-
-    Attributes:
-        t: simulation time [s].
-        quat: attitude q_s, (4,) w-first, body → world.
-        omega: body rate ω_s, (3,) [rad/s], body frame.
-        h_w: absolute wheel spin momentum h_w, (3,) [N m s], body frame (thesis eq 9): the bus-frame sum
-            Σ a_i h_i over the N wheels (for the thesis's three wheels on the bus axes, their momenta), the
-            vector the gyroscopic term ω × (J ω + h_w) needs.
-    """
-
-    t: float
-    quat: np.ndarray
-    omega: np.ndarray
-    h_w: np.ndarray
-
-
-@dataclass(frozen=True, slots=True)
-class ConstantAttitude:
-    """A constant attitude reference: q_r (w-first, unit) and ω_r [rad/s, body frame]."""
-
-    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-    omega: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    _arrays: tuple = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self):  # built once: a law calls the reference at every control sample
-        q, w = np.asarray(self.quat, dtype=float), np.asarray(self.omega, dtype=float)
-        q.flags.writeable = w.flags.writeable = False
-        object.__setattr__(self, "_arrays", (q, w))
-
-    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(q_r, ω_r) at time ``t`` (read-only arrays)."""
-        return self._arrays
-
-    def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q_r, ω_r) at every time in ``times``: arrays (N, 4) and (N, 3)."""
-        n = len(times)
-        return np.tile(np.asarray(self.quat, float), (n, 1)), np.tile(np.asarray(self.omega, float), (n, 1))
 
 
 def sample_state() -> AttitudeState:

@@ -2,7 +2,8 @@
 aerodynamic forces and moments come from the paper's polynomials in a per-run MuJoCo passive callback
 (``models_xml/winged_cone.xml``).  CLI and scenarios also accept the name ``hypersonic``.
 
-Its folder: ``aero.py`` (the polynomials, frames and signs; pure numpy — the laws import it),
+Its folder: ``aero.py`` (the name of :mod:`mjatt.winged_cone_aero`: the polynomials, frames and signs;
+pure numpy — the laws import it from there),
 ``callback.py`` (the passive force, the Python reference), ``compiled.py`` (the same force compiled
 with numba, the default), ``adapter.py`` (MjData ↔
 :class:`~mjatt.vehicles.winged_cone.state.HypersonicState`), ``state.py``, ``metrics.py``,

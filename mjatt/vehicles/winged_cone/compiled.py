@@ -99,9 +99,9 @@ _jit: dict = {}
 
 def _drop_stale_cache() -> None:
     """numba's cache is keyed by each function's own file: the compiled functions here call aero's, so an
-    edit of aero.py alone would not invalidate them.  Keep a digest of both sources next to the cache and
-    drop the cached objects when it changes (a checkout without a writable __pycache__ is an installed
-    package, whose reinstall changes this file's stamp as well)."""
+    edit of aero's source (``mjatt/winged_cone_aero.py``) alone would not invalidate them.  Keep a digest of
+    both sources next to the cache and drop the cached objects when it changes (a checkout without a
+    writable __pycache__ is an installed package, whose reinstall changes this file's stamp as well)."""
     here = Path(__file__)
     digest = hashlib.sha256(Path(aero.__file__).read_bytes() + here.read_bytes()).hexdigest()
     cache = here.parent / "__pycache__"
@@ -109,7 +109,9 @@ def _drop_stale_cache() -> None:
     try:
         if stamp.is_file() and stamp.read_text() == digest:
             return
-        for f in list(cache.glob("aero.*.nb[ic]")) + list(cache.glob("compiled.*.nb[ic]")):
+        source = Path(aero.__file__)  # aero's compiled functions are cached next to aero's own file
+        stale = list(source.parent.glob(f"__pycache__/{source.stem}.*.nb[ic]")) + list(cache.glob("compiled.*.nb[ic]"))
+        for f in stale:
             f.unlink()
         cache.mkdir(exist_ok=True)
         stamp.write_text(digest)
