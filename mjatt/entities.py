@@ -13,32 +13,20 @@ import re
 import sys
 from pathlib import Path
 
-__all__ = ["UNITS", "entity_tree", "render", "signal_table", "telemetry_table", "update_doc"]
+__all__ = ["units", "entity_tree", "render", "signal_table", "telemetry_table", "update_doc"]
 
-#: vehicle → signal → unit of each component (SI; "—" for a dimensionless value such as a quaternion)
-UNITS: dict[str, dict[str, str]] = {
-    "satellite": {
-        "quat": "— (unit quaternion, body → world)", "error_angle": "rad", "q_e": "—",
-        "omega": "rad/s (body frame)", "omega_error": "rad/s", "ref_quat": "—", "ref_omega": "rad/s",
-        "wheel_speed": "rad/s (hinge rate Ω relative to the bus)", "h_w": "N m s (bus frame)",
-        "torque_demand": "N m (body torque T the law asks for)", "torque_cmd": "N m (T after the limit, held)",
-        "torque_applied": "N m (T_c = −ḣ_w on the bus)", "disturbance": "N m (body frame)",
-    },
-    "crazyflie": {
-        "pos": "m (world)", "ref_pos": "m", "pos_error": "m", "vel": "m/s (world)", "ref_vel": "m/s",
-        "ref_acc": "m/s²", "ref_yaw": "rad", "ref_yaw_rate": "rad/s", "ref_yaw_acc": "rad/s²",
-        "quat": "— (unit quaternion, body → world)", "euler": "rad", "tilt": "rad", "yaw_error": "rad",
-        "omega": "rad/s (body frame)", "thrust_demand": "N", "thrust_cmd": "N (after the limit, held)",
-        "thrust_applied": "N (lagged thrust)", "wrench_cmd": "N, N m, N m, N m", "disturbance": "N m (body frame)",
-    },
-    "winged_cone": {
-        "attitude": "rad", "ref_attitude": "rad", "ref_attitude_rate": "rad/s", "attitude_error": "rad",
-        "rates": "rad/s (body frame)", "flight": "m/s, rad, rad, m", "pos": "m (world)",
-        "quat": "— (unit quaternion, body → world)", "deflection": "rad (lagged)", "deflection_demand": "rad",
-        "deflection_cmd": "rad (after the limits, held)", "aero_force": "N", "aero_moment": "N m",
-        "mach_qbar": "—, Pa", "disturbance": "N m (body frame)",
-    },
-}
+def units(vehicle: str) -> dict[str, str]:
+    """signal → unit of each component of ``vehicle``'s logged signals (its adapter's ``UNITS``; SI, "—"
+    for a dimensionless value such as a quaternion)."""
+    return dict(getattr(_adapter(vehicle), "UNITS", {}))
+
+
+def _shipped() -> list[str]:
+    """The registered vehicles whose adapters document their units (a plug-in may not)."""
+    from mjatt import vehicles
+
+    return [v for v in vehicles.names() if getattr(_adapter(v), "UNITS", None)]
+
 
 def _adapter(vehicle: str):
     from mjatt import vehicles
@@ -53,7 +41,7 @@ def signal_table(vehicle: str) -> str:
     adapter = _adapter(vehicle)
     rows = ["| signal | entity path | components | unit |", "|---|---|---|---|"]
     for signal, (_sub, names) in adapter.ENTITIES.items():
-        unit = UNITS[vehicle][signal]
+        unit = units(vehicle).get(signal, "—")
         rows.append(f"| `{signal}` | `{entity_of(adapter.name, adapter.ENTITIES, signal)}` | "
                     f"{', '.join(names)} | {unit} |")
     return "\n".join(rows)
@@ -62,7 +50,8 @@ def signal_table(vehicle: str) -> str:
 def entity_tree(vehicle: str) -> str:
     """The vehicle's signal entities as an indented tree (sorted by path), each leaf with its unit."""
     adapter = _adapter(vehicle)
-    leaves = sorted((sub.split("/"), UNITS[vehicle][signal]) for signal, (sub, _names) in adapter.ENTITIES.items())
+    table = units(vehicle)
+    leaves = sorted((sub.split("/"), table.get(signal, "—")) for signal, (sub, _names) in adapter.ENTITIES.items())
     lines, seen = [f"/{adapter.name}"], set()
     width = max(2 * len(parts) + len(parts[-1]) for parts, _u in leaves)
     for parts, unit in leaves:
@@ -93,7 +82,7 @@ def telemetry_table(vehicle: str) -> str:
 def render() -> dict[str, str]:
     """marker → generated Markdown, for every registered shipped vehicle."""
     out = {}
-    for vehicle in UNITS:
+    for vehicle in _shipped():
         out[f"tree {vehicle}"] = "```text\n" + entity_tree(vehicle) + "\n```"
         out[f"signals {vehicle}"] = signal_table(vehicle)
         out[f"telemetry {vehicle}"] = telemetry_table(vehicle)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mjatt import vehicles
-from mjatt.entities import UNITS, render, update_doc
+from mjatt.entities import render, units, update_doc
 from mjatt.inspect import read_recording
 from mjatt.runner import simulate
 from mjatt.scenario import load_scenario
@@ -35,15 +35,18 @@ def test_update_doc_replaces_a_stale_table():
     assert stale != doc and update_doc(stale, render()) == doc
 
 
-@pytest.mark.parametrize("vehicle", sorted(UNITS))
+SHIPPED = sorted(p.name for p in Path(vehicles.__file__).parent.iterdir() if (p / "__init__.py").is_file())
+
+
+@pytest.mark.parametrize("vehicle", SHIPPED)
 def test_every_signal_has_a_unit(vehicle):
-    assert set(UNITS[vehicle]) == set(vehicles.adapter(vehicle).ENTITIES)
-    assert all(UNITS[vehicle].values())
+    """Each shipped vehicle's adapter gives every logged signal a unit (its UNITS table)."""
+    assert set(units(vehicle)) == set(vehicles.adapter(vehicle).ENTITIES)
+    assert all(units(vehicle).values())
 
 
 def test_every_shipped_vehicle_is_documented():
-    shipped = Path(vehicles.__file__).parent
-    assert set(UNITS) == {p.name for p in shipped.iterdir() if (p / "__init__.py").is_file()}
+    assert {key.split(' ', 1)[1] for key in render()} == set(SHIPPED)
 
 
 @pytest.mark.parametrize("vehicle", sorted(SHORT))

@@ -126,6 +126,7 @@ class VehicleAdapter(Protocol):
         DERIVED: signal → width, computed from the logged samples by :meth:`derived` (width 1: 1-D).
         INITIAL: the scenario's ``[initial]`` schema ``{key: (kind, default, doc)}``.
         ENTITIES: signal → (entity path below ``/<name>``, series names) in recordings.
+        UNITS (optional): signal → unit of each component, for docs/recordings.md (:mod:`mjatt.entities`).
         PANELS, SIDE_PANELS: the default blueprint's time-series panels, ``(origin, title, contents)``
             below ``/<name>``: contents None (all below origin) or a list of paths, ``"telemetry:NAME"``
             (the law's telemetry, at ``control/NAME``), either with ``[i,j]`` for some components only;

@@ -51,6 +51,14 @@ class CrazyflieAdapter(FreeBodyAdapter):
         "omega": ("vec3", [0.0, 0.0, 0.0], "body rate [rad/s]"),
         "thrust": ("vec4nonneg", None, "actual rotor thrusts (lag state) [N]; default hover m g / 4 each"),
     }
+    #: signal → unit of each component (SI; "—" for a dimensionless value): docs/recordings.md
+    UNITS = {
+        "pos": "m (world)", "ref_pos": "m", "pos_error": "m", "vel": "m/s (world)", "ref_vel": "m/s",
+        "ref_acc": "m/s²", "ref_yaw": "rad", "ref_yaw_rate": "rad/s", "ref_yaw_acc": "rad/s²",
+        "quat": "— (unit quaternion, body → world)", "euler": "rad", "tilt": "rad", "yaw_error": "rad",
+        "omega": "rad/s (body frame)", "thrust_demand": "N", "thrust_cmd": "N (after the limit, held)",
+        "thrust_applied": "N (lagged thrust)", "wrench_cmd": "N, N m, N m, N m", "disturbance": "N m (body frame)",
+    }
     ENTITIES = {
         "pos": ("position/pos", ["x", "y", "z"]),
         "ref_pos": ("position/ref", ["x_d", "y_d", "z_d"]),

@@ -479,6 +479,14 @@ class SatelliteAdapter(FreeBodyAdapter):
         "h_w": ("vec3", [0.0, 0.0, 0.0], "absolute wheel momentum [N m s]"),
     }
     #: signal → (entity path below /satellite, series names) in recordings
+    #: signal → unit of each component (SI; "—" for a dimensionless value): docs/recordings.md
+    UNITS = {
+        "quat": "— (unit quaternion, body → world)", "error_angle": "rad", "q_e": "—",
+        "omega": "rad/s (body frame)", "omega_error": "rad/s", "ref_quat": "—", "ref_omega": "rad/s",
+        "wheel_speed": "rad/s (hinge rate Ω relative to the bus)", "h_w": "N m s (bus frame)",
+        "torque_demand": "N m (body torque T the law asks for)", "torque_cmd": "N m (T after the limit, held)",
+        "torque_applied": "N m (T_c = −ḣ_w on the bus)", "disturbance": "N m (body frame)",
+    }
     ENTITIES = {
         "quat": ("attitude/quat", ["w", "x", "y", "z"]),
         "error_angle": ("attitude/error_angle", ["error angle [rad]"]),

@@ -104,6 +104,14 @@ class WingedConeAdapter(FreeBodyAdapter):
         "chi": ("float", 0.0, "heading χ [rad] (0: world +x)"),
         "deflection": ("vec3", [0.0, 0.0, 0.0], "(δe, δa, δr) [rad], actual and commanded at t = 0"),
     }
+    #: signal → unit of each component (SI; "—" for a dimensionless value): docs/recordings.md
+    UNITS = {
+        "attitude": "rad", "ref_attitude": "rad", "ref_attitude_rate": "rad/s", "attitude_error": "rad",
+        "rates": "rad/s (body frame)", "flight": "m/s, rad, rad, m", "pos": "m (world)",
+        "quat": "— (unit quaternion, body → world)", "deflection": "rad (lagged)", "deflection_demand": "rad",
+        "deflection_cmd": "rad (after the limits, held)", "aero_force": "N", "aero_moment": "N m",
+        "mach_qbar": "—, Pa", "disturbance": "N m (body frame)",
+    }
     ENTITIES = {
         "attitude": ("attitude/theta", ["α", "β", "μ"]),
         "ref_attitude": ("attitude/ref", ["α_d", "β_d", "μ_d"]),
