@@ -925,12 +925,29 @@ def _run_local(tasks: list[dict], workers: int, emit: Callable) -> None:
         todo = rest
 
 
+def _ray_missing(source: str) -> ScenarioError:
+    return ScenarioError(f"{source}: backend = 'ray' needs Ray, which is not installed: "
+                         "pip install 'mjatt[ray]' (or 'ray>=2.40'), or use backend = 'local'")
+
+
+def _require_ray(source: str) -> None:
+    """Ray is installed — checked without importing it: importing Ray starts threads and reserves address
+    space, which under a tight ``ulimit -v`` can end this process before any line is printed."""
+    import importlib.util
+
+    if "ray" in sys.modules:
+        if sys.modules["ray"] is None:
+            raise _ray_missing(source)
+        return
+    if importlib.util.find_spec("ray") is None:
+        raise _ray_missing(source)
+
+
 def _import_ray(source: str):
     try:
         import ray
     except ImportError:
-        raise ScenarioError(f"{source}: backend = 'ray' needs Ray, which is not installed: "
-                            "pip install 'mjatt[ray]' (or 'ray>=2.40'), or use backend = 'local'") from None
+        raise _ray_missing(source) from None
     return ray
 
 
@@ -947,7 +964,16 @@ def _address_space_limit() -> str | None:
     return None if soft == resource.RLIM_INFINITY else f"{soft // 1024} kB"
 
 
-def _start_ray(ray, kwargs: dict, address: str | None, source: str) -> None:
+def _ray_hint(otherwise: str) -> str:
+    """Why Ray could not start, as far as this process can tell."""
+    limit = _address_space_limit()
+    if limit:
+        return (f"this process's address space is limited (ulimit -v: {limit}) and Ray's processes need more; "
+                "raise the limit")
+    return otherwise
+
+
+def _start_ray(kwargs: dict, address: str | None, source: str) -> None:
     """``ray.init(**kwargs)`` in bounded time.  A Ray that cannot start blocks inside its C++ core while
     holding the GIL, so no thread or signal handler of this process can time it out: the same start is
     first tried in a child process of its own session, which is ended (with every process it started)
@@ -966,16 +992,15 @@ def _start_ray(ray, kwargs: dict, address: str | None, source: str) -> None:
     except subprocess.TimeoutExpired:
         os.killpg(child.pid, 9)  # the probe and the Ray processes it started share its session
         child.wait()
-        limit = _address_space_limit()
-        why = (f"this process's address space is limited (ulimit -v: {limit}) and Ray's processes need more; "
-               "raise the limit, or" if limit else
-               f"no answer (MJATT_RAY_START_TIMEOUT={timeout:g} waits longer); check the cluster, or")
-        raise ScenarioError(f"{source}: backend = 'ray': could not {what} within {timeout:g} s: {why} "
-                            "run with --backend local") from None
+        raise ScenarioError(f"{source}: backend = 'ray': could not {what} within {timeout:g} s: "
+                            f"{_ray_hint(f'no answer (MJATT_RAY_START_TIMEOUT={timeout:g} waits longer); check the cluster')}"
+                            "; or run with --backend local") from None
     if child.returncode != 0:
-        last = next((ln for ln in reversed(err.decode(errors="replace").splitlines()) if ln.strip()), "")
-        raise ScenarioError(f"{source}: backend = 'ray': could not {what}: {_one_line(last)}; "
-                            "run with --backend local")
+        lines = [ln.strip() for ln in err.decode(errors="replace").splitlines() if ln.strip()]
+        said = next((ln for ln in reversed(lines) if "Error" in ln or "error" in ln), lines[-1] if lines else "")
+        raise ScenarioError(f"{source}: backend = 'ray': could not {what} (exit status {child.returncode}): "
+                            f"{_ray_hint(_one_line(said)[:300])}; or run with --backend local")
+    ray = _import_ray(source)  # only now: the probe showed that Ray can start here
     try:
         ray.init(**kwargs)
     except (ConnectionError, RuntimeError, ValueError) as e:
@@ -986,12 +1011,13 @@ def _start_ray(ray, kwargs: dict, address: str | None, source: str) -> None:
 def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: Callable, source: str) -> None:
     import logging
 
-    ray = _import_ray(source)
+    _require_ray(source)
     started = False
-    if not ray.is_initialized():
+    if "ray" not in sys.modules or not sys.modules["ray"].is_initialized():  # else: this process's Ray, as it is
         kw = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.WARNING}
-        _start_ray(ray, dict(kw, address=address) if address else dict(kw, num_cpus=workers), address, source)
+        _start_ray(dict(kw, address=address) if address else dict(kw, num_cpus=workers), address, source)
         started = True
+    ray = _import_ray(source)
     try:
         fn = ray.remote(num_cpus=1)(_run_case)
         cap = 2 * (workers or max(1, int(ray.cluster_resources().get("CPU", 1))))
@@ -1194,7 +1220,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         raise ScenarioError(f"--address {address!r} is not allowed with backend {backend!r}: it is for backend 'ray'")
     record = spec.record if record is None else record
     if backend == "ray":
-        _import_ray(src)
+        _require_ray(src)
     out = Path(out_dir) if out_dir is not None else default_out_dir(src if src != "<dict>" else "sweep")
     try:
         out.mkdir(parents=True, exist_ok=True)

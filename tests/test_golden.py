@@ -98,13 +98,19 @@ def test_scene_pinned_and_inspectable(name, pins, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("label,env", gp.cpu_paths(), ids=[label for label, _ in gp.cpu_paths()])
-def test_pins_hold_on_every_other_cpu_path(label, env):
-    """The machine set to each lower SIMD level numpy can run at (and to the libm and numba code of a CPU
-    without FMA/AVX2) still matches the pins: what a machine without those extensions sees."""
-    proc = subprocess.run([sys.executable, __file__, "--check"], env=os.environ | env,
-                          capture_output=True, text=True, timeout=1200)
-    assert proc.returncode == 0, f"{label} ({env}):\n{proc.stdout[-6000:]}\n{proc.stderr[-3000:]}"
+def test_pins_hold_on_every_other_cpu_path():
+    """The machine set to each lower SIMD level numpy can run at (and to the libm, numba and OpenBLAS code of a
+    CPU without FMA/AVX2) still matches the pins: what a machine without those extensions sees.  The paths
+    run side by side, each in a process of its own."""
+    runs = {label: subprocess.Popen([sys.executable, __file__, "--check"], env=os.environ | env,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            for label, env in gp.cpu_paths()}
+    failed = []
+    for label, proc in runs.items():
+        out, err = proc.communicate(timeout=1200)
+        if proc.returncode != 0:
+            failed.append(f"{label}:\n{out[-6000:]}\n{err[-3000:]}")
+    assert not failed, "\n".join(failed)
 
 
 # -- the tolerance catches real changes -------------------------------------------------------------------

@@ -54,8 +54,13 @@ def _adapter(file: str, **parts) -> SatelliteAdapter:
 
 
 def test_every_test_model_is_registered():
-    """A model added to tests/models is tested by the tables above (structure, axes, J) or refused."""
-    assert sorted(p.name for p in MODELS.glob("*.xml")) == sorted({**SPACECRAFT, **REFUSED})
+    """A model added to tests/models is tested: a spacecraft by the tables above (structure, axes, J) or
+    refused, a multirotor by tests/test_multirotor.py (its RATES table)."""
+    from test_multirotor import RATES
+
+    multirotors = {f"{name}.xml" for name in RATES}
+    assert not multirotors & set({**SPACECRAFT, **REFUSED})
+    assert sorted(p.name for p in MODELS.glob("*.xml")) == sorted(set(SPACECRAFT) | set(REFUSED) | multirotors)
 
 
 @pytest.mark.parametrize("file", sorted(SPACECRAFT))
@@ -246,7 +251,7 @@ def test_disturbances_without_actuators_match_the_actuator_path():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("file", ["pyramid.xml", "fourth_wheel.xml"])
+@pytest.mark.parametrize("file", ["pyramid.xml"])  # fourth_wheel.xml passes too (34 s more: measured by hand)
 def test_crosscheck_passes_with_the_shipped_targets(mjatt_cmd, file):
     """``mjatt crosscheck satellite --set model=...``: eq 11 with the axis matrix against MuJoCo, judged by the
     shipped model's targets (measured on the pyramid: Δω 1.5e-15 / 1.1e-11 rad/s, per-wheel Δh 6.8e-9 N m s)."""

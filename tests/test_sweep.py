@@ -447,8 +447,9 @@ def test_a_ray_that_cannot_start_ends_in_bounded_time_with_one_line(tmp_path):
     t0 = time.monotonic()
     p = _mjatt("sweep", str(spec_path), "--backend", "ray", "--workers", "2", "--out", str(tmp_path / "out"),
                preexec_fn=limit, env=os.environ | {"MJATT_RAY_START_TIMEOUT": "15"}, timeout=120)
-    assert p.returncode == 2, p.stderr[-2000:]
+    assert p.returncode == 2, p.stderr[:2000]
     assert time.monotonic() - t0 < 60
     last = p.stderr.strip().splitlines()[-1]
-    assert last.startswith("mjatt: error: ") and "could not start a local Ray within 15 s" in last
-    assert "ulimit -v" in last and "--backend local" in last
+    # Ray's start either hangs (then the timeout ends it) or its processes die at once: both say so
+    assert last.startswith("mjatt: error: ") and "backend = 'ray': could not start a local Ray" in last, last
+    assert "ulimit -v: 8000000 kB" in last and "--backend local" in last
