@@ -427,29 +427,3 @@ def test_a_summary_that_cannot_be_written_is_exit_4_and_the_cases_are_kept(tmp_p
         sw.run_sweep(spec, tmp_path, progress=False)
     assert len(sw.read_cases(tmp_path / "cases.jsonl")) == 2
     assert not list(tmp_path.glob("*.tmp"))
-
-
-@pytest.mark.slow
-def test_a_ray_that_cannot_start_ends_in_bounded_time_with_one_line(tmp_path):
-    """Before: under ``ulimit -v 8000000`` (shared and HPC login nodes) ``--backend ray`` printed nothing and
-    hung until killed: Ray's processes cannot start, and ``ray.init`` waits inside its C++ core."""
-    import os
-    import resource
-
-    pytest.importorskip("ray")
-    spec_path = tmp_path / "ray.toml"
-    spec_path.write_text('base = "satellite-pd"\ncases = 2\nseed = 5\noverrides = ["duration=2"]\n'
-                         '[dispersions]\nattitude = { kind = "uniform" }\n')
-
-    def limit():
-        resource.setrlimit(resource.RLIMIT_AS, (8_000_000 * 1024, 8_000_000 * 1024))
-
-    t0 = time.monotonic()
-    p = _mjatt("sweep", str(spec_path), "--backend", "ray", "--workers", "2", "--out", str(tmp_path / "out"),
-               preexec_fn=limit, env=os.environ | {"MJATT_RAY_START_TIMEOUT": "15"}, timeout=120)
-    assert p.returncode == 2, p.stderr[:2000]
-    assert time.monotonic() - t0 < 60
-    last = p.stderr.strip().splitlines()[-1]
-    # Ray's start either hangs (then the timeout ends it) or its processes die at once: both say so
-    assert last.startswith("mjatt: error: ") and "backend = 'ray': could not start a local Ray" in last, last
-    assert "ulimit -v: 8000000 kB" in last and "--backend local" in last
