@@ -982,7 +982,7 @@ def _start_ray(kwargs: dict, address: str | None, source: str) -> None:
 
     timeout = float(os.environ.get("MJATT_RAY_START_TIMEOUT", RAY_START_TIMEOUT))
     what = f"connect to Ray at address = {address!r}" if address else "start a local Ray"
-    probe = ("import logging, ray, sys; kw = eval(sys.argv[1]); kw['logging_level'] = logging.WARNING; "
+    probe = ("import ast, logging, ray, sys; kw = ast.literal_eval(sys.argv[1]); kw['logging_level'] = logging.WARNING; "
              "ray.init(**kw); ray.shutdown()")
     plain = {k: v for k, v in kwargs.items() if k != "logging_level"}
     child = subprocess.Popen([sys.executable, "-c", probe, repr(plain)], stdin=subprocess.DEVNULL,
