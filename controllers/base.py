@@ -53,6 +53,10 @@ class DeclaredParams:
     """
 
     PARAMS: ClassVar[dict[str, Param]] = {}
+    #: True for a law whose ``compute`` is written over a leading case axis: the same code takes one
+    #: state (arrays (3,), (4,)) or a batch's (arrays (N, 3), (N, 4)) with its parameters stacked (N, ...)
+    #: by :meth:`stack`, so a batch of cases evaluates the law once per control period
+    CASE_AXIS: ClassVar[bool] = False
 
     def _init_params(self, params: dict[str, Any]) -> None:
         unknown = sorted(set(params) - set(self.PARAMS))
@@ -66,6 +70,29 @@ class DeclaredParams:
             # a parameter without a default that is not given stays None: the law takes it from its vehicle
             setattr(self, name, None if value is None and spec.default is None else spec.coerce(name, value))
 
+    @classmethod
+    def stack(cls, laws: list) -> "DeclaredParams | None":
+        """One law over the case axis of ``laws`` (instances of this class, just reset), or None when the
+        class is not written over a case axis or the laws cannot share one evaluation (their references
+        differ).  Parameters equal in every case stay as they are; the others become (N, ...) arrays, a
+        scalar per case (N, 1), so that they broadcast against (N, 3) states."""
+        import copy
+
+        if not cls.CASE_AXIS or any(type(law) is not cls for law in laws):
+            return None
+        first = laws[0]
+        ref = getattr(first, "reference", None)
+        if any(getattr(law, "reference", None) != ref for law in laws[1:]):
+            return None
+        law = copy.copy(first)
+        for name in cls.PARAMS:
+            values = [getattr(x, name) for x in laws]
+            if all(_equal(v, values[0]) for v in values[1:]):
+                continue
+            arr = np.array([np.asarray(v, float) for v in values])
+            setattr(law, name, arr.reshape(len(laws), -1) if arr.ndim == 1 else arr)
+        return law
+
     def params(self) -> dict[str, Any]:
         """The parameter values in use, as plain Python (lists for vectors)."""
         out = {}
@@ -73,3 +100,7 @@ class DeclaredParams:
             v = getattr(self, name)
             out[name] = v.tolist() if isinstance(v, np.ndarray) else v
         return out
+
+
+def _equal(a, b) -> bool:
+    return a is b or (np.shape(a) == np.shape(b) and bool(np.all(np.asarray(a) == np.asarray(b))))

@@ -32,6 +32,7 @@ class QuaternionPD(DeclaredParams):
     """Thesis eq 18: ``T = 2 K_P q_e + K_D ω_e`` (body torque, N m)."""
 
     TELEMETRY: dict[str, int] = {}  # no extra signals
+    CASE_AXIS = True  # compute() takes one state or a batch's (N, ...) states; see DeclaredParams.stack
     PARAMS = {
         "kp": Param("vec3", THESIS_KP, "K_P diagonal [N m] (the thesis's Kp_i)", low=0.0),
         "kd": Param("vec3", THESIS_KD, "K_D diagonal [N m s/rad] (= Kp_i Kd_i of eq 17)", low=0.0),
@@ -47,5 +48,5 @@ class QuaternionPD(DeclaredParams):
 
     def compute(self, t: float, state: AttitudeState) -> np.ndarray:
         q_r, w_r = self.reference(t)
-        q_e = attitude_error(state.quat, q_r)[1:]  # eq 16, short way
+        q_e = attitude_error(state.quat, q_r)[..., 1:]  # eq 16, short way
         return 2.0 * self.kp * q_e + self.kd * (w_r - state.omega)

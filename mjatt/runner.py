@@ -139,6 +139,11 @@ def check_memory(scenario: Scenario, adapter, nq: int) -> None:
                             f"more than the {_gib(avail)} available; shorten the run or lower control_rate")
 
 
+def command_text(cmd: list[float]) -> str:
+    """Why a command ends a run: it is not finite or beyond what MuJoCo accepts."""
+    return f"the law's command {cmd} is not finite or beyond ±{MAX_COMMAND:g} (MuJoCo would drop it)"
+
+
 def _warning_text(data) -> str:
     hits = [f"{name.removeprefix('mjWARN_')} ({data.warning[int(w)].number}×)"
             for name, w in mujoco.mjtWarning.__members__.items()
@@ -307,8 +312,7 @@ class VehicleRun:
         # Σ|c| < bound implies every |c| < bound (and finite: NaN fails every comparison); only when the
         # sum is not below it are the components checked one by one
         if not sum(map(abs, cmd)) < MAX_COMMAND and not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):
-            raise SimulationDiverged(t, f"the law's command {cmd} is not finite or beyond ±{MAX_COMMAND:g} "
-                                        "(MuJoCo would drop it)")
+            raise SimulationDiverged(t, command_text(cmd))
         telemetry = self.ctrl.telemetry
         if telemetry:
             for name, value in telemetry.items():

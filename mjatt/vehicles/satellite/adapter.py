@@ -590,6 +590,13 @@ class SatelliteAdapter(FreeBodyAdapter):
         else:
             np.negative(body_torque, out=fast[4])  # = wheel_command(T), written in place
 
+    def batch_io(self, adapters, arrays, buffers):
+        """Read/limit/command of a batch of these spacecraft at once (:mod:`mjatt.batch`), or None where
+        this wheel array has no such path (the batch then reads and commands each case alone)."""
+        from mjatt.vehicles.satellite.batch_io import TriadBatch
+
+        return TriadBatch.of(adapters, arrays, buffers)
+
     def set_disturbance(self, data, torque_body) -> None:
         """External torque on the bus [N m], body frame: the disturbance actuators, or without them the
         generalised force on the free joint's rotational dofs (body frame, see the module docstring)."""

@@ -1,0 +1,420 @@
+"""The batched engine: N cases of one model structure step together in one :class:`mujoco.batch.Batch`.
+
+Each case is what :func:`mjatt.runner.simulate` would run alone: its own scenario, plant (its own copy
+of the model with the scenario's ``[plant]`` changes — :meth:`mujoco.batch.Batch.set_models` runs
+simulation *i* on case *i*'s model), law, reference, disturbances, initial state and sample buffers
+(:class:`mjatt.runner.VehicleRun`).  One control period of the batch is::
+
+    every running case:  adapter.read → law → limit → command, disturbance     (as a single run)
+    batch.step(running, nstep = control_period / timestep)                       in C, on nthread threads
+    every running case:  divergence check (body rate, envelope, MuJoCo's reset or warnings)
+
+A case that diverges stops there and keeps its reason; a case whose law raises ends as ``"error"``;
+the others go on.  Each case's status, message and metrics are exactly those of the single run:
+MuJoCo's batch is bit-identical to a loop over one MjData per simulation, and every case's Python
+(adapter, law, metrics) is the same code on the same numbers.  ``tests/test_batch.py`` checks it for
+every vehicle in the registry.
+
+How the adapters see a simulation of the batch: :class:`SimulationView` has the MjData fields they
+use (``qpos``, ``qvel``, ``act``, ``ctrl``, ``qfrc_applied``, ``xfrc_applied``) as live rows of the
+batch's ``(nsim, ...)`` state arrays, so an adapter's ``read`` and ``command`` work on it unchanged.
+The initial state is set in a real MjData (some adapters run ``mj_forward`` there) and copied into the
+batch's state row.  A vehicle whose physics needs Python callbacks cannot step in a batch (MuJoCo's
+batch takes C callbacks only): :func:`batch_blocker` says why, and the caller runs such cases alone.
+
+The seam for another engine (e.g. MuJoCo Warp on a GPU) is :class:`Stepper`: the loop only calls its
+``views``/``step``/``time``/``warnings``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from mjatt import interrupts
+from mjatt.errors import SimulationDiverged
+from mjatt.models import load_model
+from mjatt.progress import Progress
+from mjatt.runner import (_BAD, MAX_COMMAND, RunResult, VehicleRun, command_text, control_steps, notes_of,
+                          prepare_plant)
+from mjatt.scenario import Scenario
+from mjatt.vehicles.base import FreeBodyAdapter
+
+__all__ = ["BatchError", "SimulationView", "Stepper", "batch_blocker", "batch_key", "cases_per_batch", "simulate_batch"]
+
+#: the MjData fields an adapter may touch on a simulation of a batch (state rows of the batch)
+VIEW_FIELDS = ("qpos", "qvel", "act", "ctrl", "qfrc_applied", "xfrc_applied")
+_INTEGRATION = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+class BatchError(ValueError):
+    """The cases cannot share one batch (another model structure, sample times or vehicle)."""
+
+
+class SimulationView:
+    """Simulation ``i`` of a batch as the adapters see an MjData: the fields of :data:`VIEW_FIELDS` are
+    live views of its state rows (a write is the simulation's state at its next step).  Any other field
+    is an AttributeError that names what the view has, so an adapter needing more fails loudly."""
+
+    __slots__ = (*VIEW_FIELDS, "_time", "_i")
+
+    def __init__(self, arrays: dict[str, np.ndarray], i: int):
+        for name in VIEW_FIELDS:
+            object.__setattr__(self, name, arrays[name][i])
+        self._time, self._i = arrays["time"], i
+
+    @property
+    def time(self) -> float:
+        return float(self._time[self._i])
+
+    def __getattr__(self, name: str):
+        raise AttributeError(f"a simulation of a batch has no field {name!r} here (it has: time, "
+                             f"{', '.join(VIEW_FIELDS)})")
+
+
+class Stepper:
+    """The physics of a batch: :class:`mujoco.batch.Batch` over the cases' models (one per case)."""
+
+    def __init__(self, models: list[mujoco.MjModel], nthread: int):
+        from mujoco import batch
+
+        self.batch = batch.Batch(models[0], len(models), nthread)
+        if any(m is not models[0] for m in models):
+            self.batch.set_models(models)
+        self.arrays = {name: self.batch.bind(name) for name in (*VIEW_FIELDS, "time")}
+        self._bad = slice(_BAD[0], _BAD[-1] + 1)
+
+    def set_state(self, i: int, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Case ``i`` starts from ``data``'s whole integration state."""
+        state = np.empty(mujoco.mj_stateSize(model, _INTEGRATION))
+        mujoco.mj_getState(model, data, state, _INTEGRATION)
+        self.batch.state[i] = state
+
+    def view(self, i: int) -> SimulationView:
+        return SimulationView(self.arrays, i)
+
+    def step(self, ids: np.ndarray, nstep: int) -> dict[int, str]:
+        """Advance the simulations ``ids`` by ``nstep`` steps; {sim: MuJoCo's error} for any that raised."""
+        from mujoco.batch import SimulationError
+
+        try:
+            self.batch.step(ids=ids, nstep=nstep)
+        except SimulationError as e:
+            return {int(i): self.batch.error(int(i)) for i in e.ids}
+        return {}
+
+    def time(self) -> np.ndarray:
+        return self.arrays["time"]
+
+    def bad_warnings(self, i: int) -> bool:
+        """Whether MuJoCo flagged simulation ``i``'s state or controls as bad (it then resets or drops them)."""
+        return bool(self.batch.warning[i, self._bad, 1].any())
+
+    def warned(self) -> np.ndarray:
+        """(nsim,) whether MuJoCo flagged each simulation's state or controls as bad."""
+        return self.batch.warning[:, self._bad, 1].any(axis=1)
+
+    def warning_text(self, i: int) -> str:
+        counts = self.batch.warning[i, :, 1]
+        hits = [f"{name.removeprefix('mjWARN_')} ({counts[int(w)]}×)"
+                for name, w in mujoco.mjtWarning.__members__.items()
+                if int(w) < len(counts) and counts[int(w)] > 0]
+        return "MuJoCo warnings: " + ", ".join(hits) if hits else ""
+
+
+def batch_key(scenario: Scenario) -> tuple:
+    """What cases must share to step in one batch: vehicle, model file, sample count and rate.  (The
+    models' layouts are compared again once compiled: a ``[plant]`` change never alters it.)"""
+    return (scenario.vehicle, str(scenario.model), scenario.n_samples, scenario.control_rate,
+            tuple(sorted(scenario.parts.items())) if scenario.parts else ())
+
+
+def batch_blocker(adapter) -> str:
+    """'' when the adapter's vehicle can step in a batch, else why not."""
+    if type(adapter).session is not _NO_SESSION and not hasattr(adapter, "batch_session"):
+        return (f"the {adapter.vehicle} installs a Python physics callback for its runs, which MuJoCo's batch "
+                "cannot call")
+    return ""
+
+
+_NO_SESSION = FreeBodyAdapter.session  # the base class's: nothing installed for a run
+
+
+@dataclass
+class _Case:
+    index: int
+    run: VehicleRun
+    model: mujoco.MjModel
+    view: SimulationView | None = None
+    data: mujoco.MjData | None = None  # where the initial state is set, until copied into the batch
+    status: str = "completed"
+    message: str = ""
+    done: int = 0
+
+
+def _layout(m: mujoco.MjModel) -> tuple:
+    return (m.nq, m.nv, m.nu, m.na, m.nbody, m.njnt, m.ngeom, m.nsite, m.nsensordata, m.nuserdata,
+            mujoco.mj_stateSize(m, _INTEGRATION))
+
+
+def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool | None = None,
+                   label: str | None = None) -> list[RunResult]:
+    """Run ``scenarios`` together in one batch; returns each case's :class:`mjatt.runner.RunResult`,
+    in order, equal to what :func:`mjatt.runner.simulate` returns for it alone (without a recording).
+
+    Args:
+        scenarios: validated scenarios sharing :func:`batch_key` (else :class:`BatchError`).
+        nthread: MuJoCo batch threads stepping the physics.
+        progress: a progress bar over simulated time (None: only when stderr is a terminal).
+
+    A case whose law raises ends with status ``"error"`` and the exception in its message (a single run
+    re-raises it); a case that diverges ends as ``"diverged"`` with the same message as alone.
+    """
+    if not scenarios:
+        return []
+    keys = {batch_key(s) for s in scenarios}
+    if len(keys) > 1:
+        raise BatchError(f"the cases differ in vehicle, model, sample count or rate: {sorted(map(str, keys))[:2]}")
+    base_models: dict[str, mujoco.MjModel] = {}
+    cases: list[_Case] = []
+    for i, sc in enumerate(scenarios):
+        base = base_models.get(str(sc.model))
+        if base is None:
+            base = base_models[str(sc.model)] = load_model(sc.model)
+        m, adapter = prepare_plant(sc, base)
+        why = batch_blocker(adapter)
+        if why:
+            raise BatchError(why)
+        ctrl = sc.make_controller(getattr(adapter, "law_model", None))
+        d = mujoco.MjData(m)
+        cases.append(_Case(i, VehicleRun(sc, adapter, ctrl, d), m, data=d))
+    if len({_layout(c.model) for c in cases}) > 1:
+        raise BatchError("the cases' models differ in structure (sizes of the state or of the model)")
+    steps = {control_steps(c.run.scenario, c.model) for c in cases}
+    if len(steps) > 1:
+        raise BatchError("the cases' models have different timesteps")
+    steps = steps.pop()
+    stepper = Stepper([c.model for c in cases], nthread)
+    shared = _share_buffers(cases)
+    for i, c in enumerate(cases):
+        stepper.set_state(i, c.model, c.data)
+        c.data = None
+        c.view = stepper.view(i)
+        a = c.run.adapter
+        a.bind(c.view, c.run.sig)  # the adapter now reads and commands the batch's rows
+        c.run.omega = c.view.qvel[a.qvel_omega]
+    lane = _Lane.of(cases, stepper, shared)
+    loop = lane.loop if lane is not None else _loop
+    wall = loop(cases, stepper, steps, scenarios[0], progress, label)
+    results = []
+    for c in cases:
+        run = c.run  # each case's signals made contiguous: its metrics then do exactly a single run's arithmetic
+        run.sig = {k: np.ascontiguousarray(v) for k, v in run.sig.items()}
+        run.dist = np.ascontiguousarray(run.dist)
+        run.telemetry = {k: np.ascontiguousarray(v) for k, v in run.telemetry.items()}
+        r = run.result(c.done, c.status, c.message, wall / len(cases))
+        r.extra["notes"] = notes_of(run.adapter, run.ctrl)
+        r.extra["engine"] = "batch, one law evaluation per period" if lane is not None else "batch, law per case"
+        results.append(r)
+    return results
+
+
+def _share_buffers(cases: list[_Case]) -> dict[str, np.ndarray]:
+    """The cases' sample buffers (logged signals, demand, command, tabulated disturbance) as one (rows, N,
+    width) array each; each case's buffers become its column views, so per-case and batched reads write
+    the same memory."""
+    shared = {}
+    runs = [c.run for c in cases]
+    for name in runs[0].sig:
+        shared[name] = np.zeros((runs[0].n + 1, len(runs), runs[0].sig[name].shape[1]))
+        for i, r in enumerate(runs):
+            shared[name][:, i] = r.sig[name]
+            r.sig[name] = shared[name][:, i]
+    shared["disturbance"] = np.stack([r.dist for r in runs], axis=1)
+    for i, r in enumerate(runs):
+        r.dist = shared["disturbance"][:, i]
+        r.demand, r.cmd = r.sig[r.demand_name], r.sig[r.cmd_name]
+    return shared
+
+
+class _Lane:
+    """Every case's read, law, limit and command as one evaluation over the case axis per control period:
+    the vehicle's batch IO (its adapter's ``batch_io``) and a law written over a case axis
+    (:meth:`mjatt.controllers.base.DeclaredParams.stack`).  Cases diverge and stop exactly as alone."""
+
+    @classmethod
+    def of(cls, cases: list[_Case], stepper: Stepper, shared: dict) -> "_Lane | None":
+        runs = [c.run for c in cases]
+        first = runs[0]
+        batch_io = getattr(first.adapter, "batch_io", None)
+        stack = getattr(type(first.ctrl), "stack", None)
+        if batch_io is None or stack is None or any(r.envelope is not None for r in runs):
+            return None
+        io = batch_io([r.adapter for r in runs], stepper.arrays, shared)
+        law = stack([r.ctrl for r in runs]) if io is not None else None
+        return cls(io, law, shared, runs) if law is not None else None
+
+    def __init__(self, io, law, shared, runs):
+        self.io, self.law, self.runs = io, law, runs
+        first = runs[0]
+        self.demand, self.cmd = shared[first.demand_name], shared[first.cmd_name]
+        self.dist = shared["disturbance"]
+        self.saturate = np.array([r.saturate for r in runs])
+        self.max_rate = np.array([r.max_rate for r in runs])
+        self.with_dist = any(r.has_dist for r in runs)
+        self.telemetry: dict[str, np.ndarray] = {}
+
+    def loop(self, cases, stepper, steps, scenario, progress, label) -> float:
+        n, t_list, times = self.runs[0].n, self.runs[0].times.tolist(), self.runs[0].times
+        half_step = 0.5 * cases[0].model.opt.timestep
+        alive = np.ones(len(cases), bool)
+        omega = stepper.arrays["qvel"][:, self.runs[0].adapter.qvel_omega]  # a view (N, 3)
+        wall0 = time.perf_counter()
+
+        def stop(mask, k, status, why) -> None:
+            for i in np.flatnonzero(mask & alive):
+                cases[i].status, cases[i].done, cases[i].message = status, k + 1, why(i)
+            alive[mask] = False
+
+        with _stepping(cases, scenario, progress, label) as bar:
+            for k in range(n + 1):
+                t = t_list[k]
+                state = self.io.read(t, k)
+                u = self.demand[k]
+                try:
+                    u[:] = self.law.compute(t, state)
+                except Exception as e:  # noqa: BLE001  (one evaluation for all: every running case ends)
+                    stop(alive, k - 1, "error", lambda i, e=e: f"error at t = {times[k]:.3f} s: {e!r}")
+                    break
+                if self.saturate.any():
+                    u = self._limit(u)
+                self.cmd[k] = u
+                bad = ~(np.abs(u).sum(axis=1) < MAX_COMMAND) & ~np.all(np.abs(u) < MAX_COMMAND, axis=1)
+                if bad.any():
+                    stop(bad, k, "diverged", lambda i: str(SimulationDiverged(t, command_text(self.cmd[k, i].tolist()))))
+                self._log_telemetry(k, bad)
+                if k == n or not alive.any():
+                    break
+                self.io.command(self.cmd[k])
+                if self.with_dist:
+                    self._disturb(k, t, state)
+                ids = None if alive.all() else np.flatnonzero(alive)
+                failed = stepper.step(ids, steps)
+                if failed:
+                    mask = np.zeros(len(cases), bool)
+                    mask[list(failed)] = True
+                    stop(mask, k, "error", lambda i: f"error at t = {times[k]:.3f} s: MuJoCo: {failed[i]}")
+                fast = ~np.all(np.abs(omega) <= self.max_rate[:, None], axis=1)
+                late = stepper.time() < t_list[k + 1] - half_step
+                warned = stepper.warned()
+                gone = alive & (fast | late | warned)
+                if gone.any():
+                    stop(gone, k, "diverged", lambda i: str(SimulationDiverged(
+                        times[k + 1], stepper.warning_text(i) or cases[i].run.diverged(cases[i].view)
+                        or "MuJoCo reset the state")))
+                if not alive.any():
+                    break
+                if (k + 1) % 1000 == 0:
+                    bar.update(times[k + 1])
+        return time.perf_counter() - wall0
+
+    def _limit(self, u: np.ndarray) -> np.ndarray:
+        limited = self.io.limit(u)
+        if limited is None:  # some case's rule is not the batch IO's: each case limits its own
+            limited = np.array([r.adapter.limit(x) if s else x for r, x, s in zip(self.runs, u, self.saturate)])
+        return np.where(self.saturate[:, None], limited, u)
+
+    def _log_telemetry(self, k: int, skip: np.ndarray) -> None:
+        """Row ``k`` of the law's telemetry; not for the cases ``skip`` (their command ended them at this
+        sample, before a single run logs it)."""
+        for name, value in self.law.telemetry.items():
+            buf = self.telemetry.get(name)
+            if buf is None:
+                value = np.asarray(value)
+                buf = self.telemetry[name] = np.full((len(self.demand), len(self.runs), value[0].size), np.nan)
+                for i, r in enumerate(self.runs):
+                    r.telemetry[name] = buf[:, i]
+            buf[k] = np.reshape(value, (len(self.runs), -1))
+            buf[k, skip] = np.nan
+
+    def _disturb(self, k: int, t: float, state) -> None:
+        """Row ``k`` of each case's disturbance (its state-dependent part from its own attitude), held."""
+        for i, r in enumerate(self.runs):
+            if r.state_dist:
+                self.dist[k, i] += sum(sd.torque(t, state.quat[i]) for sd in r.state_dist)
+        self.io.set_disturbance(self.dist[k])
+
+
+def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, progress, label) -> float:
+    """Step every case to its end (the last sample, a divergence or an error); returns the wall time."""
+    v0 = cases[0].run
+    n, t_list, times = v0.n, v0.times.tolist(), v0.times
+    half_step = 0.5 * cases[0].model.opt.timestep
+    running = list(cases)
+    wall0 = time.perf_counter()
+    with _stepping(cases, scenario, progress, label) as bar:
+        for k in range(n + 1):
+            t = t_list[k]
+            for c in running:
+                try:
+                    c.run.sample(c.view, k, t)
+                except SimulationDiverged as e:
+                    c.status, c.message, c.done = "diverged", str(e), k + 1
+                except Exception as e:  # noqa: BLE001  (this case's law failed; the others go on)
+                    c.status, c.done = "error", k
+                    c.message = f"error at t = {times[k]:.3f} s: {e!r}"
+            running = [c for c in running if c.done == 0]
+            if k == n:
+                break
+            for c in running:
+                c.run.apply(c.view, k, t)
+            failed = stepper.step(np.array([c.index for c in running], dtype=np.int64), steps)
+            t_next, now = t_list[k + 1], stepper.time()
+            for c in running:
+                if c.index in failed:
+                    c.status, c.done = "error", k + 1
+                    c.message = f"error at t = {times[k]:.3f} s: MuJoCo: {failed[c.index]}"
+                    continue
+                reason = c.run.diverged(c.view)
+                if reason or now[c.index] < t_next - half_step or stepper.bad_warnings(c.index):
+                    c.status, c.done = "diverged", k + 1
+                    c.message = str(SimulationDiverged(times[k + 1], stepper.warning_text(c.index) or reason
+                                                       or "MuJoCo reset the state"))
+            running = [c for c in running if c.done == 0]
+            if not running:
+                break
+            if (k + 1) % 1000 == 0:
+                bar.update(times[k + 1])
+    return time.perf_counter() - wall0
+
+
+@contextlib.contextmanager
+def _stepping(cases: list[_Case], scenario: Scenario, progress, label):
+    """Around a batch's loop: its progress bar (yielded), Ctrl-C between periods, one BLAS thread (the
+    laws make tiny BLAS calls, see mjatt.runner.run_loop); afterwards every case still running ran to
+    its last sample."""
+    bar = Progress(scenario.duration, label=label or f"{scenario.name} ×{len(cases)}", enabled=progress)
+    blas = threadpool_limits(limits=1, user_api="blas")
+    try:
+        with interrupts.handled(), np.errstate(all="ignore"):  # a diverging case's NaN is its own
+            yield bar
+    finally:
+        blas.restore_original_limits()
+        bar.close()
+    for c in cases:
+        if c.done == 0:
+            c.done = scenario.n_samples + 1
+
+
+def cases_per_batch(scenario: Scenario, adapter_cls, nq: int, budget: int) -> int:
+    """How many cases of ``scenario``'s length fit ``budget`` bytes of sample buffers (at least 1)."""
+    from mjatt.runner import PEAK_OVER_BUFFERS, bytes_per_sample
+
+    per = bytes_per_sample(adapter_cls, 8, nq) * (scenario.n_samples + 1) * PEAK_OVER_BUFFERS
+    return max(1, int(budget // per))
+

@@ -1,0 +1,156 @@
+"""The batched engine (mjatt.batch) against single runs: the same cases batched and one by one give the
+same status, message, metrics and signals, bit for bit (MuJoCo's batch is bit-identical to one MjData per
+simulation, and every case's Python is the same code), for every vehicle of the registry, including a
+case that diverges mid-batch while the others go on."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import golden_pins as gp
+from mjatt import vehicles
+from mjatt.batch import BatchError, batch_blocker, simulate_batch
+from mjatt.runner import prepare_plant, simulate
+from mjatt.scenario import load_scenario
+
+#: seconds of each case: long enough for the laws' memories and the noise to act
+DURATION = {"satellite": 3.0, "crazyflie": 2.0, "winged_cone": 1.0}
+
+
+def _scenario_of(vehicle: str) -> str:
+    """The vehicle's noisiest shipped scenario (else its first)."""
+    names = [n for n in gp.scenario_names() if gp.vehicle_of_scenario(n) == vehicle]
+    return next((n for n in names if "noise" in n or "disturbance" in n), names[0])
+
+
+def _case_axis_law(name: str) -> bool:
+    from mjatt import controllers
+
+    return getattr(controllers.REGISTRY[load_scenario(name).controller["name"]][0], "CASE_AXIS", False)
+
+
+def _scenarios() -> list[tuple[str, str]]:
+    """(vehicle, scenario): each vehicle's noisiest scenario, and a noisy one of each law written over a
+    case axis (the batch evaluates it once per period for all cases) where that is another scenario."""
+    out = []
+    for vehicle in vehicles.names():
+        out.append((vehicle, _scenario_of(vehicle)))
+        names = [n for n in gp.scenario_names() if gp.vehicle_of_scenario(n) == vehicle]
+        laws = {}
+        for n in sorted(names, key=lambda n: ("noise" not in n and "disturbance" not in n, n)):
+            law = load_scenario(n).controller["name"]
+            if law not in laws and _case_axis_law(n):
+                laws[law] = n
+        out += [(vehicle, n) for n in laws.values() if n != out[-1][1]]
+    return out
+
+
+def _cases(vehicle: str, name: str) -> list:
+    """Four cases of one scenario: other seeds and initial rates, and one whose rate limit it crosses
+    mid-run (it diverges there; the limit is set from its own single run's peak rate)."""
+    base = [f"duration={DURATION.get(vehicle, 2.0)}"]
+    omega0 = np.asarray(load_scenario(name).initial.get("omega", [0.0, 0.0, 0.0]), float)
+    scs = [load_scenario(name, overrides=base + [f"seed={7 + i}",
+                                                 f"initial.omega={(omega0 + 0.02 * i * np.array([1.0, -1.0, 0.5])).tolist()}"])
+           for i in range(3)]
+    alone = simulate(scs[1], progress=False)
+    rate = np.abs(alone.signals["omega"]).max(axis=1)
+    k = int(np.argmax(rate > 0.5 * (rate[0] + rate.max()))) or 1
+    limit = float(rate[:k + 1].max()) * (1 - 1e-6)
+    scs.insert(1, load_scenario(name, overrides=base + ["seed=7", f"limits.max_rate={limit!r}"]))
+    return scs
+
+
+def _same(a, b) -> list[str]:
+    diffs = [f"{w}: {x!r} != {y!r}" for w, x, y in (("status", a.status, b.status), ("message", a.message, b.message))
+             if x != y]
+    if a.metrics.keys() != b.metrics.keys():
+        diffs.append(f"metric names {sorted(a.metrics)} != {sorted(b.metrics)}")
+    diffs += [f"metric {k}: {a.metrics[k]!r} != {b.metrics[k]!r}" for k in a.metrics
+              if k in b.metrics and gp._num(a.metrics[k]) != gp._num(b.metrics[k])]
+    if a.signals.keys() != b.signals.keys():
+        diffs.append(f"signals {sorted(a.signals)} != {sorted(b.signals)}")
+    diffs += [f"signal {k}" for k in a.signals
+              if k in b.signals and not np.array_equal(a.signals[k], b.signals[k], equal_nan=True)]
+    if not np.array_equal(a.times, b.times):
+        diffs.append("times")
+    return diffs
+
+
+def _blocker(vehicle: str) -> str:
+    _, adapter = prepare_plant(load_scenario(_scenario_of(vehicle)))
+    return batch_blocker(adapter)
+
+
+@pytest.mark.parametrize("vehicle,name", _scenarios(), ids=[n for _, n in _scenarios()])
+def test_batched_cases_equal_single_runs_bit_for_bit(vehicle, name):
+    if _blocker(vehicle):
+        pytest.skip(f"{vehicle}: {_blocker(vehicle)} (test_a_vehicle_that_cannot_batch_is_refused_in_one_line)")
+    scs = _cases(vehicle, name)
+    batched = simulate_batch(scs, nthread=2, progress=False)
+    lane = "one law evaluation" in batched[0].extra["engine"]
+    assert lane == _case_axis_law(name), batched[0].extra["engine"]
+    alone = [simulate(s, progress=False) for s in scs]
+    for i, (b, a) in enumerate(zip(batched, alone)):
+        assert _same(b, a) == [], f"{vehicle} case {i}"
+    statuses = [r.status for r in batched]
+    assert statuses == ["completed", "diverged", "completed", "completed"], statuses
+    assert 1 < len(batched[1].times) < len(batched[0].times), "it diverged mid-run, the others went on"
+
+
+def test_a_vehicle_that_cannot_batch_is_refused_in_one_line():
+    blocked = [v for v in vehicles.names() if _blocker(v)]
+    for v in blocked:
+        with pytest.raises(BatchError, match="callback") as e:
+            simulate_batch([load_scenario(_scenario_of(v), overrides=["duration=0.1"])], progress=False)
+        assert "\n" not in str(e.value)
+
+
+def test_cases_of_other_lengths_cannot_share_a_batch():
+    a = load_scenario("satellite-pd", overrides=["duration=1"])
+    b = load_scenario("satellite-pd", overrides=["duration=2"])
+    with pytest.raises(BatchError, match="sample count"):
+        simulate_batch([a, b], progress=False)
+
+
+def test_a_law_that_raises_ends_its_own_case_only(monkeypatch):
+    """A case whose law (evaluated case by case) fails mid-run is an "error" with the exception named; the
+    others complete."""
+    from mjatt.runner import VehicleRun
+
+    scs = [load_scenario("satellite-pd-beta", overrides=["duration=0.5"]) for _ in range(3)]
+    real = VehicleRun.sample
+
+    def sample(self, data, k, t):
+        if self.scenario is scs[1] and k == 20:
+            raise FloatingPointError("the law broke")
+        return real(self, data, k, t)
+
+    monkeypatch.setattr(VehicleRun, "sample", sample)
+    res = simulate_batch(scs, progress=False)
+    monkeypatch.undo()
+    assert [r.status for r in res] == ["completed", "error", "completed"]
+    assert "FloatingPointError('the law broke')" in res[1].message and "t = 0.200 s" in res[1].message
+    assert len(res[1].times) == 20
+    assert _same(res[0], simulate(scs[0], progress=False)) == []
+
+
+def test_a_law_evaluated_over_the_case_axis_that_raises_ends_every_running_case(monkeypatch):
+    """One evaluation serves every case, so its exception ends them all as "error", the samples before it
+    kept (a single run would raise it)."""
+    from mjatt.controllers.pd import QuaternionPD
+
+    scs = [load_scenario("satellite-pd", overrides=["duration=0.5", f"seed={i}"]) for i in range(3)]
+    real = QuaternionPD.compute
+
+    def compute(self, t, state):
+        if t >= 0.2:
+            raise FloatingPointError("the law broke")
+        return real(self, t, state)
+
+    monkeypatch.setattr(QuaternionPD, "compute", compute)
+    res = simulate_batch(scs, progress=False)
+    assert [r.status for r in res] == ["error"] * 3
+    assert all("FloatingPointError('the law broke')" in r.message and "t = 0.200 s" in r.message for r in res)
+    assert [len(r.times) for r in res] == [20] * 3
