@@ -32,7 +32,7 @@ import math
 import mujoco
 import numpy as np
 
-from mjatt.errors import SimulationDiverged
+from mjatt.errors import CallbackError, SimulationDiverged
 from mjatt.vehicles.base import FreeBodyAdapter
 from mjatt.vehicles.winged_cone import aero, compiled
 from mjatt.vehicles.winged_cone.callback import FLIGHT_MODES, WingedConeAero, installed
@@ -208,6 +208,27 @@ class WingedConeAdapter(FreeBodyAdapter):
         if isinstance(self.handler, compiled.CompiledWingedConeAero):
             return self.handler.session(model, data)
         return installed(model, self.handler)
+
+    @property
+    def batchable(self) -> bool:
+        """Whether this case can step in a ``mujoco.batch.Batch`` (its passive force is the compiled C function;
+        the Python reference handler cannot run on the batch's threads)."""
+        return isinstance(self.handler, compiled.CompiledWingedConeAero)
+
+    @staticmethod
+    def batch_session(adapters):
+        """The passive callback of a batch's cases, one adapter per case, each on its own model (as
+        :func:`mjatt.runner.prepare_plant` builds them; the batch runs simulation i on ``adapters[i].model``
+        with ``set_models``): every case's handler is bound by its model and the compiled callback installed
+        for the ``with`` body; all unbound and removed on exit, also when it raises.  Meanwhile
+        :meth:`set_disturbance`, :meth:`read` and the handler's ``calls`` address each case's own row, and
+        ``read``/``state``/``command`` take any object with the case's ``qpos``, ``qvel``, ``act``, ``ctrl``
+        rows (e.g. views of the batch's bound arrays)."""
+        adapters = list(adapters)
+        if not all(a.batchable for a in adapters):
+            raise CallbackError("plant.aero = 'python' cannot step in a batch (mujoco.batch calls C callbacks only): "
+                                "use plant.aero = 'compiled'")
+        return compiled.batch_session([(a.model, a.handler) for a in adapters])
 
     # ---- model-level settings ----------------------------------------------------------------------------
     def apply_plant(self, plant: dict) -> None:

@@ -47,7 +47,8 @@ import numpy as np
 from mjatt.errors import CallbackError, ModelError
 from mjatt.vehicles.winged_cone import aero
 
-__all__ = ["installed", "install", "remove", "active_models", "WingedConeAero", "FLIGHT_MODES", "CallbackError"]
+__all__ = ["installed", "install", "remove", "install_many", "remove_many", "installed_callback", "active_models",
+           "WingedConeAero", "FLIGHT_MODES", "CallbackError"]
 
 FLIGHT_MODES = ("free", "frozen")
 
@@ -82,14 +83,46 @@ def _callback():
 def install(model: mujoco.MjModel, handler: Callable) -> None:
     """Register ``handler(m, d)`` for ``model`` (several per model: e.g. two vehicles of one scene);
     installs the dispatcher if it is the first."""
-    handlers = _handlers.setdefault(model._address, [])
-    if any(h is handler for h in handlers):
-        del_if_empty(model)
-        raise CallbackError("this handler is already installed for this model")
-    if len(_handlers) == 1 and not handlers:
-        _previous[:] = [mujoco.get_mjcb_passive()]
-    handlers.append(handler)
+    install_many([(model, handler)])
+
+
+def install_many(pairs) -> None:
+    """Register many ``(model, handler)`` pairs (a batch's cases: thousands), choosing the global callback
+    once; all or none are registered."""
+    done = []
+    try:
+        for model, handler in pairs:
+            handlers = _handlers.setdefault(model._address, [])
+            if any(h is handler for h in handlers):
+                del_if_empty(model)
+                raise CallbackError("this handler is already installed for this model")
+            if len(_handlers) == 1 and not handlers:
+                _previous[:] = [mujoco.get_mjcb_passive()]
+            handlers.append(handler)
+            done.append((model, handler))
+    except BaseException:
+        remove_many(done)
+        raise
     mujoco.set_mjcb_passive(_callback())
+
+
+def remove_many(pairs) -> None:
+    """Unregister many ``(model, handler)`` pairs, choosing the global callback once."""
+    for model, handler in pairs:
+        handlers = _handlers.get(model._address)
+        if handlers is not None:
+            handlers[:] = [h for h in handlers if h is not handler]
+            del_if_empty(model)
+    if not _handlers and _previous:
+        mujoco.set_mjcb_passive(_previous[0])
+        _previous.clear()
+    elif _handlers:
+        mujoco.set_mjcb_passive(_callback())
+
+
+def installed_callback():
+    """The global callback :func:`install` chose for the installed handlers (None when none are)."""
+    return _callback() if _handlers else None
 
 
 def del_if_empty(model: mujoco.MjModel) -> None:
@@ -100,18 +133,8 @@ def del_if_empty(model: mujoco.MjModel) -> None:
 def remove(model: mujoco.MjModel, handler: Callable | None = None) -> None:
     """Unregister ``handler`` (default: all of ``model``'s); restores the previous global callback
     when no model has one left."""
-    handlers = _handlers.get(model._address)
-    if handlers is not None:
-        if handler is None:
-            handlers.clear()
-        else:
-            handlers[:] = [h for h in handlers if h is not handler]
-        del_if_empty(model)
-    if not _handlers and _previous:
-        mujoco.set_mjcb_passive(_previous[0])
-        _previous.clear()
-    elif _handlers:
-        mujoco.set_mjcb_passive(_callback())
+    mine = list(_handlers.get(model._address, ())) if handler is None else [handler]
+    remove_many([(model, h) for h in mine])
 
 
 def active_models() -> int:

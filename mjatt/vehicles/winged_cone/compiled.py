@@ -21,6 +21,25 @@ table through its address (baked in when it is compiled, once per process) and a
 model and data pointers equal its arguments: any other model or data is left alone, so several runs
 and models coexist in one process.
 
+Batch mode (``mujoco.batch.Batch``)
+-----------------------------------
+A batch's MjData are internal and each serves many simulations, so there is no data to bind; instead
+:func:`batch_session` binds every case **by its model** (``set_models`` runs simulation i on the caller's
+``models[i]``, one model per case, so the model pointer names the case).  Each case is one row of a batch
+table sorted by model address: its int64 row holds the element indices of its body, root, site, free joint
+and activations (the same in every data of that model), its float row the same parameters as a bound row
+(configuration, uncertainty window, the runner's disturbance moment ``P_EXT``, the calls count).  The
+table is allocated per session (thousands of rows) and published through a fixed slot whose address is
+compiled in (rows, and the int and float tables' addresses).  When the C callback's (model, data) pair
+matches no bound row, it finds the model's rows by binary search and reads the data's array pointers
+(and ``time``) **through mjData's C struct layout**: the byte offsets of those pointer fields are found
+once per process by scanning a real MjData's struct for the numpy arrays' addresses (as ``time`` is
+found), and checked on a second data and on a data of another model.  The per-row arithmetic is
+:func:`apply_row`'s, so a batch case steps bit-identically to the same case bound alone
+(tests/test_winged_cone_batch.py).  The callback runs on the batch's threads at once: it only reads the
+tables and writes its own case's ``qfrc_passive`` and calls count (one simulation runs on one thread at
+a time); the tables change only between the batch's calls (on session entry and exit).
+
 ``mj_applyFT`` is replaced by its closed form for a free joint (``apply_ft``): the translational
 dofs take the world force, the rotational dofs (in the joint body's **local** frame) take
 R_rootᵀ (τ + (p − x_anchor) × F), with the anchor and R_root of the body that carries the free joint
@@ -50,7 +69,8 @@ import numpy as np
 
 from mjatt.errors import CallbackError
 from mjatt.vehicles.winged_cone import aero
-from mjatt.vehicles.winged_cone.callback import WingedConeAero, install, remove
+from mjatt.vehicles.winged_cone.callback import WingedConeAero, install, install_many, installed_callback, remove, \
+    remove_many
 
 try:  # numba is a dependency of mjatt; without it only the Python backend is available (see AVAILABLE)
     import numba
@@ -59,7 +79,7 @@ try:  # numba is a dependency of mjatt; without it only the Python backend is av
 except ImportError:  # pragma: no cover - exercised only in an environment without numba
     numba = None
 
-__all__ = ["AVAILABLE", "CompiledWingedConeAero", "aero_outputs", "bound_rows", "flight_state"]
+__all__ = ["AVAILABLE", "CompiledWingedConeAero", "aero_outputs", "batch_session", "bound_rows", "flight_state"]
 
 AVAILABLE = numba is not None
 
@@ -87,10 +107,25 @@ _INT = np.zeros((ROWS, NI), dtype=np.int64)
 _PAR = np.zeros((ROWS, NP), dtype=np.float64)
 _owner: list = [None] * ROWS  # the handler holding each row
 
+# ---- batch mode: cases keyed by their model, the data's arrays read through mjData's C layout ------------------
+# a case's int64 row: its model's address (the table is sorted by it), then element indices into its data's arrays
+B_MODEL, B_QVEL, B_QFRC, B_XMAT, B_XMAT_ROOT, B_XIPOS, B_SITE, B_ANCHOR, B_ACT0, B_ACT1, B_ACT2 = range(11)
+NB = 11
+# byte offsets in the mjData struct of the pointer fields read (and of time), found once per process
+F_QVEL, F_QFRC, F_XMAT, F_XIPOS, F_SITE, F_ANCHOR, F_ACT, F_TIME = range(8)
+NF = 8
+POINTER_FIELDS = ("qvel", "qfrc_passive", "xmat", "xipos", "site_xpos", "xanchor", "act")
+# the fixed slot the compiled callback reads the batch table through: (cases, their ints' and params' addresses)
+S_N, S_INT, S_PAR = range(3)
+_SLOT = np.zeros(3, dtype=np.int64)
+_FOFF = np.zeros(NF, dtype=np.int64)
+_batch_cases: list = []   # the batch-bound handlers, in table order
+_batch_table: list = []   # [(ints, params)] now published (kept alive while the callback may read them)
+
 
 def bound_rows() -> int:
-    """How many handlers are bound to a data now (0 after every run)."""
-    return sum(o is not None for o in _owner)
+    """How many handlers are bound now, to a data or in a batch (0 after every run)."""
+    return sum(o is not None for o in _owner) + len(_batch_cases)
 
 
 # ---- compiled functions -----------------------------------------------------------------------------------
@@ -301,6 +336,42 @@ if AVAILABLE:
 
 
     @numba.njit(cache=True)
+    def apply_batch(slot, foff, mi, di):
+        """The batch cases of model ``mi`` (the table is sorted by model: a binary search), their state read
+        from data ``di`` through the mjData struct's pointer fields; each row then as :func:`apply_row`."""
+        n = slot[S_N]
+        cases = numba.carray(i64p(slot[S_INT]), (n, NB))
+        par = numba.carray(f64p(slot[S_PAR]), (n, NP))
+        lo, hi = 0, n
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if cases[mid, B_MODEL] < mi:
+                lo = mid + 1
+            else:
+                hi = mid
+        if lo == n or cases[lo, B_MODEL] != mi:
+            return
+        qvel = numba.carray(i64p(di + foff[F_QVEL]), 1)[0]
+        qfrc = numba.carray(i64p(di + foff[F_QFRC]), 1)[0]
+        xmat = numba.carray(i64p(di + foff[F_XMAT]), 1)[0]
+        xipos = numba.carray(i64p(di + foff[F_XIPOS]), 1)[0]
+        site = numba.carray(i64p(di + foff[F_SITE]), 1)[0]
+        anchor = numba.carray(i64p(di + foff[F_ANCHOR]), 1)[0]
+        act = numba.carray(i64p(di + foff[F_ACT]), 1)[0]
+        irow = np.empty(NI, dtype=np.int64)
+        irow[I_MODEL], irow[I_DATA], irow[I_TIME] = mi, di, di + foff[F_TIME]
+        k = lo
+        while k < n and cases[k, B_MODEL] == mi:
+            c = cases[k]
+            irow[I_QVEL], irow[I_QFRC] = qvel + 8 * c[B_QVEL], qfrc + 8 * c[B_QFRC]
+            irow[I_XMAT], irow[I_XMAT_ROOT] = xmat + 8 * c[B_XMAT], xmat + 8 * c[B_XMAT_ROOT]
+            irow[I_XIPOS], irow[I_SITE], irow[I_ANCHOR] = xipos + 8 * c[B_XIPOS], site + 8 * c[B_SITE], \
+                anchor + 8 * c[B_ANCHOR]
+            irow[I_ACT0], irow[I_ACT1], irow[I_ACT2] = act + 8 * c[B_ACT0], act + 8 * c[B_ACT1], act + 8 * c[B_ACT2]
+            apply_row(irow, par[k])
+            k += 1
+
+    @numba.njit(cache=True)
     def flight_state_c(q0, q1, q2, q3, vx, vy, vz, wx, wy, wz):
         """adapter.flight_state compiled: (α, β, μ, V, γ, χ, p, q, r) from the free joint's quaternion
         (w-first, normalised here), world velocity and FLU body rate — the same formulas (mju_quat2Mat,
@@ -336,16 +407,23 @@ def _build() -> dict:
     if not AVAILABLE:
         raise CallbackError("plant.aero = 'compiled' needs numba (pip install numba); or set plant.aero = 'python'")
     int_addr, par_addr = int(_INT.ctypes.data), int(_PAR.ctypes.data)
+    slot_addr, foff_addr = int(_SLOT.ctypes.data), int(_FOFF.ctypes.data)
 
     @numba.cfunc(nt.void(nt.voidptr, nt.voidptr))
     def passive(m, d):
-        """The C mjcb_passive: every bound row of this (model, data)."""
+        """The C mjcb_passive: every bound row of this (model, data); else this model's batch cases."""
         table = numba.carray(i64p(int_addr), (ROWS, NI))
         par = numba.carray(f64p(par_addr), (ROWS, NP))
         mi, di = ptr_int(m), ptr_int(d)
+        bound = False
         for k in range(ROWS):
             if table[k, I_DATA] == di and table[k, I_MODEL] == mi and di != 0:
                 apply_row(table[k], par[k])
+                bound = True
+        if not bound and di != 0:
+            slot = numba.carray(i64p(slot_addr), 3)
+            if slot[S_N] > 0:
+                apply_batch(slot, numba.carray(i64p(foff_addr), NF), mi, di)
 
     # one ctypes object for the process: set_mjcb_passive keeps its pointer, we keep the object alive
     _jit.update(wrench=wrench, apply_row=apply_row, passive=passive, c_callback=passive.ctypes,
@@ -412,6 +490,100 @@ def _time_address(d: mujoco.MjData) -> int:
     return addr
 
 
+# ---- batch mode: the pointer fields' offsets in mjData, the published table, the session ----------------------
+_PROBE_XML = """<mujoco><option gravity="0 0 0"/><worldbody>
+  <body name="a"><freejoint name="a"/><geom size="1" mass="1"/><site name="s1"/></body>
+  <body name="b" pos="3 0 0"><freejoint/><geom size="1" mass="2"/><site name="s2"/><site name="s3"/></body>
+  </worldbody><actuator><general joint="a" gear="0 0 0 1 0 0" dyntype="filter" dynprm="0.1"/></actuator></mujoco>"""
+
+
+def _pointer_offsets(d: mujoco.MjData) -> list[int]:
+    """Byte offsets in the mjData struct of :data:`POINTER_FIELDS`.  mjdata.h puts the buffer's pointers just
+    after ``time``, so the struct is read from ``time`` on, in growing windows, until each field's array
+    address is found; an empty field points where the next one starts, so the **last** hit is the field
+    itself (checked on other datas by :func:`_field_offsets`)."""
+    start = _time_offset[0]
+    want = {f: getattr(d, f).ctypes.data for f in POINTER_FIELDS}
+    size = 1024
+    while size <= (1 << 16):
+        raw = np.frombuffer(ctypes.string_at(d._address + start, size), dtype=np.int64)
+        hits = {f: np.flatnonzero(raw == a) for f, a in want.items()}
+        if all(len(h) for h in hits.values()):
+            return [start + 8 * int(hits[f][-1]) for f in POINTER_FIELDS]
+        size *= 2
+    raise CallbackError("could not locate mjData's array pointers for the compiled winged-cone callback")
+
+
+def _field_offsets(model: mujoco.MjModel) -> None:
+    """Fill :data:`_FOFF` once per process (found on a data of ``model``, checked on a second one and on a
+    data of a model of other sizes: the pointers and ``time`` read at the offsets are those datas' own)."""
+    if _FOFF[F_TIME] != 0:
+        return
+    d = mujoco.MjData(model)
+    _time_address(d)   # finds (or checks) time's offset
+    found = _pointer_offsets(d)
+    for d in (mujoco.MjData(model), mujoco.MjData(mujoco.MjModel.from_xml_string(_PROBE_XML))):
+        for f, off in zip(POINTER_FIELDS, found):
+            if ctypes.c_int64.from_address(d._address + off).value != getattr(d, f).ctypes.data:
+                raise CallbackError(f"mjData.{f} is not where the compiled winged-cone callback expects it")
+        _time_address(d)
+    _FOFF[:F_TIME] = found
+    _FOFF[F_TIME] = _time_offset[0]
+
+
+def _publish(cases: list) -> None:
+    """Make ``cases`` the batch table the compiled callback reads (sorted by model address, each handler's
+    parameters carried over from where they are now); the old table stays alive until it is replaced."""
+    order = sorted(cases, key=lambda h: h.model_address)
+    ints, par = np.zeros((max(len(order), 1), NB), dtype=np.int64), np.zeros((max(len(order), 1), NP))
+    for i, h in enumerate(order):
+        ints[i], par[i] = h.case_row(), h.params
+    _SLOT[S_N] = 0     # first: the callback sees no table while the addresses change
+    _SLOT[S_INT], _SLOT[S_PAR] = ints.ctypes.data, par.ctypes.data
+    _batch_table[:] = [(ints, par)]
+    for i, h in enumerate(order):
+        h.case = i
+    _batch_cases[:] = order
+    _SLOT[S_N] = len(order)
+
+
+@contextlib.contextmanager
+def batch_session(cases):
+    """Every ``(model, handler)`` of ``cases`` bound by its model and the compiled callback installed for the
+    ``with`` body (for ``mujoco.batch.Batch.set_models``: simulation i on ``models[i]``); unbound and removed on
+    exit, also when it raises.  Yields the handlers; their ``set_moment``, ``calls`` and ``params`` address
+    their cases' rows meanwhile."""
+    pairs = [(m, h) for m, h in cases]
+    for m, h in pairs:
+        if not isinstance(h, CompiledWingedConeAero):
+            raise CallbackError("a batch needs the compiled winged-cone handler (plant.aero = 'compiled')")
+        if m._address != h.model_address:
+            raise CallbackError("a batch case's handler was built for another model")
+        if h.row is not None or h.case is not None:
+            raise CallbackError("a batch case's compiled handler is already bound")
+    if len({id(h) for _, h in pairs}) != len(pairs):
+        raise CallbackError("a compiled winged-cone handler appears twice in one batch")
+    c_callback = _build()["c_callback"]
+    if pairs:
+        _field_offsets(pairs[0][0])
+    mine = [h for _, h in pairs]
+    try:
+        _publish(_batch_cases + mine)
+        install_many(pairs)
+        try:
+            if pairs and installed_callback() is not c_callback:
+                raise CallbackError("a batch steps the winged cone with the compiled callback alone, but another "
+                                    "mjcb_passive is installed (mujoco.batch calls C callbacks only)")
+            yield mine
+        finally:
+            remove_many(pairs)
+    finally:
+        for h in mine:
+            if h.case is not None:
+                h._own, h.case = h.params.copy(), None
+        _publish([h for h in _batch_cases if h.case is not None])
+
+
 class CompiledWingedConeAero(WingedConeAero):
     """:class:`WingedConeAero` (same arguments, same checks) evaluated by compiled code.
 
@@ -443,6 +615,7 @@ class CompiledWingedConeAero(WingedConeAero):
             p[P_BIAS + k] = uncertainty.bias.get(key, 0.0)
             p[P_AMP + k] = uncertainty.amplitude.get(key, 0.0)
         p[P_UMOM:P_UMOM + 3] = uncertainty.moment
+        self.case: int | None = None  # the row in the batch table while in a batch (batch_session)
         self._own = p            # parameters while unbound; the table row's view while bound
         self.row: int | None = None
         self.data = None
@@ -450,7 +623,19 @@ class CompiledWingedConeAero(WingedConeAero):
     # the parameter block: the table row while bound (the compiled callback reads it there)
     @property
     def params(self) -> np.ndarray:
-        return self._own if self.row is None else _PAR[self.row]
+        if self.row is not None:
+            return _PAR[self.row]
+        return self._own if self.case is None else _batch_table[0][1][self.case]
+
+    def case_row(self) -> np.ndarray:
+        """This handler's int64 row of the batch table: its model, and the element indices of its body, root,
+        site, free joint and activations in any data of that model."""
+        c = np.zeros(NB, dtype=np.int64)
+        c[B_MODEL], c[B_QVEL], c[B_QFRC] = self.model_address, self.dof, self.dof
+        c[B_XMAT], c[B_XMAT_ROOT], c[B_XIPOS] = 9 * self.body, 9 * self.root, 3 * self.body
+        c[B_SITE], c[B_ANCHOR] = 3 * self.site, 3 * self.jnt
+        c[B_ACT0:B_ACT2 + 1] = self.act_adr
+        return c
 
     @property
     def calls(self) -> int:
@@ -469,7 +654,7 @@ class CompiledWingedConeAero(WingedConeAero):
 
     def bind(self, data: mujoco.MjData) -> None:
         """Resolve ``data``'s addresses into a free table row (see the module docstring)."""
-        if self.row is not None:
+        if self.row is not None or self.case is not None:
             raise CallbackError("this compiled handler is already bound to a data")
         try:
             row = _owner.index(None)
