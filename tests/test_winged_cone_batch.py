@@ -86,16 +86,18 @@ def _read(adapter, data, t) -> dict:
     return buffers
 
 
-def test_batch_of_different_cases_is_bit_identical_to_each_alone():
+@pytest.mark.parametrize("persistent", [False, True])
+def test_batch_of_different_cases_is_bit_identical_to_each_alone(persistent):
     """Four cases (two plant presets, three uncertainty windows that open mid-run or at once, free and
     frozen flight, other initial states and inertias) in one Batch on two threads, each on its own model:
     qpos, qvel and act after every step equal each case's single run exactly, as do the calls counted
-    (four RK4 stages a step) and the adapter's logged signals (read from the batch's rows)."""
+    (four RK4 stages a step) and the adapter's logged signals (read from the batch's rows).  Both kinds of
+    batch: MjData shared by the simulations of a thread, and one MjData per simulation (``persistent``)."""
     built = [_case(name, ov) for name, ov in CASES.values()]
     models = [m for _, m, _, _ in built]
     adapters = [a for _, _, a, _ in built]
     assert len({mm._address for mm in models}) == len(models)
-    b = batch_mod.Batch(models[0], nsim=len(built), nthread=2)
+    b = batch_mod.Batch(models[0], nsim=len(built), nthread=2, persistent=persistent)
     b.set_models(models)
     for i, (_, m, _, d) in enumerate(built):
         b.state[i] = _state_row(m, d)
