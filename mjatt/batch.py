@@ -135,11 +135,26 @@ def batch_key(scenario: Scenario) -> tuple:
 
 
 def batch_blocker(adapter) -> str:
-    """'' when the adapter's vehicle can step in a batch, else why not."""
-    if type(adapter).session is not _NO_SESSION and not hasattr(adapter, "batch_session"):
+    """'' when the adapter's vehicle can step in a batch, else why not.  A vehicle whose runs install a
+    physics callback (its ``session``) steps in a batch only through its ``batch_session(adapters)`` (a C
+    callback that finds each simulation's own parameters) and when its ``batchable`` says so."""
+    if type(adapter).session is _NO_SESSION:
+        return ""
+    if not hasattr(type(adapter), "batch_session"):
         return (f"the {adapter.vehicle} installs a Python physics callback for its runs, which MuJoCo's batch "
                 "cannot call")
+    if not getattr(adapter, "batchable", True):
+        return (f"this {adapter.vehicle} case's physics callback is Python (e.g. plant.aero = 'python'), which "
+                "MuJoCo's batch cannot call")
     return ""
+
+
+def _physics_session(adapters) -> contextlib.AbstractContextManager:
+    """The cases' physics callbacks for the batch's stepping (their vehicle's ``batch_session``), if any."""
+    cls = type(adapters[0])
+    if cls.session is _NO_SESSION:
+        return contextlib.nullcontext()
+    return cls.batch_session(adapters)
 
 
 _NO_SESSION = FreeBodyAdapter.session  # the base class's: nothing installed for a run
@@ -210,7 +225,8 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
         c.run.omega = c.view.qvel[a.qvel_omega]
     lane = _Lane.of(cases, stepper, shared)
     loop = lane.loop if lane is not None else _loop
-    wall = loop(cases, stepper, steps, scenarios[0], progress, label)
+    with _physics_session([c.run.adapter for c in cases]):
+        wall = loop(cases, stepper, steps, scenarios[0], progress, label)
     results = []
     for c in cases:
         run = c.run  # each case's signals made contiguous: its metrics then do exactly a single run's arithmetic

@@ -16,6 +16,8 @@ from mjatt.scenario import load_scenario
 
 #: seconds of each case: long enough for the laws' memories and the noise to act
 DURATION = {"satellite": 3.0, "crazyflie": 2.0, "winged_cone": 1.0}
+#: overrides that bring a vehicle's events inside those seconds: the winged cone's uncertainty window
+INSIDE = {"winged_cone": ["plant.uncertainty_start=0.3", "plant.uncertainty_stop=0.8"]}
 
 
 def _scenario_of(vehicle: str) -> str:
@@ -49,13 +51,15 @@ def _scenarios() -> list[tuple[str, str]]:
 def _cases(vehicle: str, name: str) -> list:
     """Four cases of one scenario: other seeds and initial rates, and one whose rate limit it crosses
     mid-run (it diverges there; the limit is set from its own single run's peak rate)."""
-    base = [f"duration={DURATION.get(vehicle, 2.0)}"]
-    omega0 = np.asarray(load_scenario(name).initial.get("omega", [0.0, 0.0, 0.0]), float)
+    base = [f"duration={DURATION.get(vehicle, 2.0)}", *INSIDE.get(vehicle, [])]
+    initial = load_scenario(name).initial
+    key = "omega" if "omega" in initial else "rates"  # the body rate: an [initial] key and a logged signal
+    omega0 = np.asarray(initial[key], float)
     scs = [load_scenario(name, overrides=base + [f"seed={7 + i}",
-                                                 f"initial.omega={(omega0 + 0.02 * i * np.array([1.0, -1.0, 0.5])).tolist()}"])
+                                                 f"initial.{key}={(omega0 + 0.02 * i * np.array([1.0, -1.0, 0.5])).tolist()}"])
            for i in range(3)]
     alone = simulate(scs[1], progress=False)
-    rate = np.abs(alone.signals["omega"]).max(axis=1)
+    rate = np.abs(alone.signals[key]).max(axis=1)
     k = int(np.argmax(rate > 0.5 * (rate[0] + rate.max()))) or 1
     limit = float(rate[:k + 1].max()) * (1 - 1e-6)
     scs.insert(1, load_scenario(name, overrides=base + ["seed=7", f"limits.max_rate={limit!r}"]))
@@ -86,7 +90,7 @@ def _blocker(vehicle: str) -> str:
 @pytest.mark.parametrize("vehicle,name", _scenarios(), ids=[n for _, n in _scenarios()])
 def test_batched_cases_equal_single_runs_bit_for_bit(vehicle, name):
     if _blocker(vehicle):
-        pytest.skip(f"{vehicle}: {_blocker(vehicle)} (test_a_vehicle_that_cannot_batch_is_refused_in_one_line)")
+        pytest.skip(f"{vehicle}: {_blocker(vehicle)} (test_a_case_whose_physics_callback_is_python_is_refused_in_one_line)")
     scs = _cases(vehicle, name)
     batched = simulate_batch(scs, nthread=2, progress=False)
     lane = "one law evaluation" in batched[0].extra["engine"]
@@ -99,12 +103,17 @@ def test_batched_cases_equal_single_runs_bit_for_bit(vehicle, name):
     assert 1 < len(batched[1].times) < len(batched[0].times), "it diverged mid-run, the others went on"
 
 
-def test_a_vehicle_that_cannot_batch_is_refused_in_one_line():
-    blocked = [v for v in vehicles.names() if _blocker(v)]
-    for v in blocked:
-        with pytest.raises(BatchError, match="callback") as e:
-            simulate_batch([load_scenario(_scenario_of(v), overrides=["duration=0.1"])], progress=False)
-        assert "\n" not in str(e.value)
+def test_a_case_whose_physics_callback_is_python_is_refused_in_one_line():
+    """MuJoCo's batch calls C callbacks only: the winged cone's Python aerodynamics (plant.aero = 'python')
+    cannot step in it, and a vehicle without a batch callback at all neither."""
+    sc = load_scenario("hypersonic-ippdsc", overrides=["duration=0.1", "plant.aero='python'"])
+    with pytest.raises(BatchError, match="callback is Python") as e:
+        simulate_batch([sc], progress=False)
+    assert "\n" not in str(e.value)
+    for v in vehicles.names():
+        if _blocker(v):
+            with pytest.raises(BatchError, match="callback"):
+                simulate_batch([load_scenario(_scenario_of(v), overrides=["duration=0.1"])], progress=False)
 
 
 def test_cases_of_other_lengths_cannot_share_a_batch():
