@@ -18,7 +18,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from mjatt.sweep import read_cases, run_sweep, sweep_from_dict
+from mjatt.sweeps.run import run_sweep
+from mjatt.sweeps.spec import sweep_from_dict
+from mjatt.sweeps.store import read_cases
 
 
 def spec(cases: int, duration: float, scenario: str):

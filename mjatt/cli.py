@@ -441,7 +441,10 @@ def _cmd_scene(args) -> int:
 
 def _cmd_sweep(args) -> int:
     from mjatt.scenario import ScenarioError
-    from mjatt.sweep import default_out_dir, format_summary, load_sweep, run_sweep
+    from mjatt.sweeps.run import run_sweep
+    from mjatt.sweeps.spec import load_sweep
+    from mjatt.sweeps.store import default_out_dir
+    from mjatt.sweeps.summary import format_summary
 
     for flag in ("workers", "limit"):
         if getattr(args, flag) is not None and getattr(args, flag) < 1:

@@ -2,6 +2,8 @@
 
 * :class:`Progress` — a bar for one run, redrawn in place: only on a terminal, and silent for the first
   ``delay`` seconds so that short runs print nothing.
+* :class:`CountProgress` — a bar counting a sweep's cases: done/total, throughput (cases/min, this run)
+  and ETA, redrawn in place; only on a terminal.
 * :class:`Heartbeat` — for the long commands (``crosscheck``, ``compare``, ``sweep``) when stderr is
   *not* a terminal (a pipe, a log file, CI): one plain line every ``every`` seconds, with the elapsed
   time and the latest :func:`status` (which run is going, how far).  A bar drawn with ``\\r`` is
@@ -10,12 +12,13 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import threading
 import time
 
-__all__ = ["Heartbeat", "Progress", "status"]
+__all__ = ["CountProgress", "Heartbeat", "Progress", "status"]
 
 #: what the work is doing now, for the heartbeat line (set by :func:`status`; a str, replaced whole)
 _status = ""
@@ -27,7 +30,19 @@ def status(text: str) -> None:
     _status = text
 
 
-class Progress:
+class _InPlace:
+    """A line redrawn in place with ``\\r``: ``close`` ends it with a newline once it was drawn."""
+
+    stream = None
+    shown = False
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+class Progress(_InPlace):
     def __init__(self, total: float, label: str = "", enabled: bool | None = None, delay: float = 2.0,
                  stream=None):
         self.stream = stream or sys.stderr
@@ -53,10 +68,40 @@ class Progress:
         self.stream.flush()
         self.shown = True
 
-    def close(self) -> None:
-        if self.shown:
-            self.stream.write("\n")
-            self.stream.flush()
+
+class CountProgress(_InPlace):
+    """A sweep's progress on stderr, counted in cases (``done`` of the ``total`` finished before this run):
+    done/total, throughput (cases/min, this run) and ETA; only on a terminal unless ``enabled``.  Every
+    update also sets :func:`status` (the heartbeat's line)."""
+
+    def __init__(self, total: int, done: int, enabled: bool | None, stream=None):
+        self.stream = stream or sys.stderr
+        self.enabled = self.stream.isatty() if enabled is None else enabled
+        self.total, self.done0 = total, done
+        self.start = time.perf_counter()
+        self.last = 0.0
+        self.shown = False
+
+    def update(self, done: int, failed: int, force: bool = False) -> None:
+        status(f"{done}/{self.total} cases" + (f", {failed} failed" if failed else ""))  # the heartbeat's line
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not force and now - self.last < 0.2 and done < self.total:
+            return
+        self.last = now
+        elapsed = now - self.start
+        new = done - self.done0
+        rate = 60.0 * new / elapsed if elapsed > 0 and new else 0.0
+        eta = (self.total - done) / (rate / 60.0) if rate else float("nan")
+        frac = done / self.total if self.total else 1.0
+        bar = "#" * int(30 * frac)
+        eta_s = "--" if math.isnan(eta) else (f"{eta / 60:.0f}m{eta % 60:02.0f}s" if eta >= 60 else f"{eta:.0f}s")
+        fail = f", {failed} failed" if failed else ""
+        self.stream.write(f"\rsweep [{bar:<30}] {done}/{self.total} cases  {rate:6.1f} cases/min  "
+                          f"ETA {eta_s}{fail}   ")
+        self.stream.flush()
+        self.shown = True
 
 
 class Heartbeat:

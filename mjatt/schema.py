@@ -34,7 +34,7 @@ import numpy as np
 
 from mjatt.errors import ParamError
 
-__all__ = ["Field", "MAX_MAGNITUDE", "SHORT", "field", "suggest", "check_table", "toml_value", "to_toml"]
+__all__ = ["Field", "MAX_MAGNITUDE", "SHORT", "field", "finite_number", "suggest", "check_table", "toml_value", "to_toml"]
 
 
 #: the largest magnitude of any number a user may write (see the module docstring)
@@ -43,6 +43,11 @@ MAX_MAGNITUDE = 1e15
 
 def _number(v) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+
+def finite_number(v) -> bool:
+    """``v`` is a finite Python number, not a bool (what a number written in a TOML file reads as)."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 @dataclass(frozen=True)

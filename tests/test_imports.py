@@ -178,3 +178,11 @@ def test_laws_import_nothing_of_the_vehicles():
     bad = {m: sorted(t for t in ts if t == "mjatt.vehicles" or t.startswith("mjatt.vehicles."))
            for m, ts in graph.items() if m == "mjatt.controllers" or m.startswith("mjatt.controllers.")}
     assert not {m: ts for m, ts in bad.items() if ts}, bad
+
+
+def test_the_sweep_modules_stay_one_concern_each():
+    """mjatt/sweeps/ was split from one 1 650-line module into one concern per module (the package docstring
+    lists them); a module past ~400 lines is two concerns again and is to be split, not grown."""
+    sizes = {f.name: len(f.read_text().splitlines()) for f in sorted((ROOT / "mjatt" / "sweeps").glob("*.py"))}
+    assert "run.py" in sizes and "backends.py" in sizes, sizes
+    assert not {name: n for name, n in sizes.items() if n > 400}, sizes

@@ -59,3 +59,13 @@ def test_constraints_pin_every_declared_dependency_inside_its_range():
         version = pins.get(canonicalize_name(req.name))
         assert version is not None, f"{req.name} is not pinned in .ci/constraints.txt"
         assert req.specifier.contains(version, prereleases=True), f"{req.name}=={version} is outside {req.specifier}"
+
+
+def test_every_package_folder_is_listed_for_the_wheel():
+    """pyproject lists the packages by hand: a folder of ``mjatt/`` with an ``__init__.py`` that is not
+    listed is left out of the wheel (the editable install of the suite would still find it)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(f.parent.relative_to(ROOT).parts) for f in (ROOT / "mjatt").rglob("__init__.py")}
+    assert found and not found - listed, sorted(found - listed)

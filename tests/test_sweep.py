@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from mjatt import sweep as sw
+from mjatt.progress import CountProgress
 from mjatt.rotations import error_angle, qconj, qmul
 from mjatt.scenario import ScenarioError, load_scenario
 
@@ -262,7 +263,7 @@ def test_csv_results_record_and_progress_bar(tmp_path):
     stream = io.StringIO()
     stream.isatty = lambda: True  # the bar draws only on a terminal
     spec = spec_of(cases=2, results="csv")
-    bar = sw._Bar(2, 0, None, stream=stream)
+    bar = CountProgress(2, 0, None, stream=stream)
     bar.update(1, 0, force=True)
     assert "1/2 cases" in stream.getvalue() and "cases/min" in stream.getvalue() and "ETA" in stream.getvalue()
     s = sw.run_sweep(spec, tmp_path, backend="serial", record=True, progress=False)
