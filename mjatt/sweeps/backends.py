@@ -12,7 +12,7 @@ from collections import deque
 from collections.abc import Callable
 
 from mjatt.errors import ScenarioError
-from mjatt.sweeps.worker import _one_line, _ping, _run_case, _worker_init
+from mjatt.sweeps.worker import _run_case, one_line, ping, worker_init
 
 BACKENDS = ("serial", "local", "ray")
 
@@ -41,11 +41,11 @@ def _drain_pool(tasks: list[dict], workers: int, emit: Callable, probe: bool = F
     ctx = multiprocessing.get_context("spawn")  # MuJoCo and BLAS state are built fresh in each worker
     queue = deque(tasks)
     inflight: dict = {}
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=worker_init)
     try:
         if probe:
             try:
-                pool.submit(_ping).result()
+                pool.submit(ping).result()
             except BrokenProcessPool:
                 raise RuntimeError(
                     "the local sweep backend cannot start its worker processes (multiprocessing 'spawn'); "
@@ -113,7 +113,7 @@ def _ray_missing(source: str) -> ScenarioError:
                          "pip install 'mjatt[ray]' (or 'ray>=2.40'), or use backend = 'local'")
 
 
-def _require_ray(source: str) -> None:
+def require_ray(source: str) -> None:
     """Ray is installed — checked without importing it: importing Ray starts threads and reserves address
     space, which under a tight ``ulimit -v`` can end this process before any line is printed."""
     import importlib.util
@@ -182,19 +182,19 @@ def _start_ray(kwargs: dict, address: str | None, source: str) -> None:
         lines = [ln.strip() for ln in err.decode(errors="replace").splitlines() if ln.strip()]
         said = next((ln for ln in reversed(lines) if "Error" in ln or "error" in ln), lines[-1] if lines else "")
         raise ScenarioError(f"{source}: backend = 'ray': could not {what} (exit status {child.returncode}): "
-                            f"{_ray_hint(_one_line(said)[:300])}; or run with --backend local")
+                            f"{_ray_hint(one_line(said)[:300])}; or run with --backend local")
     ray = _import_ray(source)  # only now: the probe showed that Ray can start here
     try:
         ray.init(**kwargs)
     except (ConnectionError, RuntimeError, ValueError) as e:
-        raise ScenarioError(f"{source}: backend = 'ray': could not {what}: {_one_line(e)}; "
+        raise ScenarioError(f"{source}: backend = 'ray': could not {what}: {one_line(e)}; "
                             "run with --backend local") from None
 
 
 def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: Callable, source: str) -> None:
     import logging
 
-    _require_ray(source)
+    require_ray(source)
     started = False
     if "ray" not in sys.modules or not sys.modules["ray"].is_initialized():  # else: this process's Ray, as it is
         kw = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.WARNING}
@@ -217,7 +217,7 @@ def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: 
                     try:
                         res = ray.get(ref)
                     except Exception as e:  # noqa: BLE001  (worker crash, node lost: recorded as failed)
-                        res = {"status": "error", "message": _one_line(f"Ray task failed: {type(e).__name__}: {e}"),
+                        res = {"status": "error", "message": one_line(f"Ray task failed: {type(e).__name__}: {e}"),
                                "metrics": {}, "end_time": None, "wall_time": 0.0}
                     emit(t, res)
         except KeyboardInterrupt:

@@ -21,7 +21,7 @@ _OPS = {"<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b: a 
 STATUSES = ("completed", "diverged", "error")
 
 
-def _known_metrics(vehicle: str | None = None) -> list[str]:
+def known_metrics(vehicle: str | None = None) -> list[str]:
     """The metric names of ``vehicle`` (its descriptor's ``metric_docs``), or of every registered vehicle."""
     from mjatt import vehicles
 
@@ -93,7 +93,7 @@ def parse_criterion(text: str, where: str = "success", vehicle: str | None = Non
         pos = m.end()
     tokens.append(("end", ""))
     i = 0
-    known = _known_metrics(vehicle)
+    known = known_metrics(vehicle)
 
     def peek():
         return tokens[i][0]
@@ -162,7 +162,7 @@ def parse_criterion(text: str, where: str = "success", vehicle: str | None = Non
     return Criterion(text.strip(), tree)
 
 
-def _criterion(value: Any, source: str, vehicle: str | None = None) -> Criterion:
+def criterion_from_toml(value: Any, source: str, vehicle: str | None = None) -> Criterion:
     if value is None:
         return parse_criterion("status == 'completed'")
     if isinstance(value, str):

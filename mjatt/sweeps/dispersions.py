@@ -16,7 +16,7 @@ from mjatt.errors import ParamError, ScenarioError
 from mjatt.schema import Field, finite_number, suggest, toml_value
 
 SPECIAL = {"inertia_scale": "plant.inertia_scale", "attitude": "initial.quat", "disturbance_seed": "seed"}
-_DIST_KEY = re.compile(r"^disturbances\[(\d+)\]\.([A-Za-z_][A-Za-z0-9_]*)$")
+DISTURBANCE_KEY = re.compile(r"^disturbances\[(\d+)\]\.([A-Za-z_][A-Za-z0-9_]*)$")
 _PLAIN_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 
 
@@ -43,7 +43,7 @@ class Dispersion:
         return {"name": self.name, "kind": self.kind, "target": self.target, "params": self.params}
 
 
-def _where(name: str) -> str:
+def key_as_written(name: str) -> str:
     """How the key is written in the sweep file (TOML quotes a dotted key)."""
     return f"dispersions.{name}" if re.match(r"^[A-Za-z_][A-Za-z0-9_]*$", name) else f'dispersions."{name}"'
 
@@ -51,13 +51,13 @@ def _where(name: str) -> str:
 _ENTRY_KEYS = {"low", "high", "values", "kind", "scale", "relative"}
 
 
-def _flatten(table: dict, prefix: str = ""):
+def dispersion_entries(table: dict, prefix: str = ""):
     """[dispersions] entries by name: an unquoted ``controller.kp = {...}`` (which TOML reads as nested
     tables) counts as the key ``"controller.kp"``."""
     for k, v in table.items():
         name = f"{prefix}.{k}" if prefix else k
         if isinstance(v, dict) and v and all(isinstance(x, dict) for x in v.values()) and not set(v) & _ENTRY_KEYS:
-            yield from _flatten(v, name)
+            yield from dispersion_entries(v, name)
         else:
             yield name, v
 
@@ -73,8 +73,8 @@ def _flag(where: str, value: Any, source: str) -> bool:
         raise ScenarioError(f"{source}: {e}") from None
 
 
-def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersion:
-    where = _where(name)
+def parse_dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersion:
+    where = key_as_written(name)
     if name == "disturbance_seed":
         return Dispersion(name, "seed", "seed", {"on": _flag(where, table, source)})
     if name == "attitude":
@@ -98,7 +98,7 @@ def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersio
         return Dispersion(name, "attitude", "initial.quat", params)
 
     target = SPECIAL.get(name, name)
-    m = _DIST_KEY.match(target)
+    m = DISTURBANCE_KEY.match(target)
     if m:
         idx = int(m.group(1))
         n = len(base_raw.get("disturbances", []))
@@ -152,7 +152,7 @@ def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersio
               "high": [float(x) for x in high] if isinstance(high, list) else float(high),
               "scale": scale, "relative": relative}
     if relative:
-        base = _base_value(base_raw, target)
+        base = base_value(base_raw, target)
         if base is None or not (finite_number(base) or (isinstance(base, list) and base and all(finite_number(x) for x in base))):
             raise ScenarioError(f"{source}: {where}: relative = true needs a numeric base value, and the base "
                                 f"scenario has {target} = {base!r}")
@@ -162,8 +162,9 @@ def _dispersion(name: str, table: Any, source: str, base_raw: dict) -> Dispersio
     return Dispersion(name, "range", target, params)
 
 
-def _base_value(base_raw: dict, target: str):
-    m = _DIST_KEY.match(target)
+def base_value(base_raw: dict, target: str):
+    """The base scenario's value of ``target`` (``disturbances[i].key`` too); None where it has none."""
+    m = DISTURBANCE_KEY.match(target)
     if m:
         return base_raw["disturbances"][int(m.group(1))].get(m.group(2))
     return _get_path(base_raw, target)
@@ -240,7 +241,7 @@ def draw_case(dispersions: list[Dispersion], seed: int, index: int, base_raw: di
             else:
                 draw = lo_a + u * (hi_a - lo_a)
             if d.params["relative"]:
-                base = np.asarray(_base_value(base_raw, d.target), float)
+                base = np.asarray(base_value(base_raw, d.target), float)
                 draw = base * (draw if vector else draw[0])
                 vector = np.ndim(draw) > 0
             value = [float(x) for x in np.atleast_1d(draw)] if vector else float(np.asarray(draw).reshape(-1)[0])
@@ -249,7 +250,7 @@ def draw_case(dispersions: list[Dispersion], seed: int, index: int, base_raw: di
                 inputs[f"{d.target}[{j}]"] = x
         else:
             inputs[d.target] = value
-        m = _DIST_KEY.match(d.target)
+        m = DISTURBANCE_KEY.match(d.target)
         if m:
             if dist_list is None:
                 dist_list = copy.deepcopy(base_raw["disturbances"])

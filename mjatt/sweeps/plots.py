@@ -15,7 +15,9 @@ if TYPE_CHECKING:
     from mjatt.sweeps.spec import SweepSpec
 
 
-def _plots(spec: SweepSpec, out: Path, table: list[dict], metrics: list[str], inputs: list[str]) -> tuple[list[Path], str]:
+def write_plots(spec: SweepSpec, out: Path, table: list[dict], metrics: list[str],
+                inputs: list[str]) -> tuple[list[Path], str]:
+    """Write OUT/plots/*.png; the paths, and a note when matplotlib is missing."""
     if not table:
         return [], ""
     try:

@@ -10,15 +10,16 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from mjatt.sweeps.criterion import _known_metrics
-from mjatt.sweeps.store import _unwritable, _write_atomic
+from mjatt.sweeps.criterion import known_metrics
+from mjatt.sweeps.store import unwritable, write_atomic
 
 if TYPE_CHECKING:
     from mjatt.sweeps.spec import SweepSpec
 
 
-def _metric_names(rows: list[dict]) -> list[str]:
-    known = _known_metrics()
+def metric_names(rows: list[dict]) -> list[str]:
+    """The metrics the rows have, in the vehicles' documented order (unknown ones last, as first seen)."""
+    known = known_metrics()
     seen: list[str] = []
     for r in rows:
         for k in r.get("metrics", {}):
@@ -27,7 +28,8 @@ def _metric_names(rows: list[dict]) -> list[str]:
     return sorted(seen, key=lambda k: (known.index(k) if k in known else len(known), seen.index(k)))
 
 
-def _input_names(rows: list[dict]) -> list[str]:
+def input_names(rows: list[dict]) -> list[str]:
+    """The input columns the rows have, as first seen."""
     seen: list[str] = []
     for r in rows:
         for k in r.get("inputs", {}):
@@ -36,12 +38,14 @@ def _input_names(rows: list[dict]) -> list[str]:
     return seen
 
 
-def _nan(v):
+def as_float(v):
+    """A metric as a float: None (not finite, written as null) is NaN."""
     return math.nan if v is None else float(v)
 
 
-def _table(spec: SweepSpec, rows: list[dict]) -> tuple[list[str], list[dict]]:
-    metrics, inputs = _metric_names(rows), _input_names(rows)
+def results_table(spec: SweepSpec, rows: list[dict]) -> tuple[list[str], list[dict]]:
+    """The columns and one flat row per case (what results.parquet / results.csv hold)."""
+    metrics, inputs = metric_names(rows), input_names(rows)
     cols = ["case", "status", "success", "message"] + inputs + metrics + ["end_time", "wall_time", "overrides"]
     out = []
     for r in rows:
@@ -50,15 +54,16 @@ def _table(spec: SweepSpec, rows: list[dict]) -> tuple[list[str], list[dict]]:
         for k in inputs:
             flat[k] = r["inputs"].get(k)
         for k in metrics:
-            flat[k] = _nan(r["metrics"].get(k))
-        flat["end_time"] = _nan(r.get("end_time"))
+            flat[k] = as_float(r["metrics"].get(k))
+        flat["end_time"] = as_float(r.get("end_time"))
         flat["wall_time"] = float(r.get("wall_time") or 0.0)
         flat["overrides"] = json.dumps(r["overrides"])
         out.append(flat)
     return cols, out
 
 
-def _write_results(spec: SweepSpec, out: Path, cols: list[str], table: list[dict], notes: list[str]) -> Path:
+def write_results(spec: SweepSpec, out: Path, cols: list[str], table: list[dict], notes: list[str]) -> Path:
+    """Write the table as parquet (or CSV when asked or when pyarrow is missing: a note says so); its path."""
     if spec.results == "parquet":
         try:
             import pyarrow as pa
@@ -75,7 +80,7 @@ def _write_results(spec: SweepSpec, out: Path, cols: list[str], table: list[dict
                 os.replace(tmp, path)
             except OSError as e:
                 tmp.unlink(missing_ok=True)
-                raise _unwritable(path, e) from None
+                raise unwritable(path, e) from None
             return path
     import csv
     import io
@@ -86,11 +91,12 @@ def _write_results(spec: SweepSpec, out: Path, cols: list[str], table: list[dict
     for r in table:
         w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
     path = out / "results.csv"
-    _write_atomic(path, buf.getvalue())
+    write_atomic(path, buf.getvalue())
     return path
 
 
-def _digest(rows: list[dict]) -> str:
+def results_digest(rows: list[dict]) -> str:
+    """sha256 over every row without wall_time: equal digests, bit-for-bit equal results."""
     det = [{k: r.get(k) for k in ("case", "status", "message", "inputs", "overrides", "metrics", "end_time")}
            for r in rows]
     return hashlib.sha256(json.dumps(det, sort_keys=True).encode()).hexdigest()

@@ -13,10 +13,10 @@ from pathlib import Path
 from mjatt.errors import ScenarioError
 from mjatt.progress import CountProgress
 from mjatt.schema import suggest
-from mjatt.sweeps.backends import BACKENDS, _require_ray, run_tasks, worker_count
+from mjatt.sweeps.backends import BACKENDS, require_ray, run_tasks, worker_count
 from mjatt.sweeps.spec import SweepSpec, load_sweep
-from mjatt.sweeps.store import CasesLog, _open_out, default_out_dir, read_cases
-from mjatt.sweeps.summary import _finish
+from mjatt.sweeps.store import CasesLog, default_out_dir, open_out_dir, read_cases
+from mjatt.sweeps.summary import write_summary
 
 
 def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *, backend: str | None = None,
@@ -51,7 +51,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         raise ScenarioError(f"--address {address!r} is not allowed with backend {backend!r}: it is for backend 'ray'")
     record = spec.record if record is None else record
     if backend == "ray":
-        _require_ray(src)
+        require_ray(src)
     out = Path(out_dir) if out_dir is not None else default_out_dir(src if src != "<dict>" else "sweep")
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -59,7 +59,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         raise ScenarioError(f"--out {str(out)!r}: cannot create the folder ({e.strerror})") from None
     if not os.access(out, os.W_OK):
         raise ScenarioError(f"--out {str(out)!r}: the folder is not writable")
-    _open_out(spec, out)
+    open_out_dir(spec, out)
     cases_path = out / "cases.jsonl"
     rows = read_cases(cases_path, repair=True)
     reused = sum(1 for i in rows if i < spec.cases)
@@ -101,7 +101,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
     wall = time.perf_counter() - t0
     run_info = {"backend": backend, "workers": n_workers, "address": address, "computed": computed, "reused": reused,
                 "wall_time": wall, "cases_per_min": 60.0 * computed / wall if computed and wall > 0 else None}
-    return _finish(spec, out, rows, run_info, record)
+    return write_summary(spec, out, rows, run_info, record)
 
 
 def run_case(spec: SweepSpec | str | Path, index: int, out: str | Path | None = None):

@@ -18,8 +18,9 @@ from mjatt.errors import ParamError, ScenarioError
 from mjatt.scenario import load_scenario
 from mjatt.schema import Field, plain, suggest, toml_value
 from mjatt.sweeps.backends import BACKENDS
-from mjatt.sweeps.criterion import Criterion, _criterion, _known_metrics
-from mjatt.sweeps.dispersions import _DIST_KEY, Dispersion, _base_value, _dispersion, _flatten, _where, draw_case
+from mjatt.sweeps.criterion import Criterion, criterion_from_toml, known_metrics
+from mjatt.sweeps.dispersions import (DISTURBANCE_KEY, Dispersion, base_value, dispersion_entries, draw_case,
+                                      key_as_written, parse_dispersion)
 
 FORMAT = 1  # of sweep.json / cases.jsonl
 #: the most cases one sweep may have: 10 million cases of even 0.1 s each are ~12 days of one core, and the
@@ -147,13 +148,13 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
         raise ScenarioError(f"{source}: base = {base!r} with overrides {overrides!r}: {e}") from None
     base_raw = base_sc.raw
     files = _depends_on(base_ref, base_raw["model"])
-    success = _criterion(data.get("success"), source, base_sc.vehicle)
+    success = criterion_from_toml(data.get("success"), source, base_sc.vehicle)
     worst = _worst(data.get("worst", {}), source, base_sc.vehicle)
 
     disp_table = data.get("dispersions", {})
     if not isinstance(disp_table, dict):
         raise ScenarioError(f"{source}: [dispersions] must be a table, got {disp_table!r}")
-    disps = [_dispersion(k, v, source, base_raw) for k, v in _flatten(disp_table)]
+    disps = [parse_dispersion(k, v, source, base_raw) for k, v in dispersion_entries(disp_table)]
     seen: dict[str, str] = {}
     for d in disps:
         if d.kind == "seed" and not d.params["on"]:
@@ -199,7 +200,7 @@ def _worst(table: Any, source: str, vehicle: str | None = None) -> dict:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key worst.{k}{suggest(k, allowed)}; allowed: {', '.join(allowed)}")
     out = {"metric": table.get("metric"), "order": table.get("order"), "count": table.get("count", 5)}
-    known = _known_metrics(vehicle)
+    known = known_metrics(vehicle)
     if out["metric"] is not None and out["metric"] not in known:
         raise ScenarioError(f"{source}: worst.metric = {out['metric']!r} is not a metric"
                             f"{suggest(str(out['metric']), known)}; known: {', '.join(known)}")
@@ -225,11 +226,11 @@ def _check_ends(spec: SweepSpec, source: str) -> None:
             for which in ("low", "high"):
                 v = d.params[which]
                 if d.params["relative"]:
-                    b = np.asarray(_base_value(spec.base_raw, d.target), float) * np.asarray(v, float)
+                    b = np.asarray(base_value(spec.base_raw, d.target), float) * np.asarray(v, float)
                     v = [float(x) for x in b] if b.ndim else float(b)
                 ends.append((which, v))
         for which, v in ends:
-            m = _DIST_KEY.match(d.target)
+            m = DISTURBANCE_KEY.match(d.target)
             if m:
                 lst = copy.deepcopy(spec.base_raw["disturbances"])
                 lst[int(m.group(1))][m.group(2)] = v
@@ -239,7 +240,7 @@ def _check_ends(spec: SweepSpec, source: str) -> None:
             try:
                 load_scenario(spec.base_ref, overrides=spec.overrides + [ov])
             except ScenarioError as e:
-                where = _where(d.name)
+                where = key_as_written(d.name)
                 raise ScenarioError(f"{source}: {where}: the {which} {toml_value(v)} gives an invalid scenario: "
                                     f"{str(e).split(': ', 1)[-1]}") from None
 

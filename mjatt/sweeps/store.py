@@ -70,23 +70,26 @@ def _cut_back(fh, path: Path, whole: int) -> None:
         pass
 
 
-def _write_atomic(path: Path, text: str) -> None:
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename: the file is whole or unchanged."""
     tmp = path.with_name(path.name + ".tmp")
     try:
         tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, path)
     except OSError as e:
         tmp.unlink(missing_ok=True)
-        raise _unwritable(path, e) from None
+        raise unwritable(path, e) from None
 
 
-def _unwritable(path: Path, e: OSError) -> OutputWriteError:
+def unwritable(path: Path, e: OSError) -> OutputWriteError:
+    """The one-line error of a file of the output folder that cannot be written."""
     return OutputWriteError(f"{path}: cannot write it: {_os_reason(e)}; every finished case is kept in "
                             f"{path.parent / 'cases.jsonl'} — run the same command again to write it once there is "
                             "space")
 
 
-def _open_out(spec: SweepSpec, out: Path) -> None:
+def open_out_dir(spec: SweepSpec, out: Path) -> None:
+    """Check ``out`` against ``spec`` (resume only the same sweep) or start it with ``sweep.json``."""
     meta_path, cases_path = out / "sweep.json", out / "cases.jsonl"
     if meta_path.exists():
         try:
@@ -115,7 +118,7 @@ def _open_out(spec: SweepSpec, out: Path) -> None:
     meta = {"format": FORMAT, "spec_hash": spec.hash, "source": spec.source, "base": spec.base,
             "base_ref": spec.base_ref, "mjatt_version": __version__, "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             "identity": spec.identity()}
-    _write_atomic(meta_path, json.dumps(meta, indent=2, allow_nan=True, default=str) + "\n")
+    write_atomic(meta_path, json.dumps(meta, indent=2, allow_nan=True, default=str) + "\n")
 
 
 class CasesLog:

@@ -12,10 +12,11 @@ import numpy as np
 
 from mjatt import provenance
 from mjatt.sweeps.criterion import STATUSES
-from mjatt.sweeps.plots import _plots
-from mjatt.sweeps.results import _digest, _input_names, _metric_names, _nan, _table, _write_results
+from mjatt.sweeps.plots import write_plots
+from mjatt.sweeps.results import (as_float, input_names, metric_names, results_digest, results_table,
+                                  write_results)
 from mjatt.sweeps.spec import SweepSpec, rerun_command
-from mjatt.sweeps.store import _unwritable, _write_atomic
+from mjatt.sweeps.store import unwritable, write_atomic
 
 PERCENTILES = (5, 25, 50, 75, 95)
 
@@ -45,19 +46,20 @@ def _json_safe(x):
     return x
 
 
-def _finish(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict, record: bool) -> dict:
+def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict, record: bool) -> dict:
+    """Write the results table, the plots, summary.json and summary.md from the finished rows; the summary."""
     rows = [rows_by[i] for i in sorted(rows_by) if i < spec.cases]
     notes: list[str] = []
-    cols, table = _table(spec, rows)
-    results_path = _write_results(spec, out, cols, table, notes)
-    metrics = _metric_names(rows)
+    cols, table = results_table(spec, rows)
+    results_path = write_results(spec, out, cols, table, notes)
+    metrics = metric_names(rows)
     n = len(rows)
     status_counts = {s: sum(1 for r in rows if r["status"] == s) for s in STATUSES}
     n_success = sum(1 for t in table if t["success"])
     pct = {}
     done_rows = [r for r in rows if r["status"] == "completed"]
     for m in metrics:
-        vals = np.array([_nan(r["metrics"].get(m)) for r in done_rows], float)
+        vals = np.array([as_float(r["metrics"].get(m)) for r in done_rows], float)
         fin = vals[np.isfinite(vals)]
         entry = {"n": int(fin.size), "nan": int(vals.size - fin.size)}
         if fin.size:
@@ -80,9 +82,9 @@ def _finish(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict
                       "seed": {"master": spec.seed, "case": i, "scenario_seed": rows_by[i]["inputs"].get("seed")},
                       "inputs": rows_by[i]["inputs"], "command": rerun_command(spec, i)})
     try:
-        plots, note = _plots(spec, out, table, metrics, _input_names(rows))
+        plots, note = write_plots(spec, out, table, metrics, input_names(rows))
     except OSError as e:
-        raise _unwritable(out / "plots", e) from None
+        raise unwritable(out / "plots", e) from None
     if note:
         notes.append(note)
     if record and not (out / "recordings").exists():
@@ -102,7 +104,7 @@ def _finish(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict
                     "count": n_success, "rate": n_success / n if n else None, "of": n},
         "metrics": pct,
         "worst": {"metric": w_metric, "order": w_order, "cases": worst},
-        "results_digest": _digest(rows),
+        "results_digest": results_digest(rows),
         "files": {"cases": str(out / "cases.jsonl"), "results": str(results_path),
                   "summary_json": str(out / "summary.json"), "summary_md": str(out / "summary.md"),
                   "plots": [str(p) for p in plots],
@@ -110,8 +112,8 @@ def _finish(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict
         "notes": notes,
     }
     summary = _json_safe(summary)
-    _write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    _write_atomic(out / "summary.md", _markdown(summary))
+    write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_atomic(out / "summary.md", _markdown(summary))
     return summary
 
 

@@ -15,7 +15,8 @@ def _clean_metrics(metrics: dict) -> dict:
     return {k: (float(v) if v is not None and math.isfinite(float(v)) else None) for k, v in metrics.items()}
 
 
-def _one_line(text: str) -> str:
+def one_line(text: str) -> str:
+    """``text`` with its whitespace runs (newlines too) made single spaces."""
     return " ".join(str(text).split())
 
 
@@ -36,16 +37,18 @@ def _run_case(task: dict) -> dict:
                 "end_time": float(r.times[-1]) if len(r.times) else 0.0, "wall_time": time.perf_counter() - t0,
                 "environment": stamp}
     except Exception as e:  # noqa: BLE001  (the case failed; the sweep goes on)
-        return {"status": "error", "message": _one_line(f"{type(e).__name__}: {e}"), "metrics": {},
+        return {"status": "error", "message": one_line(f"{type(e).__name__}: {e}"), "metrics": {},
                 "end_time": None, "wall_time": time.perf_counter() - t0, "environment": stamp}
 
 
-def _worker_init() -> None:
+def worker_init() -> None:
+    """Start-up of a pool worker: Ctrl-C ignored, the simulator imported."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's: it stops submitting and drains
     import mjatt.runner  # noqa: F401  (import once, at pool start, in every worker at the same time)
 
 
-def _ping() -> int:
+def ping() -> int:
+    """A task that only shows a worker process started."""
     return os.getpid()
