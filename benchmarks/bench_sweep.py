@@ -1,76 +1,136 @@
-"""Sweep throughput: cases per minute for the local backend at 1, 2, ... workers, and the parallel efficiency.
+"""Sweep throughput against the machine's limit: the batched engine beside today's process pool of single
+runs, as ratios to bare ``mj_step`` measured in the same run.
 
-    python benchmarks/bench_sweep.py [--cases 8] [--duration 50] [--workers 1 2] [--ray]
+    python benchmarks/bench_sweep.py [--cases 256] [--repeat 1] [--only satellite-100hz ...] [--quick]
 
-A fixed sweep (satellite-pd, ``--duration`` s, inertia ±20 % per axis, attitude uniform on SO(3),
-master seed 1) runs from scratch in a fresh folder for each setting.  Printed per setting: the wall
-time of the whole ``run_sweep`` call (worker start-up included), the throughput (cases/min), the
-parallel efficiency ``E_n = T_1 / (n · T_n)`` against the 1-worker local run, and the summed per-case
-compute time (what the workers spent inside the cases).  The serial backend (no worker processes) is
-the reference for the start-up cost.  Every run must give the same results digest; the script says so.
+A benchmark, not a test: it asserts nothing about time.  For each case below, in one round-robin
+(``--repeat`` rounds, medians reported):
+
+  * B: one MjData of the case's model (after its ``[plant]`` changes, ``prepare_plant``) stepping the
+    case's number of physics steps alone on one thread, in control-period batches (``mj_step(m, d, nstep)``),
+    zero controls; the machine's limit is ``nthread × B`` (nthread = the CPUs this process may use).
+  * batch: ``run_sweep(spec, engine="batch")`` — the whole sweep call, worker start-up included, into a fresh
+    folder; the cases step in ``mujoco.batch.Batch`` batches, one per worker process (``--workers``).
+  * pool: ``run_sweep(spec, engine="single")`` — the same sweep as a process pool of single runs (what the
+    sweep did before the batched engine).
+
+Printed per case: each column's wall time, its share of the machine's limit
+``(cases × B) / (nthread × wall)``, the batch/pool ratio, and whether both gave the same results digest
+(they must: the batch is bit-identical to single runs).  Cases (the sweep goals of issue 20):
+
+  satellite-100hz   satellite-pd, 20 s, control 100 Hz, inertia ±20 %, attitude uniform
+  satellite-1khz    the same at control_rate = 1000
+  crazyflie-1khz    crazyflie-lqr-square, 10 s (its shipped 1 kHz), initial position ±0.1 m
+  hypersonic        hypersonic-ippdsc-small-platform, 5 s, 1 kHz, initial α ±0.01 rad
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import tempfile
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from mjatt.sweeps.run import run_sweep
-from mjatt.sweeps.spec import sweep_from_dict
-from mjatt.sweeps.store import read_cases
+import mujoco
+
+from mjatt.runner import control_steps, prepare_plant
+from mjatt.sweep import run_sweep, sweep_from_dict
 
 
-def spec(cases: int, duration: float, scenario: str):
-    return sweep_from_dict({
-        "base": scenario, "cases": cases, "seed": 1, "overrides": [f"duration={duration!r}"],
-        "success": "final_error_angle < 1",
-        "dispersions": {"inertia_scale": {"low": [0.8, 0.8, 0.8], "high": [1.2, 1.2, 1.2]},
-                        "attitude": {"kind": "uniform"}},
-    }, source="bench")
+@dataclass
+class Case:
+    id: str
+    base: str
+    overrides: list[str]
+    dispersions: dict
+    times: dict = field(default_factory=dict)  # column → [wall seconds]
+    digests: dict = field(default_factory=dict)
 
 
-def timed(sp, backend: str, workers: int | None, root: Path) -> tuple[float, float, str]:
-    out = root / f"{backend}-{workers}"
+CASES = [
+    Case("satellite-100hz", "satellite-pd", ["duration=20"],
+         {"inertia_scale": {"low": [0.8] * 3, "high": [1.2] * 3}, "attitude": {"kind": "uniform"}}),
+    Case("satellite-1khz", "satellite-pd", ["duration=20", "control_rate=1000"],
+         {"inertia_scale": {"low": [0.8] * 3, "high": [1.2] * 3}, "attitude": {"kind": "uniform"}}),
+    Case("crazyflie-1khz", "crazyflie-lqr-square", ["duration=10"],
+         {"initial.pos": {"low": [-0.1, -0.1, 0.9], "high": [0.1, 0.1, 1.1]}}),
+    Case("hypersonic", "hypersonic-ippdsc-small-platform", ["duration=5"],
+         {"initial.attitude": {"low": [0.13, 0.0, 0.0], "high": [0.15, 0.0, 0.0]}}),
+]
+
+
+def spec_of(case: Case, cases: int, quick: bool):
+    overrides = list(case.overrides)
+    if quick:
+        overrides.append("duration=1")
+    return sweep_from_dict({"base": case.base, "cases": cases, "seed": 1, "overrides": overrides,
+                            "dispersions": case.dispersions}, source=f"bench:{case.id}")
+
+
+def bare_seconds(spec) -> float:
+    """B for all of the sweep's cases: case 0's model stepped alone, its steps × the case count."""
+    sc = spec.scenario(0)
+    m, adapter = prepare_plant(sc)
+    d = mujoco.MjData(m)
+    adapter.set_initial(d, sc.initial)
+    nstep = control_steps(sc, m)
     t0 = time.perf_counter()
-    s = run_sweep(sp, out, backend=backend, workers=workers, progress=False)
-    wall = time.perf_counter() - t0
-    compute = sum(r["wall_time"] for r in read_cases(out / "cases.jsonl").values())
-    return wall, compute, s["results_digest"]
+    for _ in range(sc.n_samples):
+        mujoco.mj_step(m, d, nstep)
+    return (time.perf_counter() - t0) * spec.cases
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", type=int, default=8)
-    ap.add_argument("--duration", type=float, default=50.0)
-    ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--scenario", default="satellite-pd")
-    ap.add_argument("--ray", action="store_true", help="also time the ray backend (local Ray) at the largest count")
-    args = ap.parse_args()
+def sweep_seconds(spec, engine: str, workers: int, root: Path) -> tuple[float, str]:
+    out = Path(tempfile.mkdtemp(prefix=f"{engine}-", dir=root))
+    t0 = time.perf_counter()
+    s = run_sweep(spec, out, backend="local", workers=workers, engine=engine, progress=False)
+    return time.perf_counter() - t0, s["results_digest"]
 
-    sp = spec(args.cases, args.duration, args.scenario)
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cases", type=int, default=256, help="cases per sweep (default 256)")
+    ap.add_argument("--repeat", type=int, default=1, help="rounds; medians reported")
+    ap.add_argument("--workers", type=int, default=None, help="worker processes (default: every CPU)")
+    ap.add_argument("--only", nargs="+", choices=[c.id for c in CASES], default=None, metavar="CASE")
+    ap.add_argument("--engines", nargs="+", choices=("batch", "single"), default=["batch", "single"])
+    ap.add_argument("--quick", action="store_true", help="1 s cases (a smoke check)")
+    args = ap.parse_args(argv)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    workers = args.workers or cpus
+    cases = [c for c in CASES if args.only is None or c.id in args.only]
     root = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    print(f"sweep: {args.cases} cases of {args.scenario} at {args.duration:g} s (inertia ±20 %, uniform attitude); "
-          f"{cpus} CPUs, load average {os.getloadavg()[0]:.2f} at start")
-    rows = [("serial", None, *timed(sp, "serial", None, root))]
-    for n in args.workers:
-        rows.append(("local", n, *timed(sp, "local", n, root)))
-    if args.ray:
-        rows.append(("ray", max(args.workers), *timed(sp, "ray", max(args.workers), root)))
-    t1 = next((w for b, n, w, _c, _d in rows if b == "local" and n == 1), None)
-    print(f"{'backend':<8} {'workers':>7} {'wall [s]':>9} {'cases/min':>10} {'efficiency':>10} {'compute [s]':>12}")
-    for b, n, wall, compute, _d in rows:
-        eff = f"{t1 / (n * wall):10.2f}" if (t1 and b != "serial") else f"{'—':>10}"
-        print(f"{b:<8} {n or 1:>7} {wall:9.2f} {60 * args.cases / wall:10.1f} {eff} {compute:12.2f}")
-    digests = {d for *_x, d in rows}
-    print("results identical across every run: " + ("yes" if len(digests) == 1 else f"NO ({len(digests)} digests)"))
-    print(f"efficiency E_n = T_1 / (n · T_n) against local with 1 worker; wall includes starting the worker "
-          f"processes (spawn + import, compare serial); compute = Σ per-case wall time.  Load average at end "
-          f"{os.getloadavg()[0]:.2f}.")
+    print(f"{args.cases} cases per sweep, {workers} workers, {cpus} CPUs (limit = {cpus} x B); "
+          f"load average {os.getloadavg()[0]:.2f} at start")
+    specs = {c.id: spec_of(c, args.cases, args.quick) for c in cases}
+    for _ in range(args.repeat):
+        for c in cases:
+            c.times.setdefault("B", []).append(bare_seconds(specs[c.id]))
+            for engine in args.engines:
+                wall, digest = sweep_seconds(specs[c.id], engine, workers, root)
+                c.times.setdefault(engine, []).append(wall)
+                c.digests.setdefault(engine, set()).add(digest)
+    print(f"{'case':<16} {'B [s]':>8} " + " ".join(f"{e + ' [s]':>11} {'share':>6}" for e in args.engines)
+          + (f" {'batch/pool':>10} {'same results':>12}" if len(args.engines) == 2 else ""))
+    for c in cases:
+        B = statistics.median(c.times["B"])
+        line = f"{c.id:<16} {B:8.2f} "
+        for e in args.engines:
+            w = statistics.median(c.times[e])
+            line += f"{w:11.2f} {B / (cpus * w):6.2f} "
+        if len(args.engines) == 2:
+            ratio = statistics.median(c.times["single"]) / statistics.median(c.times["batch"])
+            same = len(c.digests["batch"] | c.digests["single"]) == 1
+            line += f"{ratio:10.2f} {'yes' if same else 'NO':>12}"
+        print(line)
+    print(f"share = (cases x B) / ({cpus} x wall): 1.0 is every CPU stepping physics all the time, start-up "
+          f"included.  Load average at end {os.getloadavg()[0]:.2f}.")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -170,6 +170,7 @@ class _Case:
     status: str = "completed"
     message: str = ""
     done: int = 0
+    error: BaseException | None = None  # what ended an "error" case (a single run raises it)
 
 
 def _layout(m: mujoco.MjModel) -> tuple:
@@ -236,6 +237,8 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
         r = run.result(c.done, c.status, c.message, wall / len(cases))
         r.extra["notes"] = notes_of(run.adapter, run.ctrl)
         r.extra["engine"] = "batch, one law evaluation per period" if lane is not None else "batch, law per case"
+        if c.error is not None:
+            r.extra["error"] = c.error
         results.append(r)
     return results
 

@@ -46,10 +46,11 @@ def test_heartbeat_is_quiet_on_a_terminal_unless_asked():
 
 
 def test_sweep_reports_progress_on_a_pipe(mjatt_cmd, tmp_path):
-    """The real command, stderr a pipe: heartbeat lines with the case count; stdout is the summary alone."""
+    """The real command, stderr a pipe: heartbeat lines with the case count; stdout is the summary alone.
+    (Cases one by one, engine = "single": a batch's cases finish together, so their count moves per batch.)"""
     spec = tmp_path / "hb.toml"
     spec.write_text('name = "hb"\nbase = "satellite-pd"\ncases = 4\nseed = 1\noverrides = ["duration=20"]\n'
-                    'backend = "serial"\n[dispersions]\nattitude = { kind = "uniform" }\n')
+                    'backend = "serial"\nengine = "single"\n[dispersions]\nattitude = { kind = "uniform" }\n')
     env = dict(os.environ, MJATT_PROGRESS_EVERY="0.2")
     p = subprocess.run(mjatt_cmd + ["sweep", str(spec), "--out", str(tmp_path / "out")], capture_output=True,
                        text=True, env=env, timeout=600)

@@ -290,7 +290,7 @@ def test_failing_cases_are_recorded_and_the_sweep_completes(tmp_path, monkeypatc
 
     flaky.raised = False
     monkeypatch.setattr(mjatt.runner, "simulate", flaky)
-    s = sw.run_sweep(spec, tmp_path, backend="serial")
+    s = sw.run_sweep(spec, tmp_path, backend="serial", engine="single")  # (the single runs' failure path)
     rows = sw.read_cases(tmp_path / "cases.jsonl")
     by_status = {st: [i for i, r in rows.items() if r["status"] == st] for st in ("completed", "diverged", "error")}
     assert len(rows) == 6 and s["complete"]
@@ -301,6 +301,36 @@ def test_failing_cases_are_recorded_and_the_sweep_completes(tmp_path, monkeypatc
     assert s["status_counts"]["error"] == 1 and s["success"]["count"] <= len(by_status["completed"])
     assert [c["status"] for c in s["worst"]["cases"][:1 + len(by_status["diverged"])]] == \
         ["error"] + ["diverged"] * len(by_status["diverged"])  # failures listed first
+
+
+def test_the_batched_engine_gives_the_single_runs_results_bit_for_bit(tmp_path):
+    """engine = "batch" (the default) and engine = "single" give the same rows (the results digest), cases
+    that diverge included; each row says how it stepped, and the summary how many batches ran."""
+    spec = spec_of(cases=6, dispersions={"controller.kp": {"values": [16.6, 1e6]},
+                                         "inertia_scale": {"low": [0.8] * 3, "high": [1.2] * 3}})
+    b = sw.run_sweep(spec, tmp_path / "b", backend="serial")
+    s = sw.run_sweep(spec, tmp_path / "s", backend="serial", engine="single")
+    assert b["results_digest"] == s["results_digest"]
+    assert b["run"]["engine"] == "batch" and b["run"]["batches"] == 1 and s["run"]["engine"] == "single"
+    rows = sw.read_cases(tmp_path / "b" / "cases.jsonl")
+    assert {r["status"] for r in rows.values()} == {"completed", "diverged"}
+    assert {r["engine"] for r in rows.values()} == {"batch, one law evaluation per period"}
+    assert {r["engine"] for r in sw.read_cases(tmp_path / "s" / "cases.jsonl").values()} == {"single"}
+
+
+def test_worst_record_writes_the_worst_cases_alone_as_intact_recordings(tmp_path):
+    from mjatt.inspect import read_recording
+
+    spec = spec_of(cases=5, worst={"metric": "final_error_angle", "count": 2, "record": True})
+    s = sw.run_sweep(spec, tmp_path, backend="serial")
+    paths = [c["recording"] for c in s["worst"]["cases"]]
+    assert [Path(p).name for p in paths] == [f"case-{c['case']:05d}.rrd" for c in s["worst"]["cases"]]
+    assert sorted(p.name for p in (tmp_path / "recordings").iterdir()) == sorted(Path(p).name for p in paths)
+    rows = sw.read_cases(tmp_path / "cases.jsonl")
+    for c, p in zip(s["worst"]["cases"], paths):
+        rec = read_recording(p)
+        assert rec.integrity == "intact" and rec.run_info["status"] == rows[c["case"]]["status"]
+    assert not any("does not reproduce" in n for n in s["notes"])
 
 
 # ------------------------------------------------------------------ resume

@@ -2,7 +2,10 @@
 deaths) and ``ray`` (Ray tasks, started or connected to in bounded time).
 
 Each backend is one function taking the task list and ``emit(task, result)``, called once per finished
-case in whatever order the cases finish; :func:`run_tasks` picks one by name."""
+case in whatever order the cases finish; :func:`run_tasks` picks one by name.  A task is one case or a
+batch of cases (:mod:`mjatt.sweeps.batching`: one Batch of the batched engine, one worker task); a batch's
+results are emitted case by case, and a batch whose worker dies is re-run as single cases, so the crash
+recovery finds the one case to blame."""
 
 from __future__ import annotations
 
@@ -12,7 +15,8 @@ from collections import deque
 from collections.abc import Callable
 
 from mjatt.errors import ScenarioError
-from mjatt.sweeps.worker import _run_case, one_line, ping, worker_init
+from mjatt.sweeps.batching import cases_of, run_task
+from mjatt.sweeps.worker import one_line, ping, worker_init
 
 BACKENDS = ("serial", "local", "ray")
 
@@ -24,9 +28,18 @@ def _default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _emit(emit: Callable, task: dict, res) -> None:
+    """A task's result(s) to ``emit``, case by case."""
+    if "batch" in task:
+        for t, r in zip(task["batch"], res):
+            emit(t, r)
+    else:
+        emit(task, res)
+
+
 def _run_serial(tasks: list[dict], emit: Callable) -> None:
     for t in tasks:
-        emit(t, _run_case(t))
+        _emit(emit, t, run_task(t))
 
 
 def _drain_pool(tasks: list[dict], workers: int, emit: Callable, probe: bool = False,
@@ -55,7 +68,7 @@ def _drain_pool(tasks: list[dict], workers: int, emit: Callable, probe: bool = F
             while queue and len(inflight) < (cap or 2 * workers):
                 t = queue.popleft()
                 try:
-                    inflight[pool.submit(_run_case, t)] = t
+                    inflight[pool.submit(run_task, t)] = t
                 except BrokenProcessPool:
                     queue.appendleft(t)
                     return list(inflight.values()), list(queue)
@@ -69,11 +82,11 @@ def _drain_pool(tasks: list[dict], workers: int, emit: Callable, probe: bool = F
                     inflight[fut] = t
                     broken = True
                     continue
-                emit(t, res)
+                _emit(emit, t, res)
             if broken:  # keep what finished before the break; the rest are suspects
                 for fut, t in list(inflight.items()):
                     if fut.done() and not fut.cancelled() and fut.exception() is None:
-                        emit(t, fut.result())
+                        _emit(emit, t, fut.result())
                         del inflight[fut]
                 return list(inflight.values()), list(queue)
         return [], []
@@ -84,7 +97,7 @@ def _drain_pool(tasks: list[dict], workers: int, emit: Callable, probe: bool = F
         for fut, t in list(inflight.items()):
             if not fut.cancelled():
                 try:
-                    emit(t, fut.result(timeout=60))
+                    _emit(emit, t, fut.result(timeout=60))
                 except Exception:  # noqa: BLE001, S110  (it failed while stopping: recomputed on resume)
                     pass
         raise
@@ -101,6 +114,7 @@ def _run_local(tasks: list[dict], workers: int, emit: Callable) -> None:
     todo = list(tasks)
     while todo:
         suspects, rest = _drain_pool(todo, workers, emit)
+        suspects = [c for t in suspects for c in cases_of(t)]  # a batch's cases one by one
         while suspects:  # one at a time in one fresh worker: the case in flight when it dies is the culprit
             culprit, suspects = _drain_pool(suspects, 1, emit, probe=True, cap=1)
             for t in culprit:
@@ -202,7 +216,7 @@ def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: 
         started = True
     ray = _import_ray(source)
     try:
-        fn = ray.remote(num_cpus=1)(_run_case)
+        fn = ray.remote(num_cpus=1)(run_task)
         cap = 2 * (workers or max(1, int(ray.cluster_resources().get("CPU", 1))))
         queue = deque(tasks)
         inflight: dict = {}
@@ -217,9 +231,10 @@ def _run_ray(tasks: list[dict], workers: int | None, address: str | None, emit: 
                     try:
                         res = ray.get(ref)
                     except Exception as e:  # noqa: BLE001  (worker crash, node lost: recorded as failed)
-                        res = {"status": "error", "message": one_line(f"Ray task failed: {type(e).__name__}: {e}"),
-                               "metrics": {}, "end_time": None, "wall_time": 0.0}
-                    emit(t, res)
+                        fail = {"status": "error", "message": one_line(f"Ray task failed: {type(e).__name__}: {e}"),
+                                "metrics": {}, "end_time": None, "wall_time": 0.0}
+                        res = [fail] * len(t["batch"]) if "batch" in t else fail
+                    _emit(emit, t, res)
         except KeyboardInterrupt:
             for ref in inflight:
                 ray.cancel(ref, force=True)

@@ -14,21 +14,23 @@ from mjatt.errors import ScenarioError
 from mjatt.progress import CountProgress
 from mjatt.schema import suggest
 from mjatt.sweeps.backends import BACKENDS, require_ray, run_tasks, worker_count
+from mjatt.sweeps.batching import ENGINES, make_batches
 from mjatt.sweeps.spec import SweepSpec, load_sweep
 from mjatt.sweeps.store import CasesLog, default_out_dir, open_out_dir, read_cases
 from mjatt.sweeps.summary import write_summary
+from mjatt.sweeps.worker import _clean_metrics
 
 
 def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *, backend: str | None = None,
               workers: int | None = None, address: str | None = None, progress: bool | None = None,
-              record: bool | None = None, limit: int | None = None) -> dict:
+              record: bool | None = None, limit: int | None = None, engine: str | None = None) -> dict:
     """Run (or resume) a sweep and write its results; returns the summary (see :func:`format_summary`).
 
     Args:
         spec: a sweep file path or a :class:`SweepSpec`.
         out_dir: the output folder (default ``mjatt-sweeps/<spec file stem>``).  If it holds earlier
             cases of the same spec they are kept and not recomputed; another spec is refused.
-        backend, workers, address, record: override the spec's values (None: the spec's).
+        backend, workers, address, record, engine: override the spec's values (None: the spec's).
         progress: progress bar on stderr (None: only when stderr is a terminal).
         limit: compute at most this many new cases, then write a partial summary (``complete`` false).
 
@@ -45,6 +47,10 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         raise ScenarioError(f"--workers {workers!r} is not allowed: expected an integer >= 1")
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 0):
         raise ScenarioError(f"limit = {limit!r} is not allowed: expected an integer >= 0")
+    engine = engine if engine is not None else spec.engine
+    if engine not in ENGINES:
+        raise ScenarioError(f"--engine {engine!r} is not allowed{suggest(str(engine), ENGINES)}; "
+                            f"expected one of: {', '.join(ENGINES)}")
     workers = workers if workers is not None else spec.workers
     address = address if address is not None else spec.address
     if address is not None and backend != "ray":
@@ -72,6 +78,9 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
                       "record": str(rec_dir / f"case-{i:05d}.rrd") if record else None})
 
     n_workers = worker_count(backend, workers)
+    batched = engine == "batch" and not record
+    if batched:
+        tasks = make_batches(spec, tasks, n_workers)
     failed = sum(1 for i, r in rows.items() if i < spec.cases and r.get("status") != "completed")
     bar = CountProgress(spec.cases, reused, progress)
     computed = 0
@@ -83,7 +92,8 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         c = spec.case(i)
         row = {"case": i, "status": res["status"], "message": res["message"], "inputs": c.inputs,
                "overrides": list(c.overrides), "metrics": res["metrics"], "end_time": res["end_time"],
-               "wall_time": res["wall_time"], "environment": res.get("environment")}
+               "wall_time": res["wall_time"], "environment": res.get("environment"),
+               "engine": res.get("engine", "single")}
         log.append(row, kept=len(rows))
         rows[i] = json.loads(json.dumps(row))
         computed += 1
@@ -100,8 +110,10 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         bar.close()
     wall = time.perf_counter() - t0
     run_info = {"backend": backend, "workers": n_workers, "address": address, "computed": computed, "reused": reused,
-                "wall_time": wall, "cases_per_min": 60.0 * computed / wall if computed and wall > 0 else None}
-    return write_summary(spec, out, rows, run_info, record)
+                "wall_time": wall, "cases_per_min": 60.0 * computed / wall if computed and wall > 0 else None,
+                "engine": engine if batched else "single", "batches": len(tasks) if batched else None}
+    alone = record_alone if spec.worst["record"] else None
+    return write_summary(spec, out, rows, run_info, record, record_worst=alone)
 
 
 def run_case(spec: SweepSpec | str | Path, index: int, out: str | Path | None = None):
@@ -110,3 +122,29 @@ def run_case(spec: SweepSpec | str | Path, index: int, out: str | Path | None = 
 
     spec = spec if isinstance(spec, SweepSpec) else load_sweep(spec)
     return simulate(spec.scenario(index), out=out, progress=False)
+
+
+def record_alone(spec: SweepSpec, out: Path, case: int, row: dict) -> dict:
+    """Case ``case`` re-run alone with a recording (``OUT/recordings/case-NNNNN.rrd``), as ``mjatt run`` with
+    its re-run command would; returns {"recording": path, "same": whether status and every metric equal the
+    sweep's row (they must: the batched engine is bit-identical to a single run)}."""
+    from mjatt.errors import RecordingWriteError
+    from mjatt.runner import simulate
+    from mjatt.sweeps.store import unwritable
+
+    path = out / "recordings" / f"case-{case:05d}.rrd"
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.unlink(missing_ok=True)  # an earlier run's recording of this case: made again
+    except OSError as e:
+        raise unwritable(path, e) from None
+    try:
+        r = simulate(spec.scenario(case), out=path, progress=False)
+    except RecordingWriteError:
+        raise
+    except Exception as e:  # noqa: BLE001  (it failed alone as in the sweep: its recording is closed readable)
+        return {"recording": str(path), "same": row.get("status") == "error" and
+                row.get("message") == " ".join(f"{type(e).__name__}: {e}".split())}
+    same = r.status == row.get("status") and r.message == row.get("message") and \
+        _clean_metrics(r.metrics) == row.get("metrics")
+    return {"recording": str(path), "same": same}

@@ -18,6 +18,7 @@ from mjatt.errors import ParamError, ScenarioError
 from mjatt.scenario import load_scenario
 from mjatt.schema import Field, plain, suggest, toml_value
 from mjatt.sweeps.backends import BACKENDS
+from mjatt.sweeps.batching import ENGINES
 from mjatt.sweeps.criterion import Criterion, criterion_from_toml, known_metrics
 from mjatt.sweeps.dispersions import (DISTURBANCE_KEY, Dispersion, base_value, dispersion_entries, draw_case,
                                       key_as_written, parse_dispersion)
@@ -37,7 +38,9 @@ TOP = {
     "backend": Field("str", "local", "where the cases run", choices=BACKENDS),
     "workers": Field("int", None, "local: processes; ray: tasks in flight", low=1),
     "address": Field("str", None, "ray only: the cluster to connect to, e.g. \"auto\" or \"ray://host:10001\""),
-    "record": Field("bool", False, "one .rrd per case"),
+    "record": Field("bool", False, "one .rrd per case (each case then runs alone; see worst.record)"),
+    "engine": Field("str", "batch", "how the cases step: 'batch' (cases of one model structure together in "
+                    "mujoco.batch, mjatt.batch) or 'single' (each case alone)", choices=ENGINES),
     "results": Field("str", "parquet", "results table format", choices=("parquet", "csv")),
 }
 TOP_KEYS = (*TOP, "success", "worst", "dispersions")
@@ -69,6 +72,7 @@ class SweepSpec:
     workers: int | None
     address: str | None
     record: bool
+    engine: str
     results: str
     dispersions: list[Dispersion]
     base_raw: dict = field(repr=False)
@@ -133,7 +137,8 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     except ParamError as e:
         raise ScenarioError(f"{source}: {e}") from None
     base, cases, seed, overrides = top["base"], top["cases"], top["seed"], top["overrides"]
-    backend, workers, address, record, results = (top[k] for k in ("backend", "workers", "address", "record", "results"))
+    backend, workers, address, record, results, engine = (top[k] for k in ("backend", "workers", "address", "record",
+                                                                            "results", "engine"))
     if not base:
         raise ScenarioError(f"{source}: base = {base!r} is not allowed: expected a scenario name (mjatt list) or path")
     if cases is None:
@@ -165,7 +170,7 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
         seen[t] = d.name
     spec = SweepSpec(source=source, base=base, base_ref=base_ref, cases=cases, seed=seed, overrides=list(overrides),
                      success=success, worst=worst, backend=backend, workers=workers, address=address, record=record,
-                     results=results, dispersions=disps, base_raw=base_raw, name=data.get("name", ""),
+                     results=results, engine=engine, dispersions=disps, base_raw=base_raw, name=data.get("name", ""),
                      description=data.get("description", ""), files=files)
     _check_ends(spec, source)
     return spec
@@ -195,11 +200,15 @@ def _worst(table: Any, source: str, vehicle: str | None = None) -> dict:
     if not isinstance(table, dict):
         raise ScenarioError(f"{source}: worst = {table!r} is not allowed: expected a table "
                             "{metric = NAME, order = 'max', count = 5}")
-    allowed = ("metric", "order", "count")
+    allowed = ("metric", "order", "count", "record")
     for k in table:
         if k not in allowed:
             raise ScenarioError(f"{source}: unknown key worst.{k}{suggest(k, allowed)}; allowed: {', '.join(allowed)}")
-    out = {"metric": table.get("metric"), "order": table.get("order"), "count": table.get("count", 5)}
+    out = {"metric": table.get("metric"), "order": table.get("order"), "count": table.get("count", 5),
+           "record": table.get("record", False)}
+    if not isinstance(out["record"], bool):
+        raise ScenarioError(f"{source}: worst.record = {out['record']!r} is not allowed: expected true (re-run the "
+                            "worst cases alone with a recording each, in OUT/recordings/) or false")
     known = known_metrics(vehicle)
     if out["metric"] is not None and out["metric"] not in known:
         raise ScenarioError(f"{source}: worst.metric = {out['metric']!r} is not a metric"

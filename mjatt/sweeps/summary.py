@@ -46,7 +46,8 @@ def _json_safe(x):
     return x
 
 
-def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict, record: bool) -> dict:
+def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict, record: bool,
+                  record_worst=None) -> dict:
     """Write the results table, the plots, summary.json and summary.md from the finished rows; the summary."""
     rows = [rows_by[i] for i in sorted(rows_by) if i < spec.cases]
     notes: list[str] = []
@@ -81,6 +82,12 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
                       "metric": w_metric, "value": t.get(w_metric) if w_metric else None,
                       "seed": {"master": spec.seed, "case": i, "scenario_seed": rows_by[i]["inputs"].get("seed")},
                       "inputs": rows_by[i]["inputs"], "command": rerun_command(spec, i)})
+        if record_worst is not None:  # worst.record: the case alone, with a recording
+            alone = record_worst(spec, out, i, rows_by[i])
+            worst[-1]["recording"] = alone["recording"]
+            if not alone["same"]:
+                notes.append(f"case {i} re-run alone for its recording does not reproduce the sweep's status and "
+                             "metrics exactly; the recording shows the run alone")
     try:
         plots, note = write_plots(spec, out, table, metrics, input_names(rows))
     except OSError as e:
@@ -91,6 +98,9 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
         notes.append("record was asked for but no case was computed in this run, so no recording was written")
     env = provenance.environment()
     notes += _environment_notes(rows, provenance.fingerprint(env))
+    alone = [r for r in rows if str(r.get("engine", "")).startswith("single (")]
+    if alone:
+        notes.append(f"{len(alone)} of {len(rows)} cases ran alone, not in a batch: {alone[0]['engine'][8:-1]}")
     summary = {
         "spec": spec.source, "name": spec.name, "description": spec.description, "base": spec.base,
         "base_overrides": spec.overrides, "cases": spec.cases, "seed": spec.seed, "spec_hash": spec.hash,
@@ -151,6 +161,8 @@ def _markdown(s: dict) -> str:
           f"- cases: {s['done']} of {s['cases']}" + ("" if s["complete"] else " (**partial**: re-run to finish)")
           + f", master seed {s['seed']}",
           f"- this run: backend {s['run']['backend']}, workers {s['run']['workers'] or 'default'}, "
+          + (f"engine batch ({s['run']['batches']} batches), " if s["run"].get("batches") else "engine single, ")
+          + 
           f"{s['run']['computed']} computed, {s['run']['reused']} reused from earlier runs, "
           f"{s['run']['wall_time']:.1f} s wall"
           + (f", {s['run']['cases_per_min']:.1f} cases/min" if s["run"]["cases_per_min"] else ""),
@@ -179,7 +191,7 @@ def _markdown(s: dict) -> str:
               + (f", scenario seed {c['seed']['scenario_seed']}" if c["seed"]["scenario_seed"] is not None else "")
               + f"): {c['status']}, {'success' if c['success'] else 'FAIL'}, {c['metric']} = {_fmt(c['value'])}"
               + (f" — {c['message']}" if c["message"] else ""),
-              f"  `{c['command']}`"]
+              f"  `{c['command']}`"] + ([f"  recording: `{c['recording']}`"] if c.get("recording") else [])
     L += ["", "## Files", ""]
     for k, v in s["files"].items():
         if k == "plots":
@@ -224,6 +236,8 @@ def format_summary(summary: dict) -> str:
         L.append(f"  case {c['case']}: {c['status']}{'' if c['success'] else ', FAIL'}, {c['metric']} = {_fmt(c['value'])}"
                  + (f" — {c['message']}" if c["message"] else ""))
         L.append(f"    {c['command']}")
+        if c.get("recording"):
+            L.append(f"    recording: {c['recording']}")
     L += ["", f"results: {s['files']['results']}", f"summary: {s['files']['summary_md']}"]
     if s["files"]["plots"]:
         L.append("plots: " + ", ".join(s["files"]["plots"]))
