@@ -354,10 +354,14 @@ def test_resume_skips_finished_cases_and_equals_an_uninterrupted_run(serial_run,
         sw.run_sweep(spec_of(seed=9), tmp_path, backend="serial")
 
 
-def test_resume_after_killing_the_process(tmp_path):
+@pytest.mark.parametrize("engine", ["single", "batch"])
+def test_resume_after_killing_the_process(tmp_path, engine, monkeypatch):
+    """Killed after two cases are on disk, the same command computes only the rest.  Batched, a memory budget
+    of 3 MiB (MJATT_BATCH_MEMORY) makes batches of two 20 s cases (~1.2 MB of sample buffers each)."""
     spec_path = tmp_path / "kill.toml"
-    spec_path.write_text('base = "satellite-pd"\ncases = 6\nseed = 5\noverrides = ["duration=20"]\n'
-                         'backend = "serial"\n[dispersions]\nattitude = { kind = "uniform" }\n')
+    spec_path.write_text(f'base = "satellite-pd"\ncases = 6\nseed = 5\noverrides = ["duration=20"]\n'
+                         f'backend = "serial"\nengine = "{engine}"\n[dispersions]\nattitude = {{ kind = "uniform" }}\n')
+    monkeypatch.setenv("MJATT_BATCH_MEMORY", "3M")
     out = tmp_path / "out"
     code = "import sys; from mjatt.sweep import run_sweep; run_sweep(sys.argv[1], sys.argv[2])"
     p = subprocess.Popen([sys.executable, "-c", code, str(spec_path), str(out)])
@@ -378,6 +382,8 @@ def test_resume_after_killing_the_process(tmp_path):
     assert all(json.dumps(rows[i]) == before[i] for i in before)  # same wall_time: not recomputed
     fresh = sw.run_sweep(spec_path, tmp_path / "fresh")
     assert resumed["results_digest"] == fresh["results_digest"]
+    if engine == "batch":
+        assert fresh["run"]["batches"] == 3
 
 
 def test_a_worker_killed_mid_sweep_loses_no_case(tmp_path):
