@@ -296,9 +296,13 @@ class _Lane:
         wall0 = time.perf_counter()
 
         def stop(mask, k, status, why) -> None:
+            nonlocal all_alive
             for i in np.flatnonzero(mask & alive):
                 cases[i].status, cases[i].done, cases[i].message = status, k + 1, why(i)
             alive[mask] = False
+            all_alive = False
+
+        all_alive, saturate = True, bool(self.saturate.any())
 
         with _stepping(cases, scenario, progress, label) as bar:
             for k in range(n + 1):
@@ -308,12 +312,17 @@ class _Lane:
                 try:
                     u[:] = self.law.compute(t, state)
                 except Exception as e:  # noqa: BLE001  (one evaluation for all: every running case ends)
+                    for i in np.flatnonzero(alive):
+                        cases[i].error = e
                     stop(alive, k - 1, "error", lambda i, e=e: f"error at t = {times[k]:.3f} s: {e!r}")
                     break
-                if self.saturate.any():
+                if saturate:
                     u = self._limit(u)
                 self.cmd[k] = u
-                bad = ~(np.abs(u).sum(axis=1) < MAX_COMMAND) & ~np.all(np.abs(u) < MAX_COMMAND, axis=1)
+                # as a single run: Σ|c| < bound implies every |c| < bound; only where not, each one is checked
+                bad = ~(np.abs(u).sum(axis=1) < MAX_COMMAND)
+                if bad.any():
+                    bad &= ~np.all(np.abs(u) < MAX_COMMAND, axis=1)
                 if bad.any():
                     stop(bad, k, "diverged", lambda i: str(SimulationDiverged(t, command_text(self.cmd[k, i].tolist()))))
                 self._log_telemetry(k, bad)
@@ -322,22 +331,24 @@ class _Lane:
                 self.io.command(self.cmd[k])
                 if self.with_dist:
                     self._disturb(k, t, state)
-                ids = None if alive.all() else np.flatnonzero(alive)
+                ids = None if all_alive else np.flatnonzero(alive)
                 failed = stepper.step(ids, steps)
                 if failed:
                     mask = np.zeros(len(cases), bool)
                     mask[list(failed)] = True
+                    for i in failed:
+                        cases[i].error = mujoco.FatalError(failed[i])
                     stop(mask, k, "error", lambda i: f"error at t = {times[k]:.3f} s: MuJoCo: {failed[i]}")
-                fast = ~np.all(np.abs(omega) <= self.max_rate[:, None], axis=1)
-                late = stepper.time() < t_list[k + 1] - half_step
-                warned = stepper.warned()
-                gone = alive & (fast | late | warned)
+                fast = ~(np.abs(omega).max(axis=1) <= self.max_rate)  # NaN fails every comparison
+                gone = fast | (stepper.time() < t_list[k + 1] - half_step) | stepper.warned()
+                gone &= alive
                 if gone.any():
                     stop(gone, k, "diverged", lambda i: str(SimulationDiverged(
                         times[k + 1], stepper.warning_text(i) or cases[i].run.diverged(cases[i].view)
                         or "MuJoCo reset the state")))
-                if not alive.any():
-                    break
+                    all_alive = bool(alive.all())
+                    if not alive.any():
+                        break
                 if (k + 1) % 1000 == 0:
                     bar.update(times[k + 1])
         return time.perf_counter() - wall0
@@ -385,7 +396,7 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
                 except SimulationDiverged as e:
                     c.status, c.message, c.done = "diverged", str(e), k + 1
                 except Exception as e:  # noqa: BLE001  (this case's law failed; the others go on)
-                    c.status, c.done = "error", k
+                    c.status, c.done, c.error = "error", k, e
                     c.message = f"error at t = {times[k]:.3f} s: {e!r}"
             running = [c for c in running if c.done == 0]
             if k == n:
@@ -396,7 +407,7 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
             t_next, now = t_list[k + 1], stepper.time()
             for c in running:
                 if c.index in failed:
-                    c.status, c.done = "error", k + 1
+                    c.status, c.done, c.error = "error", k + 1, mujoco.FatalError(failed[c.index])
                     c.message = f"error at t = {times[k]:.3f} s: MuJoCo: {failed[c.index]}"
                     continue
                 reason = c.run.diverged(c.view)

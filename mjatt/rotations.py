@@ -118,9 +118,15 @@ def attitude_error(q_s: np.ndarray, q_r: np.ndarray) -> np.ndarray:
                       sw * ry + sx * rz - sy * rw - sz * rx,
                       sw * rz - sx * ry + sy * rx - sz * rw))
         return -e if e[0] < 0.0 else e
-    q_er = qmul(qconj(q_s), q_r)
-    sign = np.where(q_er[..., :1] < 0.0, -1.0, 1.0)
-    return q_er * sign
+    # many samples or cases: the same arithmetic on columns (qmul(qconj(q_s), q_r) gives the same bits)
+    s, r = np.asarray(q_s, dtype=float), np.asarray(q_r, dtype=float)
+    sw, sx, sy, sz = s[..., 0], s[..., 1], s[..., 2], s[..., 3]
+    rw, rx, ry, rz = r[..., 0], r[..., 1], r[..., 2], r[..., 3]
+    e = np.stack((sw * rw + sx * rx + sy * ry + sz * rz,
+                  sw * rx - sx * rw - sy * rz + sz * ry,
+                  sw * ry + sx * rz - sy * rw - sz * rx,
+                  sw * rz - sx * ry + sy * rx - sz * rw), axis=-1)
+    return np.negative(e, out=e, where=e[..., :1] < 0.0)
 
 
 def error_kinematics(q_er: np.ndarray) -> np.ndarray:

@@ -141,6 +141,7 @@ def test_a_law_that_raises_ends_its_own_case_only(monkeypatch):
     monkeypatch.undo()
     assert [r.status for r in res] == ["completed", "error", "completed"]
     assert "FloatingPointError('the law broke')" in res[1].message and "t = 0.200 s" in res[1].message
+    assert isinstance(res[1].extra["error"], FloatingPointError)  # what a single run would raise
     assert len(res[1].times) == 20
     assert _same(res[0], simulate(scs[0], progress=False)) == []
 
@@ -162,4 +163,5 @@ def test_a_law_evaluated_over_the_case_axis_that_raises_ends_every_running_case(
     res = simulate_batch(scs, progress=False)
     assert [r.status for r in res] == ["error"] * 3
     assert all("FloatingPointError('the law broke')" in r.message and "t = 0.200 s" in r.message for r in res)
+    assert all(isinstance(r.extra["error"], FloatingPointError) for r in res)
     assert [len(r.times) for r in res] == [20] * 3

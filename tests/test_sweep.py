@@ -318,6 +318,30 @@ def test_the_batched_engine_gives_the_single_runs_results_bit_for_bit(tmp_path):
     assert {r["engine"] for r in sw.read_cases(tmp_path / "s" / "cases.jsonl").values()} == {"single"}
 
 
+def test_a_case_whose_law_raises_gives_the_same_row_batched_and_alone(tmp_path, monkeypatch):
+    """A law that raises in one case (the PD^β law runs case by case in a batch): that case's row is
+    "error" with the exception, as alone, and the others are untouched (the same digest both ways)."""
+    from mjatt.runner import VehicleRun
+
+    spec = sw.sweep_from_dict({"base": "satellite-pd-beta", "cases": 3, "seed": 2, "overrides": ["duration=1"],
+                               "dispersions": {"attitude": {"kind": "uniform"}}}, source="t.toml")
+    w = spec.case(1).inputs["initial.quat.w"]
+    real = VehicleRun.sample
+
+    def sample(self, data, k, t):
+        if k == 30 and self.scenario.initial["quat"][0] == w:
+            raise ZeroDivisionError("the law divided by zero")
+        return real(self, data, k, t)
+
+    monkeypatch.setattr(VehicleRun, "sample", sample)
+    b = sw.run_sweep(spec, tmp_path / "b", backend="serial")
+    s = sw.run_sweep(spec, tmp_path / "s", backend="serial", engine="single")
+    rows = sw.read_cases(tmp_path / "b" / "cases.jsonl")
+    assert [rows[i]["status"] for i in range(3)] == ["completed", "error", "completed"]
+    assert rows[1]["message"] == "ZeroDivisionError: the law divided by zero" and rows[1]["metrics"] == {}
+    assert b["results_digest"] == s["results_digest"]
+
+
 def test_worst_record_writes_the_worst_cases_alone_as_intact_recordings(tmp_path):
     from mjatt.inspect import read_recording
 

@@ -7,6 +7,7 @@ re-exported by :mod:`mjatt.sweep`; the modules here hold one concern each:
 * :mod:`~mjatt.sweeps.dispersions` — ``[dispersions]`` entries: parsing, validation, the per-case draws
 * :mod:`~mjatt.sweeps.spec` — the validated sweep file (:class:`SweepSpec`), its cases and re-run commands
 * :mod:`~mjatt.sweeps.worker` — one case in a worker process
+* :mod:`~mjatt.sweeps.batching` — cases into batches of the batched engine, one batch in a worker process
 * :mod:`~mjatt.sweeps.backends` — where the cases run: serial, a local process pool, Ray
 * :mod:`~mjatt.sweeps.store` — the output folder: ``sweep.json``, ``cases.jsonl``, atomic writes
 * :mod:`~mjatt.sweeps.results` — the per-case results table (parquet / csv) and its digest
@@ -21,12 +22,14 @@ A sweep file (TOML)::
     seed = 1                       # master seed (integer >= 0)
     overrides = ["duration=50"]    # applied to the base first, exactly like `mjatt run --set`
     success = "final_error_angle < 0.1 and settling_time < 40"     # see "Success" below
-    worst = { metric = "final_error_angle", order = "max", count = 5 }   # optional
+    worst = { metric = "final_error_angle", order = "max", count = 5, record = true }   # optional;
+                                   # record: the worst cases re-run alone, one .rrd each in OUT/recordings/
     backend = "local"              # "serial" | "local" (process pool, default) | "ray"
     workers = 2                    # local: processes (default: the CPUs this process may use);
                                    # ray: CPUs of the local Ray it starts / tasks in flight
     address = "auto"               # ray only: connect to this cluster; absent: start a local Ray
-    record = false                 # true: one .rrd per case in OUT/recordings/
+    engine = "batch"               # "batch" (default): cases step together in mujoco.batch | "single"
+    record = false                 # true: one .rrd per case in OUT/recordings/ (each case then runs alone)
     results = "parquet"            # or "csv" (parquet needs pyarrow; csv is the fallback)
 
     [dispersions]
@@ -64,7 +67,7 @@ never reached) fails every comparison except ``!=``.  Default: ``status == 'comp
     sweep.json      the spec, its hash and the resolved base scenario (resume refuses another spec)
     cases.jsonl     one JSON line per finished case, appended (flush + fsync) as the case finishes:
                     case, status, message, inputs, overrides, metrics (non-finite → null), end_time,
-                    wall_time, environment (the fingerprint of what the case ran on).  Re-running the same
+                    wall_time, environment (the fingerprint of what the case ran on), engine (how it stepped).  Re-running the same
                     sweep skips the cases already there.
     results.parquet one row per case: case, status, success, message, the inputs, the metrics, end_time,
                     wall_time, overrides (a JSON list)  (results.csv when pyarrow is missing or asked for)
@@ -74,7 +77,18 @@ never reached) fails every comparison except ``!=``.  Default: ``status == 'comp
                     (``environment``, :mod:`mjatt.provenance`; a note counts the cases whose fingerprint
                     differs: resumed from a run elsewhere, or computed on another Ray node)
     plots/          metrics_hist.png, success_vs_inputs.png (when matplotlib is importable)
-    recordings/     case-00012.rrd ... (``record = true``)
+    recordings/     case-00012.rrd ... (``record = true``: every case; ``worst.record = true``: the worst cases,
+                    re-run alone after the sweep, as their re-run command would)
+
+**Engine.**  ``batch`` (the default) steps the cases together on the batched engine (:mod:`mjatt.batch`):
+cases that share a vehicle, model file, duration and control rate go into batches of one
+``mujoco.batch.Batch`` each, sized by a memory budget (``MJATT_BATCH_MEMORY``, default 256 MiB of sample
+buffers per batch, so longer runs make smaller batches) and about four per worker; each batch is one task
+of the backend.  Every case's status, message and metrics are those of its single run, bit for bit (the
+results digest is the same as with ``engine = "single"``, which runs each case alone).  A batch's cases
+reach ``cases.jsonl`` together when the batch ends.  A batch that cannot run (e.g. a winged cone with
+``plant.aero = 'python'``: MuJoCo's batch calls C callbacks only) runs its cases alone and a summary note
+says so; ``record = true`` runs every case alone (a recording is written as the run goes).
 
 **Backends.**  ``serial`` runs the cases in this process; ``local`` on a process pool (``spawn``: each
 worker builds its own MuJoCo objects from the base name and the override list — nothing compiled
