@@ -166,7 +166,6 @@ class _Case:
     run: VehicleRun
     model: mujoco.MjModel
     view: SimulationView | None = None
-    data: mujoco.MjData | None = None  # where the initial state is set, until copied into the batch
     status: str = "completed"
     message: str = ""
     done: int = 0
@@ -179,7 +178,7 @@ def _layout(m: mujoco.MjModel) -> tuple:
 
 
 def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool | None = None,
-                   label: str | None = None) -> list[RunResult]:
+                   label: str | None = None, keep_signals: bool = True) -> list[RunResult]:
     """Run ``scenarios`` together in one batch; returns each case's :class:`mjatt.runner.RunResult`,
     in order, equal to what :func:`mjatt.runner.simulate` returns for it alone (without a recording).
 
@@ -187,6 +186,8 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
         scenarios: validated scenarios sharing :func:`batch_key` (else :class:`BatchError`).
         nthread: MuJoCo batch threads stepping the physics.
         progress: a progress bar over simulated time (None: only when stderr is a terminal).
+        keep_signals: False: the results hold status, message, metrics and the last sample time only, and
+            each case's sample buffers are let go as soon as its metrics are computed (a sweep's memory).
 
     A case whose law raises ends with status ``"error"`` and the exception in its message (a single run
     re-raises it); a case that diverges ends as ``"diverged"`` with the same message as alone.
@@ -197,8 +198,8 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
     if len(keys) > 1:
         raise BatchError(f"the cases differ in vehicle, model, sample count or rate: {sorted(map(str, keys))[:2]}")
     base_models: dict[str, mujoco.MjModel] = {}
-    cases: list[_Case] = []
-    for i, sc in enumerate(scenarios):
+    plants = []
+    for sc in scenarios:
         base = base_models.get(str(sc.model))
         if base is None:
             base = base_models[str(sc.model)] = load_model(sc.model)
@@ -206,24 +207,25 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
         why = batch_blocker(adapter)
         if why:
             raise BatchError(why)
-        ctrl = sc.make_controller(getattr(adapter, "law_model", None))
-        d = mujoco.MjData(m)
-        cases.append(_Case(i, VehicleRun(sc, adapter, ctrl, d), m, data=d))
-    if len({_layout(c.model) for c in cases}) > 1:
+        plants.append((sc, m, adapter))
+    if len({_layout(m) for _, m, _ in plants}) > 1:
         raise BatchError("the cases' models differ in structure (sizes of the state or of the model)")
-    steps = {control_steps(c.run.scenario, c.model) for c in cases}
+    steps = {control_steps(sc, m) for sc, m, _ in plants}
     if len(steps) > 1:
         raise BatchError("the cases' models have different timesteps")
     steps = steps.pop()
-    stepper = Stepper([c.model for c in cases], nthread)
+    stepper = Stepper([m for _, m, _ in plants], nthread)
+    cases: list[_Case] = []
+    for i, (sc, m, adapter) in enumerate(plants):
+        d = mujoco.MjData(m)  # the initial state is set here (some adapters run mj_forward), then copied over
+        run = VehicleRun(sc, adapter, sc.make_controller(getattr(adapter, "law_model", None)), d)
+        stepper.set_state(i, m, d)
+        c = _Case(i, run, m, view=stepper.view(i))
+        _bind(c)  # nothing refers to d any more: one MjData at a time while a batch is set up
+        cases.append(c)
     shared = _share_buffers(cases)
-    for i, c in enumerate(cases):
-        stepper.set_state(i, c.model, c.data)
-        c.data = None
-        c.view = stepper.view(i)
-        a = c.run.adapter
-        a.bind(c.view, c.run.sig)  # the adapter now reads and commands the batch's rows
-        c.run.omega = c.view.qvel[a.qvel_omega]
+    for c in cases:
+        _bind(c)  # the adapter's views of its buffers follow them into the shared arrays
     lane = _Lane.of(cases, stepper, shared)
     loop = lane.loop if lane is not None else _loop
     with _physics_session([c.run.adapter for c in cases]):
@@ -235,12 +237,22 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
         run.dist = np.ascontiguousarray(run.dist)
         run.telemetry = {k: np.ascontiguousarray(v) for k, v in run.telemetry.items()}
         r = run.result(c.done, c.status, c.message, wall / len(cases))
+        if not keep_signals:  # a sweep keeps the metrics: each case's samples go as soon as they are measured
+            r.signals, r.times = {}, r.times[-1:].copy()
+            c.run = None
         r.extra["notes"] = notes_of(run.adapter, run.ctrl)
         r.extra["engine"] = "batch, one law evaluation per period" if lane is not None else "batch, law per case"
         if c.error is not None:
             r.extra["error"] = c.error
         results.append(r)
     return results
+
+
+def _bind(c: _Case) -> None:
+    """Case ``c``'s adapter and divergence check read and command its rows of the batch."""
+    a = c.run.adapter
+    a.bind(c.view, c.run.sig)
+    c.run.omega = c.view.qvel[a.qvel_omega]
 
 
 def _share_buffers(cases: list[_Case]) -> dict[str, np.ndarray]:

@@ -5,8 +5,9 @@ them to share (:func:`mjatt.batch.batch_key`: vehicle, model file, sample count 
 group into batches:
 
 * no bigger than the **memory budget** allows — every case of a batch holds its sample buffers until the
-  batch ends, so a batch takes at most ``MJATT_BATCH_MEMORY`` bytes (default 256 MiB per worker) of them:
-  longer runs make smaller batches, and a sweep's memory does not grow with run length;
+  batch ends, so the batches running at one time (one per worker) share ``MJATT_BATCH_MEMORY`` bytes of
+  them (default 256 MiB): longer runs make smaller batches, and a sweep's memory does not grow with run
+  length;
 * and about four per worker (``ceil(cases / (4 workers))``, but at least :data:`MIN_BATCH` cases where there are
   that many per worker): every worker is busy, the progress line moves as batches finish, and a batch is
   still big enough that one law evaluation serves many cases.
@@ -29,7 +30,7 @@ from mjatt.sweeps.worker import _clean_metrics, _run_case, one_line
 
 #: how a sweep's cases step: together in batches of the batched engine, or each alone
 ENGINES = ("batch", "single")
-#: bytes of sample buffers one batch may hold (MJATT_BATCH_MEMORY overrides it)
+#: bytes of sample buffers the batches running at one time may hold together (MJATT_BATCH_MEMORY overrides it)
 BATCH_MEMORY = 256 * 2**20
 #: the smallest batch worth making while a worker has that many cases (one law evaluation serves them all)
 MIN_BATCH = 32
@@ -38,8 +39,8 @@ _KEY_FIELDS = ("vehicle", "model", "duration", "control_rate", "parts", "extends
 
 
 def batch_memory() -> int:
-    """The memory budget of one batch's sample buffers [bytes]: ``MJATT_BATCH_MEMORY`` (bytes, or with a
-    K/M/G suffix) or :data:`BATCH_MEMORY`."""
+    """The memory budget of the sample buffers of the batches running at one time [bytes]:
+    ``MJATT_BATCH_MEMORY`` (bytes, or with a K/M/G suffix) or :data:`BATCH_MEMORY`."""
     text = os.environ.get("MJATT_BATCH_MEMORY", "").strip()
     if not text:
         return BATCH_MEMORY
@@ -81,11 +82,11 @@ def make_batches(spec, tasks: list[dict], workers: int | None) -> list[dict]:
         groups[None] = list(tasks)
     first = load_scenario(tasks[0]["base"], overrides=tasks[0]["overrides"])
     model, adapter = prepare_plant(first)
-    budget = batch_memory()
+    w = max(1, workers or 1)
+    budget = batch_memory() // w  # one batch per worker at a time
     out = []
     for group in groups.values():
         fit = cases_per_batch(first, adapter, model.nq, budget)
-        w = max(1, workers or 1)
         share = min(MIN_BATCH, math.ceil(len(group) / w))
         size = max(1, min(fit, max(share, math.ceil(len(group) / (4 * w)))))
         out += [{"case": g[0]["case"], "batch": g} for g in (group[i:i + size] for i in range(0, len(group), size))]
@@ -118,7 +119,7 @@ def _run_batch(tasks: list[dict]) -> list[dict]:
         except Exception:  # noqa: BLE001  (its own error, as alone)
             results[t["case"]] = _run_case(t)
     try:
-        runs = simulate_batch([sc for _, sc in ready], nthread=1, progress=False) if ready else []
+        runs = simulate_batch([sc for _, sc in ready], nthread=1, progress=False, keep_signals=False) if ready else []
     except Exception as e:  # noqa: BLE001  (BatchError, or a case the batch cannot build: each alone)
         why = one_line(f"{type(e).__name__}: {e}")
         for t, _ in ready:
