@@ -9,8 +9,9 @@ group into batches:
   them (default 256 MiB): longer runs make smaller batches, and a sweep's memory does not grow with run
   length;
 * and about four per worker (``ceil(cases / (4 workers))``, but at least :data:`MIN_BATCH` cases where there are
-  that many per worker): every worker is busy, the progress line moves as batches finish, and a batch is
-  still big enough that one law evaluation serves many cases.
+  that many per worker), their count a multiple of the workers': every worker is busy to the end, the
+  progress line moves as batches finish, and a batch is still big enough that one law evaluation serves
+  many cases.
 
 Each batch is one task on the backend (a process of the local pool, a Ray task), and its cases come back
 one result each, exactly what each would give alone (the engine is bit-identical to single runs).  A
@@ -89,6 +90,9 @@ def make_batches(spec, tasks: list[dict], workers: int | None) -> list[dict]:
         fit = cases_per_batch(first, adapter, model.nq, budget)
         share = min(MIN_BATCH, math.ceil(len(group) / w))
         size = max(1, min(fit, max(share, math.ceil(len(group) / (4 * w)))))
+        # as many batches as a whole number of rounds of the workers: none waits for the last one alone
+        count = math.ceil(math.ceil(len(group) / size) / w) * w
+        size = math.ceil(len(group) / count)
         out += [{"case": g[0]["case"], "batch": g} for g in (group[i:i + size] for i in range(0, len(group), size))]
     return out
 
