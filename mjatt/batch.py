@@ -41,7 +41,7 @@ from mjatt.errors import SimulationDiverged
 from mjatt.models import load_model
 from mjatt.progress import Progress
 from mjatt.runner import (_BAD, MAX_COMMAND, RunResult, VehicleRun, command_text, control_steps, notes_of,
-                          prepare_plant)
+                          prepare_plant, warning_text)
 from mjatt.scenario import Scenario
 from mjatt.vehicles.base import FreeBodyAdapter
 
@@ -120,11 +120,7 @@ class Stepper:
         return self.batch.warning[:, self._bad, 1].any(axis=1)
 
     def warning_text(self, i: int) -> str:
-        counts = self.batch.warning[i, :, 1]
-        hits = [f"{name.removeprefix('mjWARN_')} ({counts[int(w)]}×)"
-                for name, w in mujoco.mjtWarning.__members__.items()
-                if int(w) < len(counts) and counts[int(w)] > 0]
-        return "MuJoCo warnings: " + ", ".join(hits) if hits else ""
+        return warning_text(self.batch.warning[i, :, 1])
 
 
 def batch_key(scenario: Scenario) -> tuple:

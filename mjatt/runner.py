@@ -144,10 +144,11 @@ def command_text(cmd: list[float]) -> str:
     return f"the law's command {cmd} is not finite or beyond ±{MAX_COMMAND:g} (MuJoCo would drop it)"
 
 
-def _warning_text(data) -> str:
-    hits = [f"{name.removeprefix('mjWARN_')} ({data.warning[int(w)].number}×)"
+def warning_text(counts) -> str:
+    """MuJoCo's warnings that fired, from their counts (one per mjtWarning, as MjData.warning.number)."""
+    hits = [f"{name.removeprefix('mjWARN_')} ({counts[int(w)]}×)"
             for name, w in mujoco.mjtWarning.__members__.items()
-            if int(w) < len(data.warning) and data.warning[int(w)].number > 0]
+            if int(w) < len(counts) and counts[int(w)] > 0]
     return "MuJoCo warnings: " + ", ".join(hits) if hits else ""
 
 
@@ -439,7 +440,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 # of t_k+1, but not when the reset is in the period's last step) and zeroes a bad control:
                 # both leave a warning
                 if reason or d.time < t_list[k + 1] - half_step or sum(bad_warnings.tolist()):
-                    raise SimulationDiverged(times[k + 1], _warning_text(d) or reason or "MuJoCo reset the state")
+                    raise SimulationDiverged(times[k + 1], warning_text(d.warning.number) or reason or "MuJoCo reset the state")
                 if (k + 1) % chunk == 0:
                     flush(k + 1)
                     bar.update(times[k + 1])
