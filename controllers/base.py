@@ -24,7 +24,7 @@ import numpy as np
 from mjatt.errors import ParamError
 from mjatt.schema import Field
 
-__all__ = ["Controller", "Param", "ParamError", "DeclaredParams"]
+__all__ = ["Controller", "Param", "ParamError", "DeclaredParams", "same_reference"]
 
 
 @runtime_checkable
@@ -81,8 +81,7 @@ class DeclaredParams:
         if not cls.CASE_AXIS or any(type(law) is not cls for law in laws):
             return None
         first = laws[0]
-        ref = getattr(first, "reference", None)
-        if any(getattr(law, "reference", None) != ref for law in laws[1:]):
+        if not same_reference(laws):
             return None
         law = copy.copy(first)
         for name in cls.PARAMS:
@@ -100,6 +99,19 @@ class DeclaredParams:
             v = getattr(self, name)
             out[name] = v.tolist() if isinstance(v, np.ndarray) else v
         return out
+
+
+def same_reference(laws: list) -> bool:
+    """Whether ``laws`` follow one reference (as :meth:`DeclaredParams.stack` needs), seen through the
+    runner's lookup tables (a :class:`Tabulated` gives the values of the trajectory it wraps)."""
+    from mjatt.controllers.trajectories import Tabulated
+
+    def trajectory(law):
+        ref = getattr(law, "reference", None)
+        return ref.ref if isinstance(ref, Tabulated) else ref
+
+    ref = trajectory(laws[0])
+    return all(trajectory(law) == ref for law in laws[1:])
 
 
 def _equal(a, b) -> bool:

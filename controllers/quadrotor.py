@@ -82,12 +82,13 @@ range f ∈ [K_F Ω_min², K_F Ω_max²] (``sat_rotor``), the actuator's own.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 import scipy.linalg
 
-from mjatt.controllers.base import DeclaredParams, Param, ParamError
+from mjatt.controllers.base import DeclaredParams, Param, ParamError, same_reference
 from mjatt.controllers.trajectories import Hover
 from mjatt.multirotor import MultirotorModel, QuadrotorState
 
@@ -629,8 +630,85 @@ class QuadSMC(_Cascade):
         self.telemetry["sliding"] = self._s.copy()
 
 
-_NO_SAT = np.zeros(4)
-_NO_SAT.setflags(write=False)
+#: columns of :func:`_lqr_rows`' per-row parameters P[c, a] (actuator a) and outputs out[i]
+P_K, P_HOVER, P_LO, P_HI, P_M = 0, 12, 13, 14, 15
+
+
+@functools.lru_cache(maxsize=None)
+def _out_columns(n: int) -> dict[str, slice]:
+    """Where each output of :func:`_lqr_rows` lies in a row of ``out`` (n actuators)."""
+    widths = {"f": n, "u_demand": n, "sat_rotor": n, "state_error": 12, "euler": 3, "u_alloc": 4}
+    cols, start = {}, 0
+    for name, w in widths.items():
+        cols[name], start = slice(start, start + w), start + w
+    return cols
+
+
+def _lqr_rows(pos, vel, quat, omega, ref_pos, ref_vel, yaw_d, yaw_rate_d, P, limits, out):
+    """Eq 8–9 for each row i (case) of the state arrays (N, 3)/(N, 4), written once for one case and many:
+    x by eq 8 (ZYX angles of eq 13, Euler rates of eq 3), e = x − x_ref, f = f_hover − K e, the rotor clip
+    f ∈ [lo, hi] with its flags, and the wrench U = M f (eq 4).
+
+    ``P`` (C, n, 19): per actuator a its row of K, f_hover, lo, hi and column of M (``P_*``); C = 1 (one
+    law for every row) or N (row i's own).  ``out`` (N, 3n + 19): the columns of :func:`_out_columns`.
+    Scalar arithmetic only, in a fixed order, so a row gives the same bits alone as in a batch; compiled
+    by numba (:func:`_lqr_kernel`)."""
+    n = P.shape[1]
+    F, FD, SAT, E, EUL, U = 0, n, 2 * n, 3 * n, 3 * n + 12, 3 * n + 15
+    for i in range(pos.shape[0]):
+        c = i if P.shape[0] > 1 else 0
+        w, x, y, z = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+        phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))              # eq 13
+        theta = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
+        psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        p, q, r = omega[i, 0], omega[i, 1], omega[i, 2]
+        sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
+        tt = math.tan(theta)
+        o = out[i]
+        # e = x − x_ref (eq 8), x_ref = [p_d, v_d, 0, 0, ψ_d, 0, 0, ψ̇_d]; Euler rates by eq 3
+        for j in range(3):
+            o[E + j] = pos[i, j] - ref_pos[j]
+            o[E + 3 + j] = vel[i, j] - ref_vel[j]
+        o[E + 6], o[E + 7] = phi, theta
+        o[E + 8] = (psi - yaw_d + math.pi) % (2.0 * math.pi) - math.pi                    # wrapped
+        o[E + 9] = p + sf * tt * q + cf * tt * r
+        o[E + 10] = cf * q - sf * r
+        o[E + 11] = (sf * q + cf * r) / ct - yaw_rate_d
+        o[EUL], o[EUL + 1], o[EUL + 2] = phi, theta, psi
+        for a in range(n):                                                                # eq 9
+            s = 0.0
+            for j in range(12):
+                s += P[c, a, P_K + j] * o[E + j]
+            fa = P[c, a, P_HOVER] - s
+            o[FD + a] = fa
+            o[SAT + a] = 0.0
+            if limits:  # the rotor range; a NaN stays NaN and flags nothing
+                if fa < P[c, a, P_LO]:
+                    fa, o[SAT + a] = P[c, a, P_LO], -1.0
+                elif fa > P[c, a, P_HI]:
+                    fa, o[SAT + a] = P[c, a, P_HI], 1.0
+            o[F + a] = fa
+        for b in range(4):                                                                # eq 4: U = M f
+            s = 0.0
+            for a in range(n):
+                s += P[c, a, P_M + b] * o[F + a]
+            o[U + b] = s
+
+
+_LQR_KERNEL = None
+
+
+def _lqr_kernel():
+    """:func:`_lqr_rows` compiled once per process (cached on disk by numba; plain Python without numba)."""
+    global _LQR_KERNEL
+    if _LQR_KERNEL is None:
+        try:
+            import numba
+        except ImportError:  # pragma: no cover - numba is a dependency
+            _LQR_KERNEL = _lqr_rows
+        else:
+            _LQR_KERNEL = numba.njit(cache=True, nogil=True)(_lqr_rows)
+    return _LQR_KERNEL
 
 
 class QuadLQR(_QuadLaw):
@@ -638,6 +716,7 @@ class QuadLQR(_QuadLaw):
     or from the CARE on the model's hover linearisation."""
 
     TELEMETRY = {"euler": 3, "state_error": 12, "u_demand": 4, "u_alloc": 4, "sat_rotor": 4}
+    CASE_AXIS = True  # compute() takes one state or a batch's (N, ...) states (see stack)
     PARAMS = {
         "gain": Param("str", None, "K: the paper's eq 22–24 ('published', paper 001's vehicle only) or solved "
                       "from q_diag, r ('riccati'); default: published on the paper's vehicle, riccati elsewhere",
@@ -688,32 +767,52 @@ class QuadLQR(_QuadLaw):
         scale = np.where(np.abs(self.f_hover) > 1e-9 * np.abs(self.f_hover).max(), np.abs(self.f_hover), moment)
         return LQR_R * (LQR_R_THRUST / scale) ** 2
 
+    def _row_params(self) -> np.ndarray:
+        """P (1, n, 19) of :func:`_lqr_rows`: this law's K, f_hover, rotor range and M, per actuator."""
+        n = self.n
+        P = np.empty((1, n, 19))
+        P[0, :, P_K:P_HOVER] = np.asarray(self.K, float)
+        for col, v in ((P_HOVER, self.hover_thrust), (P_LO, self.f_lo), (P_HI, self.f_hi)):
+            P[0, :, col] = v
+        P[0, :, P_M:] = np.asarray(self._M, float).T
+        return P
+
+    @classmethod
+    def stack(cls, laws: list) -> "QuadLQR | None":
+        """One QuadLQR over the case axis of ``laws`` (see :meth:`DeclaredParams.stack`).  Every parameter
+        but ``limits`` acts through K, f_hover, the rotor range and M, so those are what is stacked: one
+        P (1, n, 19) when the cases' are equal, else (N, n, 19).  None when the laws' references, actuator
+        counts or ``limits`` differ."""
+        import copy
+
+        first = laws[0]
+        if (any(type(x) is not cls for x in laws) or not same_reference(laws)
+                or any(x.n != first.n or x.limits != first.limits for x in laws)):
+            return None
+        law = copy.copy(first)
+        rows = [x._row_params() for x in laws]
+        law._P = rows[0] if all(np.array_equal(r, rows[0]) for r in rows[1:]) else np.concatenate(rows)
+        return law
+
+    _P = None
+
     def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
+        """Eq 8–9 (:func:`_lqr_rows`) for one state (arrays (3,), (4,)) or a batch's (N, 3), (N, 4)."""
         ref = self.reference(t)
-        x = _state_list(state)                                                   # eq 8
-        px, py, pz = ref.pos.tolist()
-        vx, vy, vz = ref.vel.tolist()
-        # e = x − x_ref, x_ref = [p_d, v_d, 0, 0, ψ_d, 0, 0, ψ̇_d] (x − 0.0 written as x: the same float)
-        e = np.array([x[0] - px, x[1] - py, x[2] - pz, x[3] - vx, x[4] - vy, x[5] - vz, x[6], x[7],
-                      wrap_angle(x[8] - ref.yaw), x[9], x[10], x[11] - ref.yaw_rate])
-        f = self.hover_thrust - self.K @ e                                       # eq 9
-        f_demand = f
-        sat = _NO_SAT if self.eq4 else np.zeros(self.n)
-        if self.limits:
-            lo, hi = self.f_lo, self.f_hi
-            if self.eq4:
-                fl = f.tolist()
-                # inside the limits (the usual case) clipping returns f itself and flags nothing; a NaN that
-                # min/max skip stays NaN through the clip and flags 0 either way
-                if not (lo <= min(fl) and max(fl) <= hi):
-                    sat = _flags(f, lo, hi)
-                    f = np.minimum(np.maximum(f, lo), hi)
-            elif np.any(f < lo) or np.any(f > hi):
-                sat = np.where(f < lo, -1.0, np.where(f > hi, 1.0, 0.0))
-                f = np.minimum(np.maximum(f, lo), hi)
-        self.telemetry = {"euler": x[6:9], "state_error": e, "u_demand": f_demand,
-                          "u_alloc": self._M @ f, "sat_rotor": sat}
-        return f
+        if self._P is None:
+            self._P = self._row_params()
+        if state.pos.ndim == 1:
+            pos, vel, quat, omega = state.pos[None], state.vel[None], state.quat[None], state.omega[None]
+        else:
+            pos, vel, quat, omega = state.pos, state.vel, state.quat, state.omega
+        out = np.empty((pos.shape[0], 3 * self.n + 19))
+        _lqr_kernel()(pos, vel, quat, omega, ref.pos, ref.vel, float(ref.yaw), float(ref.yaw_rate), self._P,
+                      bool(self.limits), out)
+        if state.pos.ndim == 1:
+            out = out[0]
+        cols = _out_columns(self.n)
+        self.telemetry = {k: out[..., c] for k, c in cols.items() if k != "f"}
+        return out[..., cols["f"]]
 
 
 class OpenLoopThrust(DeclaredParams):

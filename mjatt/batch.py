@@ -15,6 +15,17 @@ MuJoCo's batch is bit-identical to a loop over one MjData per simulation, and ev
 (adapter, law, metrics) is the same code on the same numbers.  ``tests/test_batch.py`` checks it for
 every vehicle in the registry.
 
+**One law evaluation for all cases (the lane, :class:`_Lane`).**  Where the vehicle reads and commands
+every case at once (its adapter's ``batch_io``: the satellite triad, the multirotor on its fast path)
+and the law is written over a case axis (``CASE_AXIS``: the thesis PD, QuadLQR), a period is instead::
+
+    batch_io.read (all cases) → law.compute once on (N, ...) states → limit → batch_io.command
+    batch.step(running, nstep)
+    body rate, MuJoCo's reset or warnings and the vehicle's envelope checked for all cases at once
+
+The envelope's batched comparisons are the single run's; each case they flag is confirmed, and given
+its reason, by its own check.  Laws with memory keep it per case; every other law runs case by case.
+
 How the adapters see a simulation of the batch: :class:`SimulationView` has the MjData fields they
 use (``qpos``, ``qvel``, ``act``, ``ctrl``, ``qfrc_applied``, ``xfrc_applied``) as live rows of the
 batch's ``(nsim, ...)`` state arrays, so an adapter's ``read`` and ``command`` work on it unchanged.
@@ -80,12 +91,28 @@ class SimulationView:
 class Stepper:
     """The physics of a batch: :class:`mujoco.batch.Batch` over the cases' models (one per case)."""
 
-    def __init__(self, models: list[mujoco.MjModel], nthread: int):
+    def __init__(self, models: list[mujoco.MjModel], nthread: int, distinct: bool = False):
+        """``models``: case i's model (its ``[plant]`` changes applied); ``distinct``: every simulation must
+        run on its own model object (a physics callback that finds its case by the model's address)."""
         from mujoco import batch
 
         self.batch = batch.Batch(models[0], len(models), nthread)
-        if any(m is not models[0] for m in models):
+        #: how the cases' models are held: "one" model for all, per-simulation values of the "fields" that
+        #: differ, or each case's "own" copy (the most memory, and ~25 % slower physics: every simulation's
+        #: model in its own cache lines)
+        self.models = "one"
+        if distinct:
             self.batch.set_models(models)
+            self.models = "own"
+        elif any(m is not models[0] for m in models):
+            fields = differing_fields(models)
+            if fields is None:
+                self.batch.set_models(models)
+                self.models = "own"
+            elif fields:
+                for name, values in fields.items():
+                    self.batch.expand(name)[:] = values
+                self.models = "fields"
         self.arrays = {name: self.batch.bind(name) for name in (*VIEW_FIELDS, "time")}
         self._bad = slice(_BAD[0], _BAD[-1] + 1)
 
@@ -121,6 +148,44 @@ class Stepper:
 
     def warning_text(self, i: int) -> str:
         return warning_text(self.batch.warning[i, :, 1])
+
+
+def differing_fields(models: list[mujoco.MjModel]) -> dict[str, np.ndarray] | None:
+    """The model fields in which ``models`` differ from the first, {name: (N, ...) values}, when every
+    difference is in a field a batch can hold per simulation (``mujoco.batch.MODEL_FIELDS``); None when
+    some other part differs (a mesh, the statistics mj_setConst derives), so only own copies are exact."""
+    from mujoco import batch
+
+    base = models[0]
+    for other in _UNEXPANDABLE:
+        ref = _field(base, other)
+        if any(not np.array_equal(_field(m, other), ref) for m in models[1:]):
+            return None
+    out = {}
+    for name in batch.MODEL_FIELDS:
+        ref = _field(base, name)
+        values = [_field(m, name) for m in models]
+        if any(not np.array_equal(v, ref) for v in values[1:]):
+            out[name] = np.stack([np.asarray(v) for v in values])
+    return out
+
+
+def _field(m: mujoco.MjModel, name: str):
+    obj, _, attr = name.rpartition(".")
+    return np.asarray(getattr(getattr(m, obj) if obj else m, attr))
+
+
+def _unexpandable() -> tuple[str, ...]:
+    """MjModel's array fields a batch shares among its simulations, and its statistics (mj_setConst)."""
+    from mujoco import batch
+
+    m = mujoco.MjModel.from_xml_string("<mujoco/>")
+    arrays = [n for n in dir(m) if not n.startswith("_") and isinstance(getattr(m, n, None), np.ndarray)]
+    return (*(n for n in arrays if n not in batch.MODEL_FIELDS),
+            *(f"stat.{n}" for n in ("meaninertia", "meanmass", "meansize", "extent", "center")))
+
+
+_UNEXPANDABLE = _unexpandable()
 
 
 def batch_key(scenario: Scenario) -> tuple:
@@ -210,7 +275,9 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
     if len(steps) > 1:
         raise BatchError("the cases' models have different timesteps")
     steps = steps.pop()
-    stepper = Stepper([m for _, m, _ in plants], nthread)
+    # the winged cone's compiled callback finds each case by its model's address: one model object per case
+    distinct = type(plants[0][2]).session is not _NO_SESSION
+    stepper = Stepper([m for _, m, _ in plants], nthread, distinct)
     cases: list[_Case] = []
     for i, (sc, m, adapter) in enumerate(plants):
         d = mujoco.MjData(m)  # the initial state is set here (some adapters run mj_forward), then copied over
@@ -280,14 +347,22 @@ class _Lane:
         first = runs[0]
         batch_io = getattr(first.adapter, "batch_io", None)
         stack = getattr(type(first.ctrl), "stack", None)
-        if batch_io is None or stack is None or any(r.envelope is not None for r in runs):
+        if batch_io is None or stack is None:
             return None
         io = batch_io([r.adapter for r in runs], stepper.arrays, shared)
+        outside = None
+        if io is not None and any(r.envelope is not None for r in runs):  # the vehicle's envelope, all at once
+            if not hasattr(io, "envelope") or any(r.envelope is None for r in runs):
+                return None
+            outside = io.envelope([r.scenario.limits for r in runs], [r.refs for r in runs])
+            if outside is None:
+                return None
         law = stack([r.ctrl for r in runs]) if io is not None else None
-        return cls(io, law, shared, runs) if law is not None else None
+        return cls(io, law, shared, runs, outside) if law is not None else None
 
-    def __init__(self, io, law, shared, runs):
+    def __init__(self, io, law, shared, runs, outside=None):
         self.io, self.law, self.runs = io, law, runs
+        self.outside = outside  # k -> (N,) bool: the cases outside their envelope after period k, or None
         first = runs[0]
         self.demand, self.cmd = shared[first.demand_name], shared[first.cmd_name]
         self.dist = shared["disturbance"]
@@ -349,8 +424,12 @@ class _Lane:
                     stop(mask, k, "error", lambda i: f"error at t = {times[k]:.3f} s: MuJoCo: {failed[i]}")
                 fast = ~(np.abs(omega).max(axis=1) <= self.max_rate)  # NaN fails every comparison
                 gone = fast | (stepper.time() < t_list[k + 1] - half_step) | stepper.warned()
+                if self.outside is not None:
+                    gone |= self._left_envelope(k, alive, cases)
                 gone &= alive
                 if gone.any():
+                    for i in np.flatnonzero(gone):
+                        cases[i].run._k = k  # its reason is the single run's: checked against sample k
                     stop(gone, k, "diverged", lambda i: str(SimulationDiverged(
                         times[k + 1], stepper.warning_text(i) or cases[i].run.diverged(cases[i].view)
                         or "MuJoCo reset the state")))
@@ -360,6 +439,15 @@ class _Lane:
                 if (k + 1) % 1000 == 0:
                     bar.update(times[k + 1])
         return time.perf_counter() - wall0
+
+    def _left_envelope(self, k: int, alive: np.ndarray, cases) -> np.ndarray:
+        """(N,) the running cases outside their envelope after period ``k``: the batch's comparisons flag
+        them, each flagged case's own check (the single run's, which gives its reason) confirms it."""
+        out = self.outside(k) & alive
+        for i in np.flatnonzero(out):
+            if not cases[i].run.envelope(cases[i].view, k):
+                out[i] = False
+        return out
 
     def _limit(self, u: np.ndarray) -> np.ndarray:
         limited = self.io.limit(u)

@@ -165,3 +165,51 @@ def test_a_law_evaluated_over_the_case_axis_that_raises_ends_every_running_case(
     assert all("FloatingPointError('the law broke')" in r.message and "t = 0.200 s" in r.message for r in res)
     assert all(isinstance(r.extra["error"], FloatingPointError) for r in res)
     assert [len(r.times) for r in res] == [20] * 3
+
+
+def test_quadrotors_leaving_their_envelope_mid_batch_end_as_alone():
+    """The Crazyflie's lane (QuadLQR over the case axis, the vehicle's batch IO) checks the envelope of
+    every case at once: the cases a single run ends end at the same sample with the same reason, the
+    others go on; a case with a gain of its own (K stacked over the case axis) stays bit-identical."""
+    base = ["duration=4"]  # the square's first leg starts at 2 s
+    probe = simulate(load_scenario("crazyflie-lqr-square", overrides=base), progress=False)
+    err = np.linalg.norm(probe.signals["pos_error"], axis=1)
+    tilt = probe.signals["tilt"]
+    scs = [load_scenario("crazyflie-lqr-square", overrides=base + o) for o in (
+        [],
+        [f"limits.max_position_error={0.5 * float(err.max())!r}"],
+        ["controller.gain='riccati'", "controller.q_diag=[2, 2, 2, 0, 0, 0, 1, 1, 2, 0, 0, 0]"],
+        [f"limits.max_tilt={0.5 * float(tilt.max())!r}"],
+    )]
+    batched = simulate_batch(scs, progress=False)
+    assert "one law evaluation" in batched[0].extra["engine"]
+    for i, s in enumerate(scs):
+        assert _same(batched[i], simulate(s, progress=False)) == [], f"case {i}"
+    assert [r.status for r in batched] == ["completed", "diverged", "completed", "diverged"]
+    assert "max_position_error" in batched[1].message and "max_tilt" in batched[3].message
+    assert all(1 < len(batched[i].times) < len(batched[0].times) for i in (1, 3)), "mid-run"
+    assert batched[2].metrics != batched[0].metrics  # its own gain flew
+
+
+def test_cases_hold_one_model_or_per_simulation_fields_where_that_is_exact():
+    """A batch keeps one model for cases whose plants are equal, per-simulation values of the fields that
+    differ (a dispersed inertia), and each case's own copy only where something a batch cannot hold per
+    simulation differs (here the statistics mj_setConst derives) or the vehicle's callback needs it."""
+    import copy
+
+    from mjatt.batch import Stepper, differing_fields
+
+    m, _ = prepare_plant(load_scenario("satellite-pd"))
+    same = [copy.copy(m) for _ in range(3)]
+    assert differing_fields(same) == {} and Stepper(same, 1).models == "one"
+    inertia = [copy.copy(m) for _ in range(3)]
+    inertia[2].body_inertia[1] *= 1.1
+    fields = differing_fields(inertia)
+    assert list(fields) == ["body_inertia"] and fields["body_inertia"].shape == (3, *m.body_inertia.shape)
+    stepper = Stepper(inertia, 1)
+    assert stepper.models == "fields"
+    np.testing.assert_array_equal(stepper.batch.expanded("body_inertia")[2], inertia[2].body_inertia)
+    stat = [copy.copy(m) for _ in range(2)]
+    stat[1].stat.meaninertia *= 2.0
+    assert differing_fields(stat) is None and Stepper(stat, 1).models == "own"
+    assert Stepper(same, 1, distinct=True).models == "own"

@@ -23,7 +23,18 @@ import numpy as np
 
 from mjatt.errors import ModelError
 
-__all__ = ["Vehicle", "VehicleAdapter", "FreeBodyAdapter", "resolve"]
+__all__ = ["Vehicle", "VehicleAdapter", "FreeBodyAdapter", "batch_columns", "resolve"]
+
+
+def batch_columns(index) -> slice | np.ndarray:
+    """Indices of a vehicle's columns in a batch's (N, width) state arrays: a slice where they are
+    contiguous (``arrays[:, s]`` is then a view and a cheap copy), else the index array."""
+    idx = np.asarray(index)
+    if idx.ndim == 1 and idx.size and np.all(np.diff(idx) == 1):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    if isinstance(index, slice):
+        return index
+    return idx
 
 
 def resolve(ref: str | Any) -> Any:

@@ -278,6 +278,13 @@ class CrazyflieAdapter(FreeBodyAdapter):
         else:
             data.ctrl[self.rotor_act] = thrust
 
+    def batch_io(self, adapters, arrays, buffers):
+        """Read/limit/command/envelope of a batch of these vehicles at once (:mod:`mjatt.batch`), or None
+        where the vehicle has no single-run fast path (the batch then reads and commands each case alone)."""
+        from mjatt.vehicles.crazyflie.batch_io import RotorBatch
+
+        return RotorBatch.of(adapters, arrays, buffers)
+
     def set_disturbance(self, data, moment_body) -> None:
         """Body-frame moment: on the disturbance actuators when the model has them, else as the world-frame
         torque R d in ``xfrc_applied`` of the vehicle body (held over the control period, so it does not turn

@@ -17,13 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from mjatt.spacecraft import AttitudeState
-
-
-def _columns(index) -> slice | np.ndarray:
-    idx = np.asarray(index)
-    if idx.size and np.all(np.diff(idx) == 1):
-        return slice(int(idx[0]), int(idx[-1]) + 1)
-    return idx
+from mjatt.vehicles.base import batch_columns as _columns
 
 
 class TriadBatch:
