@@ -1,6 +1,7 @@
-"""mjatt against bare ``mj_step`` and two peer simulators (Basilisk, RotorPy), interleaved in one process.
+"""mjatt against bare ``mj_step`` and peers (Basilisk; RotorPy, single and batched), interleaved in one process.
 
     python benchmarks/bench_peers.py [--repeat 3] [--cases satellite-100hz ...] [--quick] [--json]
+                                     [--batch-drones 256] [--batch-duration 10] [--batch-threads T]
 
 A benchmark, not a test: it asserts nothing about time.  Every case below runs each of its columns once
 per round, round-robin over all cases and columns (one untimed warm-up round first), ``--repeat`` rounds;
@@ -15,6 +16,10 @@ Cases (``--cases`` takes these ids; ``--quick`` shortens every duration for a sm
   crazyflie-100hz   the same at control_rate = 100, and RotorPy (SE3 controller, 100 Hz loop, same square)
   hypersonic        hypersonic-ippdsc-small-platform, 10 s: mjatt rec / no rec, bare mj_step on the same
                     model with NO passive callback (the aerodynamics are what mjatt adds there)
+  crazyflie-batch   --batch-drones cases (default 256) of crazyflie-lqr-square, --batch-duration s each
+                    (default 10 s, --quick 0.5 s), its shipped 1 kHz, initial position ±0.1 m: mjatt's
+                    batched engine and RotorPy's batched simulator, both on --batch-threads threads;
+                    speeds in drone-seconds per wall-second
 
 What each column times:
   * mjatt: one whole ``mjatt.runner.simulate(scenario, model=compiled, out=...)`` call (controller, reference
@@ -27,10 +32,36 @@ What each column times:
     reported separately as its setup time.  Closed loop on the same satellite (see ``basilisk_satellite``).
   * RotorPy: only its ``rotorpy.simulate.simulate`` loop (what ``Environment.run`` calls, minus the
     plotting helper); building vehicle, controller and environment is its setup time (see ``rotorpy_crazyflie``).
+  * mjatt batch: one whole ``mjatt.batch.simulate_batch(scenarios, nthread=T, keep_signals=False)`` call,
+    set-up included (each case's plant, law and reference, the ``mujoco.batch.Batch``) and each case's
+    metrics.  Per 1 ms control period: every case's QuadLQR law (controllers/, numpy, in Python) on its
+    state, then ``Batch.step`` of all cases, one MuJoCo RK4 step of the model's 1 ms timestep
+    (models_xml/crazyflie.xml: rotor speeds as first-order actuator lags), in C on T threads; then the
+    divergence checks and the streaming metrics.
+  * RotorPy batch: only the ``rotorpy.simulate.simulate_batch`` call (``rotorpy_crazyflie_batch`` builds its
+    arguments: setup time).  Per step of t_step = 1 ms (law and physics at one rate, so the law runs at
+    1 kHz as mjatt's): safety checks (speed, rate, the ±3 m world box); ``BatchedMultirotor.step`` = one
+    torchdiffeq ``rk4`` step of t_step over the 20-element state (position, velocity, quaternion, body
+    rate, wind, rotor speeds with RotorPy's first-order motor lag), with ``aero=True`` as the single peer
+    (every aero coefficient is 0, see ``rotorpy_params``: the drag terms are computed and add zero);
+    ``BatchedSE3Control`` on the mjatt square (``_MjattBatchReference``); one more derivative evaluation and
+    two IMU samples (``statedot``, ``imu.measurement``: simulate_batch always does these) and the step's
+    state, control, flat outputs and IMU samples appended to its history (it keeps the whole run: about
+    0.15 MB per step at 256 drones, ~1.5 GB for 10 s, and as much again while it merges the
+    history at the end; mjatt keeps none of it).  torch on the CPU,
+    ``torch.set_num_threads(T)`` (printed); float64 state, torch's default float32 for the derivative
+    vector that RotorPy's ``_s_dot_fn`` packs (left as shipped).
+    Differences that stay: the laws differ (RotorPy's SE3 geometric controller with its default gains,
+    mjatt's QuadLQR of paper 001), so the rms tracking errors in the check line differ too; RotorPy's
+    rotor speed is an ODE state in its RK4, mjatt's a MuJoCo filter actuator; mjatt's law is per case in
+    Python while RotorPy's is one torch evaluation over the batch; and mjatt's wall includes its set-up
+    while RotorPy's excludes it (so the printed ratio is, if anything, low for mjatt).
 
 A peer whose package is absent (or fails to import) is skipped with the reason; ``pip install 'mjatt[bench]'``
-would bring both (extra: bsk>=2.12, rotorpy>=3.0).  Per case the script prints each column, the ratios
-(mjatt/bare, mjatt/Basilisk, mjatt/RotorPy; > 1 means mjatt simulates faster) and a sanity line showing that
+would bring them (extra: bsk>=2.12, rotorpy[batched]>=3.0), after a CPU torch for the batched peer
+(``pip install torch --index-url https://download.pytorch.org/whl/cpu``; a plain ``pip install torch`` brings
+a CUDA build).  Per case the script prints each column, the ratios (mjatt/bare, mjatt/Basilisk,
+mjatt/RotorPy, mjatt_batch/rotorpy_batch; > 1 means mjatt simulates faster) and a sanity line showing that
 mjatt and the peer fly the same kind of manoeuvre; then one summary line with the load average.
 """
 
@@ -59,13 +90,18 @@ INSTALL_HINT = "pip install 'mjatt[bench]'"
 
 
 # ---- peers: availability ------------------------------------------------------------------------------------
-def _probe(import_fn, top: str) -> str:
+#: torch first, as a CPU build: a plain ``pip install torch`` on Linux brings a multi-GB CUDA build
+TORCH_HINT = f"pip install torch --index-url https://download.pytorch.org/whl/cpu, then {INSTALL_HINT}"
+
+
+def _probe(import_fn, top: str | tuple[str, ...], hint: str = INSTALL_HINT) -> str:
     """'' when the peer imports, else why not ('not installed (...)' or 'import failed: ...')."""
+    tops = (top,) if isinstance(top, str) else top
     try:
         import_fn()
     except ModuleNotFoundError as e:
-        if e.name and e.name.split(".")[0] == top:
-            return f"not installed ({INSTALL_HINT})"
+        if e.name and e.name.split(".")[0] in tops:
+            return f"not installed: {e.name.split('.')[0]} ({hint})"
         return f"import failed: {e!r}"
     except Exception as e:  # a broken binary wheel, a missing shared library, ...
         return f"import failed: {e!r}"
@@ -88,6 +124,25 @@ def _import_rotorpy():
     from rotorpy.simulate import simulate as _sim  # noqa: F401
     from rotorpy.vehicles.crazyflie_params import quad_params  # noqa: F401
     from rotorpy.vehicles.multirotor import Multirotor  # noqa: F401
+
+
+def _import_rotorpy_batch():
+    # rotorpy imports torch, torchdiffeq and roma inside a try (its single simulator runs without them):
+    # import them here so that a missing one is named, not met as a NameError mid-run
+    import roma  # noqa: F401
+    import torch  # noqa: F401
+    import torchdiffeq  # noqa: F401
+    from rotorpy.controllers.quadrotor_control import BatchedSE3Control  # noqa: F401
+    from rotorpy.sensors.imu import BatchedImu  # noqa: F401
+    from rotorpy.simulate import simulate_batch as _sim  # noqa: F401
+    from rotorpy.vehicles.multirotor import BatchedMultirotor, BatchedMultirotorParams  # noqa: F401
+    from rotorpy.wind.default_winds import BatchedNoWind  # noqa: F401
+
+
+PEERS = {"basilisk": ("Basilisk", _import_basilisk, "Basilisk", INSTALL_HINT),
+         "rotorpy": ("RotorPy", _import_rotorpy, "rotorpy", INSTALL_HINT),
+         "rotorpy_batch": ("RotorPy batched", _import_rotorpy_batch, ("rotorpy", "torch", "torchdiffeq", "roma"),
+                           TORCH_HINT)}
 
 
 def _version(dist: str) -> str:
@@ -283,6 +338,79 @@ def rotorpy_crazyflie(sc, rate: float):
                        sim_rate=rate)
 
 
+class _MjattBatchReference:
+    """mjatt's square for a batch of drones that fly it in step, as RotorPy's batched trajectory interface.
+
+    simulate_batch starts every drone at t = 0 (no start_times), so the one reference is evaluated once per
+    step and broadcast to (n, 3).  Each call returns new tensors: simulate_batch keeps every step's dict in
+    its history, so a buffer reused between steps (as rotorpy's own BatchedTrajectory does) would be
+    overwritten there."""
+
+    def __init__(self, ref, n: int):
+        self.ref, self.n = ref, n
+
+    def update(self, t):
+        import torch
+
+        p = self.ref(float(np.max(t)))
+
+        def rows(v):
+            return torch.as_tensor(np.asarray(v, float)).expand(self.n, 3)
+
+        def col(v):
+            return torch.full((self.n,), float(v), dtype=torch.double)
+
+        zero = rows(np.zeros(3))
+        return {"x": rows(p.pos), "x_dot": rows(p.vel), "x_ddot": rows(p.acc), "x_dddot": zero, "x_ddddot": zero,
+                "yaw": col(p.yaw), "yaw_dot": col(p.yaw_rate), "yaw_ddot": col(p.yaw_acc)}
+
+
+def rotorpy_crazyflie_batch(scenarios) -> dict:
+    """The arguments of ``rotorpy.simulate.simulate_batch`` (all but t_final, t_step, safety_margin) for one
+    drone per scenario: :func:`rotorpy_params` for every drone, each case's initial state (rotors at hover
+    speed), ``BatchedMultirotor(aero=True, integrator="rk4")`` on the CPU, ``BatchedSE3Control`` with
+    RotorPy's default gains, its default ``BatchedImu``, no wind, and the free world that RotorPy's
+    Environment builds (bounds ±3 m).  Every case must fly the same reference (checked)."""
+    import torch
+    from rotorpy.controllers.quadrotor_control import BatchedSE3Control
+    from rotorpy.sensors.imu import BatchedImu
+    from rotorpy.vehicles.multirotor import BatchedMultirotor, BatchedMultirotorParams
+    from rotorpy.wind.default_winds import BatchedNoWind
+    from rotorpy.world import World
+
+    if len({json.dumps(sc.reference, sort_keys=True) for sc in scenarios}) != 1:
+        raise ValueError("the batched RotorPy peer needs every case on the same reference")
+    n, cpu = len(scenarios), torch.device("cpu")
+    params = rotorpy_params()
+    hover = math.sqrt(params["mass"] * 9.81 / (4 * params["k_eta"]))
+
+    def rows(key, convert=np.asarray):
+        return torch.tensor(np.array([convert(np.asarray(sc.initial[key], float)) for sc in scenarios]),
+                            dtype=torch.double)
+
+    x0 = {"x": rows("pos"), "v": rows("vel"), "w": rows("omega"),
+          "q": rows("quat", lambda q: np.roll(q / np.linalg.norm(q), -1)),  # mjatt w-first → RotorPy's [i, j, k, w]
+          "wind": torch.zeros(n, 3, dtype=torch.double), "rotor_speeds": torch.full((n, 4), hover, dtype=torch.double)}
+    batch_params = BatchedMultirotorParams([params] * n, n, cpu)
+    return {"world": World.empty((-3.0, 3.0, -3.0, 3.0, -3.0, 3.0)), "initial_states": x0,
+            "vehicles": BatchedMultirotor(batch_params, n, x0, cpu, aero=True, integrator="rk4"),
+            "controller": BatchedSE3Control(batch_params, n, cpu),
+            "trajectories": _MjattBatchReference(scenarios[0].make_reference(), n),
+            "wind_profile": BatchedNoWind(n), "imu": BatchedImu(n, device=cpu)}
+
+
+def batch_scenarios(case, duration: float, drones: int) -> list:
+    """``drones`` cases of ``case.scenario`` at ``duration``: initial position ±0.1 m (seed 1), as
+    benchmarks/bench_sweep.py's crazyflie-1khz sweep."""
+    from mjatt.sweep import sweep_from_dict
+
+    spec = sweep_from_dict({"base": case.scenario, "cases": drones, "seed": 1,
+                            "overrides": [f"duration={duration!r}", *case.overrides],
+                            "dispersions": {"initial.pos": {"low": [-0.1, -0.1, 0.9], "high": [0.1, 0.1, 1.1]}}},
+                           source=f"bench_peers:{case.id}")
+    return [spec.scenario(i) for i in range(drones)]
+
+
 # ---- columns ------------------------------------------------------------------------------------------------------
 @dataclass
 class Column:
@@ -305,6 +433,7 @@ class Case:
     overrides: tuple = ()
     basilisk_fsw: float | None = None
     rotorpy: bool = False
+    batch: bool = False  # mjatt's batched engine against RotorPy's batched simulator (setup_batch_case)
     columns: list = field(default_factory=list)
     skipped: dict = field(default_factory=dict)
     info: str = ""
@@ -318,6 +447,8 @@ CASES = [
     Case("crazyflie-100hz", "crazyflie-lqr-square, control 100 Hz", "crazyflie-lqr-square", 10.0, 4.0,
          ("control_rate=100.0",), rotorpy=True),
     Case("hypersonic", "hypersonic-ippdsc-small-platform", "hypersonic-ippdsc-small-platform", 10.0, 2.0),
+    Case("crazyflie-batch", "crazyflie-lqr-square batched, control 1 kHz (shipped)", "crazyflie-lqr-square",
+         10.0, 0.5, batch=True),
 ]
 
 
@@ -325,7 +456,65 @@ def _at(times, values, ts):
     return [float(values[min(np.searchsorted(times, t - 1e-9), len(values) - 1)]) for t in ts]
 
 
-def setup_case(case: Case, quick: bool, tmp: Path, peers: dict) -> None:
+def setup_batch_case(case: Case, quick: bool, peers: dict, drones: int, threads: int,
+                     duration: float | None = None) -> None:
+    """Columns of the batched case: ``drones`` cases in mjatt's batched engine and in RotorPy's (one round
+    each = one whole batch); a column's "sim" is drone-seconds (every case's simulated time, summed)."""
+    from mjatt.batch import simulate_batch as mjatt_batch
+
+    dur = duration if duration is not None else case.quick if quick else case.duration
+    scenarios = batch_scenarios(case, dur, drones)
+    sc = scenarios[0]
+    model = load_model(sc.model)
+    steps = control_steps(sc, model)
+    case.info = (f"{drones} drones x {dur:g} s, law at {sc.control_rate:g} Hz, {steps} physics step"
+                 f"{'s' if steps > 1 else ''} of {model.opt.timestep:g} s per period; sim-s = drone-seconds")
+
+    def mjb():
+        t0 = time.perf_counter()
+        rs = mjatt_batch(scenarios, nthread=threads, progress=False, keep_signals=False)
+        wall = time.perf_counter() - t0
+        bad = [r for r in rs if r.status != "completed"]
+        if bad:
+            raise RuntimeError(f"{case.id}: {len(bad)} mjatt batch cases not completed: {bad[0].message}")
+        rms = [r.metrics["rms_pos_error"] for r in rs]
+        return {"wall": wall, "sim": sum(float(r.times[-1]) for r in rs),
+                "check": {"rms_pos_error": float(np.mean(rms)), "rms_pos_error_max": float(np.max(rms)),
+                          "engine": rs[0].extra.get("engine", "")}}
+
+    case.columns = [Column("mjatt_batch", f"mjatt batch, MuJoCo RK4, nthread {threads}", mjb)]
+    if peers["rotorpy_batch"]:
+        case.skipped["rotorpy_batch"] = peers["rotorpy_batch"]
+        return
+    import torch
+
+    torch.set_num_threads(threads)
+    case.info += f"; torch {torch.__version__}, torch.get_num_threads() = {torch.get_num_threads()}"
+    t_step = 1.0 / sc.control_rate  # RotorPy steps law and physics together: one rk4 step per law sample
+
+    def rpb():
+        from rotorpy.simulate import simulate_batch as rp_batch
+
+        t0 = time.perf_counter()
+        args = rotorpy_crazyflie_batch(scenarios)
+        t1 = time.perf_counter()
+        out = rp_batch(**args, t_final=np.full(drones, dur), t_step=t_step, safety_margin=0.25, terminate=False)
+        t2 = time.perf_counter()
+        tt, state, flat, exits = out[0], out[1], out[3], out[6]
+        rms = np.sqrt(np.mean(np.linalg.norm(state["x"] - flat["x"], axis=-1) ** 2, axis=0))  # per drone
+        names, counts = np.unique([e.name for e in exits], return_counts=True)
+        return {"wall": t2 - t1, "setup": t1 - t0, "sim": float(np.sum(tt[-1])),
+                "check": {"rms_pos_error": float(np.mean(rms)), "rms_pos_error_max": float(np.max(rms)),
+                          "exit": ", ".join(f"{k} x{c}" for k, c in zip(names, counts))}}
+    case.columns.append(Column("rotorpy_batch", f"RotorPy batch, torch rk4 {t_step * 1e3:g} ms, "
+                                                f"{torch.get_num_threads()} thr", rpb))
+
+
+def setup_case(case: Case, quick: bool, tmp: Path, peers: dict, drones: int = 256, threads: int = 1,
+               batch_duration: float | None = None) -> None:
+    if case.batch:
+        setup_batch_case(case, quick, peers, drones, threads, batch_duration)
+        return
     dur = case.quick if quick else case.duration
     sc = load_scenario(case.scenario, overrides=[f"duration={dur!r}", *case.overrides])
     model = load_model(sc.model)
@@ -425,6 +614,8 @@ def rate(col: Column) -> float:
 def ratios(case: Case) -> dict:
     cols = {c.key: c for c in case.columns}
     out = {}
+    if "mjatt_batch" in cols and "rotorpy_batch" in cols:
+        out["mjatt_batch/rotorpy_batch"] = rate(cols["mjatt_batch"]) / rate(cols["rotorpy_batch"])
     for ref in ("bare", "basilisk", "rotorpy"):
         if ref in cols:
             for ours in ("mjatt", "mjatt_rec"):
@@ -434,6 +625,15 @@ def ratios(case: Case) -> dict:
 
 def sanity(case: Case) -> str:
     cols = {c.key: c for c in case.columns}
+    if "mjatt_batch" in cols:
+        m = cols["mjatt_batch"].check
+        s = (f"rms position error on the square, mean (max) over the drones: mjatt (quad_lqr; engine: "
+             f"{m['engine']}) {1e3 * m['rms_pos_error']:.2f} ({1e3 * m['rms_pos_error_max']:.2f}) mm")
+        if "rotorpy_batch" in cols:
+            r = cols["rotorpy_batch"].check
+            s += (f"; RotorPy (SE3) {1e3 * r['rms_pos_error']:.2f} ({1e3 * r['rms_pos_error_max']:.2f}) mm, "
+                  f"exit {r['exit']}")
+        return s
     m = cols["mjatt"].check
     if "error_deg_at" in m:
         def fmt(chk):
@@ -459,23 +659,39 @@ def sanity(case: Case) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="\n".join(__doc__.splitlines()[4:17]))
+                                 epilog="\n".join(__doc__.splitlines()[5:22]))
     ap.add_argument("--repeat", type=int, default=3, help="timed rounds (after one warm-up round); medians reported")
     ap.add_argument("--cases", nargs="+", choices=[c.id for c in CASES], default=None, metavar="CASE",
                     help="subset of: " + ", ".join(c.id for c in CASES))
     ap.add_argument("--quick", action="store_true",
-                    help="short durations (satellite 15 s, crazyflie 4 s, hypersonic 2 s): a smoke check")
+                    help="short durations (satellite 15 s, crazyflie 4 s, hypersonic 2 s, crazyflie-batch 0.5 s): "
+                         "a smoke check")
     ap.add_argument("--json", action="store_true", help="print one JSON document instead of the tables")
+    ap.add_argument("--batch-drones", type=int, default=256, metavar="N",
+                    help="drones (cases) of the crazyflie-batch case, on both sides (default 256)")
+    ap.add_argument("--batch-duration", type=float, default=None, metavar="S",
+                    help="simulated seconds of every crazyflie-batch case, on both sides (default 10; --quick 0.5)")
+    ap.add_argument("--batch-threads", type=int, default=None, metavar="T",
+                    help="threads of both batches: mjatt's nthread and torch.set_num_threads (default: the CPUs "
+                         "this process may use)")
     args = ap.parse_args(argv)
     if args.repeat < 1:
         ap.error("--repeat must be >= 1")
+    if args.batch_drones < 1:
+        ap.error("--batch-drones must be >= 1")
+    if args.batch_duration is not None and not 0 < args.batch_duration < math.inf:
+        ap.error("--batch-duration must be a positive number of seconds")
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    threads = cpus if args.batch_threads is None else args.batch_threads
+    if threads < 1:
+        ap.error("--batch-threads must be >= 1")
 
     load0 = os.getloadavg()
-    peers = {"basilisk": _probe(_import_basilisk, "Basilisk"), "rotorpy": _probe(_import_rotorpy, "rotorpy")}
+    peers = {key: _probe(fn, top, hint) for key, (_, fn, top, hint) in PEERS.items()}
     cases = [c for c in CASES if args.cases is None or c.id in args.cases]
     tmp = Path(tempfile.mkdtemp(prefix="bench-peers-"))
     for c in cases:
-        setup_case(c, args.quick, tmp, peers)
+        setup_case(c, args.quick, tmp, peers, args.batch_drones, threads, args.batch_duration)
 
     log = sys.stderr
     for rnd in range(args.repeat + 1):  # round 0: warm-up (imports, first-call costs), not kept
@@ -496,11 +712,13 @@ def main(argv=None) -> int:
     tmp.rmdir()
 
     doc = {"machine": {"python": platform.python_version(), "platform": platform.platform(),
-                       "cpus": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count(),
+                       "cpus": cpus,
                        "load_average_start": load0, "load_average_end": load1},
            "versions": {"mujoco": mujoco.__version__, "mjatt": _version("mjatt"), "bsk": _version("bsk"),
-                        "rotorpy": _version("rotorpy")},
-           "repeat": args.repeat, "quick": args.quick, "peers": {k: (v or "ok") for k, v in peers.items()}, "cases": []}
+                        "rotorpy": _version("rotorpy"), "torch": _version("torch")},
+           "repeat": args.repeat, "quick": args.quick,
+           "batch": {"drones": args.batch_drones, "duration": args.batch_duration, "threads": threads},
+           "peers": {k: (v or "ok") for k, v in peers.items()}, "cases": []}
     for c in cases:
         doc["cases"].append({
             "id": c.id, "title": c.title, "scenario": c.scenario, "detail": c.info, "skipped": c.skipped,
@@ -516,11 +734,12 @@ def main(argv=None) -> int:
         return 0
 
     print(f"bench_peers: {args.repeat} interleaved rounds (+1 warm-up), medians; {doc['machine']['cpus']} CPUs; "
-          f"mujoco {mujoco.__version__}, bsk {doc['versions']['bsk']}, rotorpy {doc['versions']['rotorpy']}"
+          f"mujoco {mujoco.__version__}, bsk {doc['versions']['bsk']}, rotorpy {doc['versions']['rotorpy']}, "
+          f"torch {doc['versions']['torch']}"
           + ("; --quick durations" if args.quick else ""))
     for name, why in peers.items():
         if why:
-            print(f"{'Basilisk' if name == 'basilisk' else 'RotorPy'}: {why}")
+            print(f"{PEERS[name][0]}: {why}")
     for c, d in zip(cases, doc["cases"]):
         print(f"\n[{c.id}] {c.title}: {c.info}")
         print(f"  {'column':<54} {'sim-s/wall-s':>12} {'wall [s]':>9} {'setup [s]':>9}")
@@ -528,9 +747,10 @@ def main(argv=None) -> int:
             setup = f"{med(col.setups):9.3f}" if col.setups else f"{'':>9}"
             print(f"  {col.label:<54} {rate(col):12.1f} {med(col.walls):9.3f} {setup}")
         for key, why in c.skipped.items():
-            print(f"  {('Basilisk' if key == 'basilisk' else 'RotorPy') + ': ' + why}")
+            print(f"  {PEERS[key][0]}: {why}")
         print("  ratios (sim-s/wall-s of mjatt over the reference; >1: mjatt faster): "
-              + ", ".join(f"{k.replace('mjatt_rec', 'mjatt+rec')} {v:.3f}" for k, v in d["ratios"].items()))
+              + (", ".join(f"{k.replace('mjatt_rec', 'mjatt+rec')} {v:.3f}" for k, v in d["ratios"].items())
+                 or "none (no reference column)"))
         if d["sanity"]:
             print(f"  check: {d['sanity']}")
     print()
@@ -545,6 +765,10 @@ def summary_line(doc) -> str:
     if bare:
         parts.append(f"mjatt/bare {min(bare):.2f}-{max(bare):.2f} (with recording {min(bare_rec):.2f}-{max(bare_rec):.2f})")
     for c in doc["cases"]:
+        if "mjatt_batch/rotorpy_batch" in c["ratios"]:
+            parts.append(f"mjatt-batch/RotorPy-batch {c['ratios']['mjatt_batch/rotorpy_batch']:.2f} [{c['id']}]")
+        elif "rotorpy_batch" in c["skipped"]:
+            parts.append(f"RotorPy batched skipped [{c['id']}]")
         for peer, name in (("basilisk", "Basilisk"), ("rotorpy", "RotorPy")):
             if f"mjatt/{peer}" in c["ratios"]:
                 parts.append(f"mjatt/{name} {c['ratios'][f'mjatt/{peer}']:.2f} [{c['id']}]")
