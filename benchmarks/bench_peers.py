@@ -34,8 +34,9 @@ What each column times:
     plotting helper); building vehicle, controller and environment is its setup time (see ``rotorpy_crazyflie``).
   * mjatt batch: one whole ``mjatt.batch.simulate_batch(scenarios, nthread=T, keep_signals=False)`` call,
     set-up included (each case's plant, law and reference, the ``mujoco.batch.Batch``) and each case's
-    metrics.  Per 1 ms control period: every case's QuadLQR law (controllers/, numpy, in Python) on its
-    state, then ``Batch.step`` of all cases, one MuJoCo RK4 step of the model's 1 ms timestep
+    metrics.  Per 1 ms control period: the QuadLQR law (controllers/, numpy) on every case's state (per
+    case in Python, or one evaluation over the case axis: the check line prints the engine's word),
+    then ``Batch.step`` of all cases, one MuJoCo RK4 step of the model's 1 ms timestep
     (models_xml/crazyflie.xml: rotor speeds as first-order actuator lags), in C on T threads; then the
     divergence checks and the streaming metrics.
   * RotorPy batch: only the ``rotorpy.simulate.simulate_batch`` call (``rotorpy_crazyflie_batch`` builds its
@@ -48,14 +49,15 @@ What each column times:
     two IMU samples (``statedot``, ``imu.measurement``: simulate_batch always does these) and the step's
     state, control, flat outputs and IMU samples appended to its history (it keeps the whole run: about
     0.15 MB per step at 256 drones, ~1.5 GB for 10 s, and as much again while it merges the
-    history at the end; mjatt keeps none of it).  torch on the CPU,
-    ``torch.set_num_threads(T)`` (printed); float64 state, torch's default float32 for the derivative
-    vector that RotorPy's ``_s_dot_fn`` packs (left as shipped).
+    history at the end; mjatt keeps none of it).  torch on the CPU, ``torch.set_num_threads(T)``
+    (printed); float64 state, torch's default float32 for the derivative vector that RotorPy's
+    ``_s_dot_fn`` packs (left as shipped).
     Differences that stay: the laws differ (RotorPy's SE3 geometric controller with its default gains,
     mjatt's QuadLQR of paper 001), so the rms tracking errors in the check line differ too; RotorPy's
-    rotor speed is an ODE state in its RK4, mjatt's a MuJoCo filter actuator; mjatt's law is per case in
-    Python while RotorPy's is one torch evaluation over the batch; and mjatt's wall includes its set-up
-    while RotorPy's excludes it (so the printed ratio is, if anything, low for mjatt).
+    rotor speed is an ODE state in its RK4, mjatt's a MuJoCo filter actuator; RotorPy's law and physics
+    are torch operations over the batch on CPU threads (per-operation overhead dominates at small
+    batches), mjatt's physics is MuJoCo's C; and mjatt's wall includes its set-up while RotorPy's
+    excludes it (so the printed ratio is, if anything, low for mjatt).
 
 A peer whose package is absent (or fails to import) is skipped with the reason; ``pip install 'mjatt[bench]'``
 would bring them (extra: bsk>=2.12, rotorpy[batched]>=3.0), after a CPU torch for the batched peer
