@@ -699,15 +699,23 @@ _LQR_KERNEL = None
 
 
 def _lqr_kernel():
-    """:func:`_lqr_rows` compiled once per process (cached on disk by numba; plain Python without numba)."""
+    """:func:`_lqr_rows` compiled once per process (cached on disk by numba; plain Python without numba).
+    It is compiled (or loaded) here, for the argument types the runs pass, so that a law's construction,
+    not its first sample in a timed loop, pays for it."""
     global _LQR_KERNEL
     if _LQR_KERNEL is None:
         try:
             import numba
         except ImportError:  # pragma: no cover - numba is a dependency
-            _LQR_KERNEL = _lqr_rows
-        else:
-            _LQR_KERNEL = numba.njit(cache=True, nogil=True)(_lqr_rows)
+            return _lqr_rows
+        kernel = numba.njit(cache=True, nogil=True)(_lqr_rows)
+        state, P, out = np.zeros((1, 3)), np.zeros((1, 4, 19)), np.zeros((1, 31))
+        quat = np.array([[1.0, 0.0, 0.0, 0.0]])
+        ref = np.zeros(3)
+        kernel(state, state, quat, state, ref, ref, 0.0, 0.0, P, True, out)  # a trajectory's own arrays
+        ref.setflags(write=False)
+        kernel(state, state, quat, state, ref, ref, 0.0, 0.0, P, True, out)  # a run's read-only table rows
+        _LQR_KERNEL = kernel
     return _LQR_KERNEL
 
 
@@ -745,6 +753,7 @@ class QuadLQR(_QuadLaw):
             if not published:
                 self.notes.append(f"QuadLQR: gain designed from the model (Riccati on its hover linearisation, "
                                   f"Q = diag{tuple(self.q_diag.tolist())}, R = diag of {np.round(self._weights(None), 6).tolist()})")
+        _lqr_kernel()  # compiled (or loaded from numba's cache) now, not inside a run's loop
         if self.eq4:
             self.hover_thrust = self.mass * self.gravity / 4.0
             self.f_lo, self.f_hi = self.kf * self.omega_min ** 2, self.kf * self.omega_max ** 2

@@ -1,9 +1,12 @@
 """The batched engine: N cases of one model structure step together in one :class:`mujoco.batch.Batch`.
 
-Each case is what :func:`mjatt.runner.simulate` would run alone: its own scenario, plant (its own copy
-of the model with the scenario's ``[plant]`` changes — :meth:`mujoco.batch.Batch.set_models` runs
-simulation *i* on case *i*'s model), law, reference, disturbances, initial state and sample buffers
-(:class:`mjatt.runner.VehicleRun`).  One control period of the batch is::
+Each case is what :func:`mjatt.runner.simulate` would run alone: its own scenario, plant (the model
+with the scenario's ``[plant]`` changes), law, reference, disturbances, initial state and sample buffers
+(:class:`mjatt.runner.VehicleRun`).  The batch holds the cases' models as compactly as is exact
+(:attr:`Stepper.models`): one model when their plants are equal, else per-simulation values of the
+fields that differ (:func:`differing_fields`, e.g. a dispersed inertia), else each case's own copy
+(:meth:`mujoco.batch.Batch.set_models`), which costs ~25-40 % of the physics' speed because every
+simulation's model then sits in its own cache lines.  One control period of the batch is::
 
     every running case:  adapter.read → law → limit → command, disturbance     (as a single run)
     batch.step(running, nstep = control_period / timestep)                       in C, on nthread threads
