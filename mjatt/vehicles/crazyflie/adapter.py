@@ -304,11 +304,12 @@ class CrazyflieAdapter(FreeBodyAdapter):
         bound, floor, tilt = limits["max_position_error"], limits["floor"], limits["max_tilt"]
         min_cos = math.cos(tilt)
         ref = refs["ref_pos"]
+        off_origin = bool(np.any(self.com))  # once: the check runs after every control period
 
         def check(data, k: int) -> str:
             x, y, z = data.qpos[self.qpos_pos].tolist()
             qw, qx, qy, qz = data.qpos[self.qpos_quat].tolist()
-            if np.any(self.com):
+            if off_origin:
                 x, y, z = (np.array([x, y, z]) + _rotation([qw, qx, qy, qz]) @ self.com).tolist()
             rx, ry, rz = ref[k].tolist()
             e2 = (x - rx) ** 2 + (y - ry) ** 2 + (z - rz) ** 2
