@@ -92,7 +92,7 @@ class SimulationView:
 
 
 class Stepper:
-    """The physics of a batch: :class:`mujoco.batch.Batch` over the cases' models (one per case)."""
+    """The physics of a batch: :class:`mujoco.batch.Batch` over the cases' models, held as :attr:`models` says."""
 
     def __init__(self, models: list[mujoco.MjModel], nthread: int, distinct: bool = False):
         """``models``: case i's model (its ``[plant]`` changes applied); ``distinct``: every simulation must
@@ -101,8 +101,8 @@ class Stepper:
 
         self.batch = batch.Batch(models[0], len(models), nthread)
         #: how the cases' models are held: "one" model for all, per-simulation values of the "fields" that
-        #: differ, or each case's "own" copy (the most memory, and ~25 % slower physics: every simulation's
-        #: model in its own cache lines)
+        #: differ, or each case's "own" copy (the most memory, and 25-40 % slower physics: every
+        #: simulation's model in its own cache lines; benchmarks/bench_batch_models.py)
         self.models = "one"
         if distinct:
             self.batch.set_models(models)
@@ -278,7 +278,8 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
     if len(steps) > 1:
         raise BatchError("the cases' models have different timesteps")
     steps = steps.pop()
-    # the winged cone's compiled callback finds each case by its model's address: one model object per case
+    # a vehicle's physics callback (its session: the winged cone's aerodynamics) finds each case by its
+    # model's address, so those cases keep one model object each
     distinct = type(plants[0][2]).session is not _NO_SESSION
     stepper = Stepper([m for _, m, _ in plants], nthread, distinct)
     cases: list[_Case] = []
