@@ -432,10 +432,8 @@ class _Lane:
                     gone |= self._left_envelope(k, alive, cases)
                 gone &= alive
                 if gone.any():
-                    for i in np.flatnonzero(gone):
-                        cases[i].run._k = k  # its reason is the single run's: checked against sample k
                     stop(gone, k, "diverged", lambda i: str(SimulationDiverged(
-                        times[k + 1], stepper.warning_text(i) or cases[i].run.diverged(cases[i].view)
+                        times[k + 1], stepper.warning_text(i) or cases[i].run.diverged(cases[i].view, k)
                         or "MuJoCo reset the state")))
                     all_alive = bool(alive.all())
                     if not alive.any():

@@ -331,12 +331,13 @@ class VehicleRun:
             self.dist[k] += sum(sd.torque(t, self._state.quat) for sd in self.state_dist)
         self.adapter.set_disturbance(data, self.dist[k])
 
-    def diverged(self, data) -> str:
-        """'' if the vehicle is fine, else why not (NaN fails every comparison)."""
+    def diverged(self, data, k: int | None = None) -> str:
+        """'' if the vehicle is fine after the period of sample ``k`` (default: the last one sampled), else
+        why not (NaN fails every comparison)."""
         wx, wy, wz = self.omega.tolist()
         lim = self.max_rate
         if abs(wx) <= lim and abs(wy) <= lim and abs(wz) <= lim:
-            return self.envelope(data, self._k) if self.envelope is not None else ""
+            return self.envelope(data, self._k if k is None else k) if self.envelope is not None else ""
         qv = self.omega
         return ("non-finite state" if not np.all(np.isfinite(qv)) else
                 f"body rate {np.abs(qv).max():.3g} rad/s exceeds limits.max_rate = {lim:g}")
