@@ -1,9 +1,9 @@
 """Peak resident memory of whole sweeps (every process of the sweep together), for run lengths and case
 counts: does a sweep's memory grow with run length?
 
-    python benchmarks/bench_sweep_memory.py [--cases 1000] [--durations 20 80] [--engine batch] [--worst 5]
+    python benchmarks/bench_sweep_memory.py [--cases 1000] [--durations 20 80] [--rate 100] [--engine batch] [--worst 5]
 
-A benchmark, not a test.  Each setting runs ``mjatt sweep`` in a child process (satellite-pd at 100 Hz,
+A benchmark, not a test.  Each setting runs ``mjatt sweep`` in a child process (satellite-pd at ``--rate`` Hz,
 inertia ±20 % per axis, attitude uniform on SO(3), ``worst = {count = --worst, record = true}``) into a
 fresh folder, and samples every 0.1 s the summed VmRSS of that process and all its descendants (the
 worker processes) from /proc; printed: the peak of that sum, the wall time, and for the worst cases'
@@ -49,9 +49,10 @@ def tree_rss(pid: int) -> int:
     return total
 
 
-def run(cases: int, duration: float, engine: str, worst: int, root: Path) -> dict:
-    spec = root / f"mem-{cases}-{duration:g}-{engine}.toml"
-    spec.write_text(f'base = "satellite-pd"\ncases = {cases}\nseed = 1\noverrides = ["duration={duration:g}"]\n'
+def run(cases: int, duration: float, engine: str, worst: int, root: Path, rate: float = 100.0) -> dict:
+    spec = root / f"mem-{cases}-{duration:g}-{rate:g}-{engine}.toml"
+    spec.write_text(f'base = "satellite-pd"\ncases = {cases}\nseed = 1\n'
+                    f'overrides = ["duration={duration:g}", "control_rate={rate:g}"]\n'
                     f'engine = "{engine}"\nworst = {{ metric = "final_error_angle", count = {worst}, record = true }}\n'
                     '[dispersions]\ninertia_scale = { low = [0.8, 0.8, 0.8], high = [1.2, 1.2, 1.2] }\n'
                     'attitude = { kind = "uniform" }\n')
@@ -78,15 +79,16 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=int, nargs="+", default=[1000])
     ap.add_argument("--durations", type=float, nargs="+", default=[20.0, 80.0])
+    ap.add_argument("--rate", type=float, default=100.0, help="control rate [Hz] (default 100)")
     ap.add_argument("--engine", choices=("batch", "single"), default="batch")
     ap.add_argument("--worst", type=int, default=5)
     args = ap.parse_args(argv)
     root = Path(tempfile.mkdtemp(prefix="bench-sweep-memory-"))
-    print(f"satellite-pd sweeps, engine {args.engine}; load average {os.getloadavg()[0]:.2f} at start")
+    print(f"satellite-pd sweeps at {args.rate:g} Hz, engine {args.engine}; load average {os.getloadavg()[0]:.2f} at start")
     print(f"{'cases':>6} {'duration [s]':>12} {'batches':>8} {'peak RSS [MiB]':>15} {'wall [s]':>9}  worst recordings intact")
     for n in args.cases:
         for dur in args.durations:
-            r = run(n, dur, args.engine, args.worst, root)
+            r = run(n, dur, args.engine, args.worst, root, args.rate)
             ok = f"{sum(r['intact'])}/{len(r['intact'])}" if r["intact"] else "none"
             print(f"{n:>6} {dur:>12g} {r['batches'] or '-':>8} {r['peak'] / 2**20:>15.0f} {r['wall']:>9.1f}  {ok}"
                   + ("" if r["exit"] == 0 else f"  (exit {r['exit']})") + f"  {r['status']}", flush=True)

@@ -59,7 +59,8 @@ from mjatt.runner import (_BAD, MAX_COMMAND, RunResult, VehicleRun, command_text
 from mjatt.scenario import Scenario
 from mjatt.vehicles.base import FreeBodyAdapter
 
-__all__ = ["BatchError", "SimulationView", "Stepper", "batch_blocker", "batch_key", "cases_per_batch", "simulate_batch"]
+__all__ = ["BatchError", "SimulationView", "Stepper", "WINDOW", "batch_blocker", "batch_key", "cases_per_batch",
+           "simulate_batch", "streaming_window"]
 
 #: the MjData fields an adapter may touch on a simulation of a batch (state rows of the batch)
 VIEW_FIELDS = ("qpos", "qvel", "act", "ctrl", "qfrc_applied", "xfrc_applied")
@@ -282,10 +283,12 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
     # model's address, so those cases keep one model object each
     distinct = type(plants[0][2]).session is not _NO_SESSION
     stepper = Stepper([m for _, m, _ in plants], nthread, distinct)
+    window = streaming_window(scenarios[0]) if not keep_signals else None
+    inputs: list = []  # sample times and reference tables, one per distinct reference
     cases: list[_Case] = []
     for i, (sc, m, adapter) in enumerate(plants):
         d = mujoco.MjData(m)  # the initial state is set here (some adapters run mj_forward), then copied over
-        run = VehicleRun(sc, adapter, sc.make_controller(getattr(adapter, "law_model", None)), d)
+        run = VehicleRun(sc, adapter, sc.make_controller(getattr(adapter, "law_model", None)), d, window, inputs)
         stepper.set_state(i, m, d)
         c = _Case(i, run, m, view=stepper.view(i))
         _bind(c)  # nothing refers to d any more: one MjData at a time while a batch is set up
@@ -299,10 +302,11 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
         wall = loop(cases, stepper, steps, scenarios[0], progress, label)
     results = []
     for c in cases:
-        run = c.run  # each case's signals made contiguous: its metrics then do exactly a single run's arithmetic
-        run.sig = {k: np.ascontiguousarray(v) for k, v in run.sig.items()}
-        run.dist = np.ascontiguousarray(run.dist)
-        run.telemetry = {k: np.ascontiguousarray(v) for k, v in run.telemetry.items()}
+        run = c.run
+        if window is None:  # each case's signals made contiguous: its metrics then do a single run's arithmetic
+            run.sig = {k: np.ascontiguousarray(v) for k, v in run.sig.items()}
+            run.dist = np.ascontiguousarray(run.dist)
+            run.telemetry = {k: np.ascontiguousarray(v) for k, v in run.telemetry.items()}
         r = run.result(c.done, c.status, c.message, wall / len(cases))
         if not keep_signals:  # a sweep keeps the metrics: each case's samples go as soon as they are measured
             r.signals, r.times = {}, r.times[-1:].copy()
@@ -329,13 +333,19 @@ def _share_buffers(cases: list[_Case]) -> dict[str, np.ndarray]:
     shared = {}
     runs = [c.run for c in cases]
     for name in runs[0].sig:
-        shared[name] = np.zeros((runs[0].n + 1, len(runs), runs[0].sig[name].shape[1]))
+        shared[name] = np.zeros((runs[0].rows, len(runs), runs[0].sig[name].shape[1]))
         for i, r in enumerate(runs):
             shared[name][:, i] = r.sig[name]
             r.sig[name] = shared[name][:, i]
-    shared["disturbance"] = np.stack([r.dist for r in runs], axis=1)
-    for i, r in enumerate(runs):
-        r.dist = shared["disturbance"][:, i]
+    if any(r.has_dist for r in runs):
+        shared["disturbance"] = np.stack([r.dist for r in runs], axis=1)
+        for i, r in enumerate(runs):
+            r.dist = shared["disturbance"][:, i]
+    else:  # no case is disturbed: one table of zeros, read by all (nothing writes it)
+        shared["disturbance"] = runs[0].dist[:, None]
+        for r in runs:
+            r.dist = runs[0].dist
+    for r in runs:
         r.demand, r.cmd = r.sig[r.demand_name], r.sig[r.cmd_name]
     return shared
 
@@ -392,10 +402,15 @@ class _Lane:
         all_alive, saturate = True, bool(self.saturate.any())
 
         with _stepping(cases, scenario, progress, label) as bar:
+            rows, base = len(self.demand), 0
             for k in range(n + 1):
                 t = t_list[k]
-                state = self.io.read(t, k)
-                u = self.demand[k]
+                if k - base == rows:  # the window is full: its samples go into each case's metrics
+                    _fold(cases, k)
+                    base = k
+                j = k - base  # the output row of sample k
+                state = self.io.read(t, j)
+                u = self.demand[j]
                 try:
                     u[:] = self.law.compute(t, state)
                 except Exception as e:  # noqa: BLE001  (one evaluation for all: every running case ends)
@@ -405,17 +420,17 @@ class _Lane:
                     break
                 if saturate:
                     u = self._limit(u)
-                self.cmd[k] = u
+                self.cmd[j] = u
                 # as a single run: Σ|c| < bound implies every |c| < bound; only where not, each one is checked
                 bad = ~(np.abs(u).sum(axis=1) < MAX_COMMAND)
                 if bad.any():
                     bad &= ~np.all(np.abs(u) < MAX_COMMAND, axis=1)
                 if bad.any():
-                    stop(bad, k, "diverged", lambda i: str(SimulationDiverged(t, command_text(self.cmd[k, i].tolist()))))
-                self._log_telemetry(k, bad)
+                    stop(bad, k, "diverged", lambda i: str(SimulationDiverged(t, command_text(self.cmd[j, i].tolist()))))
+                self._log_telemetry(j, bad)
                 if k == n or not alive.any():
                     break
-                self.io.command(self.cmd[k])
+                self.io.command(self.cmd[j])
                 if self.with_dist:
                     self._disturb(k, t, state)
                 ids = None if all_alive else np.flatnonzero(alive)
@@ -458,8 +473,8 @@ class _Lane:
         return np.where(self.saturate[:, None], limited, u)
 
     def _log_telemetry(self, k: int, skip: np.ndarray) -> None:
-        """Row ``k`` of the law's telemetry; not for the cases ``skip`` (their command ended them at this
-        sample, before a single run logs it)."""
+        """Output row ``k`` of the law's telemetry; not for the cases ``skip`` (their command ended them at
+        this sample, before a single run logs it)."""
         for name, value in self.law.telemetry.items():
             buf = self.telemetry.get(name)
             if buf is None:
@@ -484,10 +499,14 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
     n, t_list, times = v0.n, v0.times.tolist(), v0.times
     half_step = 0.5 * cases[0].model.opt.timestep
     running = list(cases)
+    rows, base = v0.rows, 0
     wall0 = time.perf_counter()
     with _stepping(cases, scenario, progress, label) as bar:
         for k in range(n + 1):
             t = t_list[k]
+            if k - base == rows:  # the window is full: its samples go into each case's metrics
+                _fold(cases, k)
+                base = k
             for c in running:
                 try:
                     c.run.sample(c.view, k, t)
@@ -521,6 +540,26 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
     return time.perf_counter() - wall0
 
 
+def _fold(cases: list[_Case], k: int) -> None:
+    """Windowed runs at sample ``k``: every case's samples so far (a stopped case's up to its end) go into
+    its metrics, and its output rows are free for the next window."""
+    for c in cases:
+        c.run.fold(min(k, c.done) if c.done else k)
+
+
+#: samples a case's output buffers hold at a time when a batch keeps no signals (streaming metrics)
+WINDOW = 1024
+
+
+def streaming_window(scenario: Scenario) -> int | None:
+    """The output window of a batch of ``scenario``'s cases that keeps no signals: :data:`WINDOW` where
+    the vehicle accumulates its metrics as the run goes (its descriptor's ``metric_stream``), else None
+    (every case holds its whole run)."""
+    from mjatt import vehicles
+
+    return WINDOW if vehicles.get(scenario.vehicle).metric_stream else None
+
+
 @contextlib.contextmanager
 def _stepping(cases: list[_Case], scenario: Scenario, progress, label):
     """Around a batch's loop: its progress bar (yielded), Ctrl-C between periods, one BLAS thread (the
@@ -539,10 +578,20 @@ def _stepping(cases: list[_Case], scenario: Scenario, progress, label):
             c.done = scenario.n_samples + 1
 
 
-def cases_per_batch(scenario: Scenario, adapter_cls, nq: int, budget: int) -> int:
-    """How many cases of ``scenario``'s length fit ``budget`` bytes of sample buffers (at least 1)."""
+#: what a case of a batch holds besides its sample buffers (its law, adapter, plant copy, MjData rows,
+#: metric accumulators) [bytes]: a batch of 1 kHz cases (``simulate_batch(keep_signals=False)``, peak RSS of
+#: 32 against 160 cases) grew by 0.6 (satellite-pd) to 0.9 MiB (crazyflie-lqr-square) per case, buffers included
+CASE_BYTES = 1 << 19
+
+
+def cases_per_batch(scenario: Scenario, adapter_cls, nq: int, budget: int, window: int | None = None) -> int:
+    """How many cases of ``scenario``'s length fit ``budget`` bytes (at least 1).  ``window``: the cases
+    hold that many samples of output at a time (:func:`streaming_window`), plus their own disturbance
+    table (if the scenario has disturbances) over the whole run; None: every sample of the run."""
     from mjatt.runner import PEAK_OVER_BUFFERS, bytes_per_sample
 
-    per = bytes_per_sample(adapter_cls, 8, nq) * (scenario.n_samples + 1) * PEAK_OVER_BUFFERS
+    rows = scenario.n_samples + 1
+    per = bytes_per_sample(adapter_cls, 8, nq) * (rows if window is None else min(rows, window)) * PEAK_OVER_BUFFERS
+    if window is not None:
+        per += CASE_BYTES + (8 * 3 * rows if scenario.make_disturbances() else 0)
     return max(1, int(budget // per))
-

@@ -535,11 +535,23 @@ def _cmd_inspect(args) -> int:
                   "the run's metrics, which used every sample)")
         print(_metrics_table(recomputed, tr.vehicle) if recomputed else "  (fewer than two samples)")
         if tr.stored_metrics and tr.decimated == 1:
-            print("\nequal to the run's stored metrics: " + ("yes" if same else "NO"))
+            print("\nequal to the run's stored metrics: " + ("yes" if same else _metrics_mismatch(tr, recomputed, rec)))
         elif tr.stored_metrics:
             print("\nthe run's stored metrics (from every sample):")
             print(_metrics_table(tr.stored_metrics, tr.vehicle))
     return 0
+
+
+def _metrics_mismatch(tr, recomputed: dict, rec) -> str:
+    """What "NO" means for a track whose recomputed metrics differ from those its run stored: by how much,
+    and whether another mjatt wrote it (which may sum in another order: the last bits differ)."""
+    from mjatt import provenance
+
+    worst, name, n = provenance.compare_metrics(tr.stored_metrics, recomputed)
+    text = f"NO ({n} differ, the largest by {worst:.3g} relative, in {name})"
+    if rec.environment and {"mjatt", "commit"} & set(provenance.differences(rec.environment, provenance.environment())):
+        text += "; the recording was written by another mjatt version, whose metrics may differ in the last bits"
+    return text
 
 
 def _environment_block(env: dict) -> str:

@@ -245,22 +245,35 @@ class VehicleRun:
     :func:`simulate` flies one; :func:`mjatt.scene.simulate_scene` flies several in one MjData.
     """
 
-    def __init__(self, scenario: Scenario, adapter, controller, data):
+    def __init__(self, scenario: Scenario, adapter, controller, data, window: int | None = None,
+                 inputs: list | None = None):
+        """``window``: the output buffers hold this many samples at a time, and each full window is folded
+        into the vehicle's metrics (its descriptor's ``metric_stream``) and let go (:meth:`fold`); None: they
+        hold the whole run (a recording, the result's signals).  ``inputs``: a list the runs of one batch
+        share, so that runs with equal sample times and references share one table of them."""
         self.scenario, self.adapter, self.ctrl = scenario, adapter, controller
-        check_memory(scenario, adapter, data.qpos.shape[0])  # before the buffers are allocated
+        if window is None:
+            check_memory(scenario, adapter, data.qpos.shape[0])  # before the buffers are allocated
         controller.reset()
         adapter.set_initial(data, scenario.initial)
-        self.ns, self.times = scenario.sample_times()
         self.n = n = scenario.n_samples
         disturbances = scenario.make_disturbances()
-        self.dist = sample_all(disturbances, self.times, scenario.seed)  # time-only part, tabulated
-        _, self.state_dist = split(disturbances)
+        timed, self.state_dist = split(disturbances)
         for sd in self.state_dist:
             sd.bind(adapter.inertia())  # the plant's J, after the scenario's changes
         reference = scenario.make_reference()
-        self.refs = reference_signals(reference, self.times)  # e.g. ref_quat, ref_omega
-        _share_reference(controller, reference, self.times, self.refs)
-        rows = n + 1
+        shared = _shared_inputs(inputs, scenario, reference)
+        self.ns, self.times, self.refs = shared.ns, shared.times, shared.refs
+        if timed or self.state_dist or inputs is None:
+            self.dist = sample_all(disturbances, self.times, scenario.seed)  # time-only part, tabulated
+        else:  # undisturbed: the batch's one table of zeros, which nothing writes
+            self.dist = shared.zeros
+        _share_reference(controller, reference, self.times, self.refs, shared)
+        #: the sample output row 0 holds (a windowed run's buffers move on by whole windows)
+        self.base = 0
+        self.stream = vehicles.get(scenario.vehicle).get("metric_stream")(scenario.raw) if window else None
+        rows = n + 1 if window is None else min(n + 1, window)
+        self.rows = rows
         self.demand_name, self.cmd_name = f"{adapter.COMMAND}_demand", f"{adapter.COMMAND}_cmd"
         self.sig = {name: np.zeros((rows, w)) for name, w in adapter.SIGNALS.items()}
         self.sig[self.demand_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
@@ -302,14 +315,15 @@ class VehicleRun:
 
     def sample(self, data, k: int, t: float) -> None:
         """Sample k: the adapter logs its signals and hands back the state; the law's command."""
-        state = self._state = self.adapter.read(data, t, self.sig, k)
+        j = k - self.base  # the output row of sample k
+        state = self._state = self.adapter.read(data, t, self.sig, j)
         self._k = k
         u = self.ctrl.compute(t, state)
-        self.demand[k] = u
+        self.demand[j] = u
         if self.saturate:
             u = self.adapter.limit(u)
-        self.cmd[k] = u
-        cmd = self.cmd[k].tolist()
+        self.cmd[j] = u
+        cmd = self.cmd[j].tolist()
         # Σ|c| < bound implies every |c| < bound (and finite: NaN fails every comparison); only when the
         # sum is not below it are the components checked one by one
         if not sum(map(abs, cmd)) < MAX_COMMAND and not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):
@@ -319,12 +333,12 @@ class VehicleRun:
             for name, value in telemetry.items():
                 buf = self.telemetry.get(name)
                 if buf is None:
-                    buf = self.telemetry[name] = np.full((self.n + 1, np.size(value)), np.nan)
-                buf[k] = value
+                    buf = self.telemetry[name] = np.full((self.rows, np.size(value)), np.nan)
+                buf[j] = value
 
     def apply(self, data, k: int, t: float) -> None:
         """Hold sample k's command and disturbance over the coming control period."""
-        self.adapter.command(data, self.cmd[k])
+        self.adapter.command(data, self.cmd[k - self.base])
         if not self.has_dist:
             return
         if self.state_dist:
@@ -354,22 +368,83 @@ class VehicleRun:
                 self._derived_upto = s.stop
         return _logged(self.sig, self.derived, self.telemetry, self.refs, self.dist, s)
 
+    def fold(self, upto: int) -> None:
+        """A windowed run: samples [base, upto) go into the metrics (their derived signals first), and the
+        output rows are free for the samples from ``upto`` on."""
+        m = upto - self.base
+        if m <= 0:
+            return
+        s, rows = slice(self.base, upto), slice(0, m)
+        refs = {name: v[s] for name, v in self.refs.items()}
+        for name, v in self.adapter.derived(self.sig, refs, rows).items():
+            self.derived[name][rows] = v
+        logged = {name: arr[rows] for name, arr in self.sig.items()}
+        logged.update({name: arr[rows] for name, arr in self.derived.items()})
+        logged.update(refs)
+        logged["disturbance"] = self.dist[s]
+        logged.update({name: arr[rows] for name, arr in self.telemetry.items()})
+        self.stream.update(self.times[s], {k: np.ascontiguousarray(v) for k, v in logged.items()})
+        for buf in self.telemetry.values():  # a row a law leaves out stays NaN, as in a whole run's buffer
+            buf[rows] = np.nan
+        self.base = upto
+
     def result(self, done: int, status: str, message: str, wall: float) -> "RunResult":
+        if self.stream is not None:  # windowed: the metrics were accumulated; only the last time is kept
+            self.fold(done)
+            metrics = self.stream.result() if done >= 2 else {}
+            return RunResult(self.scenario, self.times[done - 1:done].copy(), {}, metrics, status, message, None, wall)
         t_out = self.times[:done]
         signals = self.finish(slice(0, done))
         metrics = vehicle_metrics(self.scenario.vehicle, t_out, signals, self.scenario.raw) if done >= 2 else {}
         return RunResult(self.scenario, t_out, signals, metrics, status, message, None, wall)
 
 
-def _share_reference(controller, reference, times, refs: dict) -> None:
+@dataclass
+class _Inputs:
+    """What runs of equal sample times and reference share: the times, the reference table, a table of
+    zero disturbance, the law's tabulated trajectory."""
+
+    key: tuple
+    reference: object
+    ns: np.ndarray
+    times: np.ndarray
+    refs: dict
+    zeros: np.ndarray | None = None
+    tabulated: object = None
+
+
+def _shared_inputs(inputs: list | None, scenario: Scenario, reference) -> _Inputs:
+    """A run's sample times and reference table: those of an earlier run in ``inputs`` (a batch's list)
+    with the same sample count and period and an equal reference, else its own (added to ``inputs``)."""
+    key = (scenario.n_samples, scenario.control_period)
+    for entry in inputs or ():
+        if entry.key == key and entry.reference == reference:
+            if entry.zeros is None:
+                entry.zeros = np.zeros((len(entry.times), 3))
+            return entry
+    ns, times = scenario.sample_times()
+    entry = _Inputs(key, reference, ns, times, reference_signals(reference, times))  # e.g. ref_quat, ref_omega
+    if inputs is not None:
+        entry.zeros = np.zeros((len(times), 3))
+        inputs.append(entry)
+    return entry
+
+
+def _share_reference(controller, reference, times, refs: dict, shared: "_Inputs | None" = None) -> None:
     """Let a law whose trajectory equals the run's read it from the run's table (:class:`Tabulated`):
-    the same values, evaluated once per sample instead of twice."""
+    the same values, evaluated once per sample instead of twice (one table for the runs that share
+    ``shared``)."""
     law_ref = getattr(controller, "reference", None)
     if isinstance(law_ref, Tabulated):
         law_ref = law_ref.ref
     table = {k.removeprefix("ref_"): v for k, v in refs.items()}
     if law_ref is not None and set(Tabulated.KEYS) <= set(table) and law_ref == reference:
-        controller.reference = Tabulated(law_ref, times, table)
+        if shared is not None and shared.tabulated is not None and shared.tabulated.ref == law_ref:
+            controller.reference = shared.tabulated
+        else:
+            controller.reference = Tabulated(law_ref, times, table)
+            if shared is not None:
+                shared.tabulated = controller.reference
 
 
 def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, recorder, progress,

@@ -10,6 +10,7 @@ import pytest
 
 import golden_pins as gp
 from mjatt import vehicles
+from mjatt import batch as batch_mod
 from mjatt.batch import BatchError, batch_blocker, simulate_batch
 from mjatt.runner import prepare_plant, simulate
 from mjatt.scenario import load_scenario
@@ -88,7 +89,7 @@ def _blocker(vehicle: str) -> str:
 
 
 @pytest.mark.parametrize("vehicle,name", _scenarios(), ids=[n for _, n in _scenarios()])
-def test_batched_cases_equal_single_runs_bit_for_bit(vehicle, name):
+def test_batched_cases_equal_single_runs_bit_for_bit(vehicle, name, monkeypatch):
     if _blocker(vehicle):
         pytest.skip(f"{vehicle}: {_blocker(vehicle)} (test_a_case_whose_physics_callback_is_python_is_refused_in_one_line)")
     scs = _cases(vehicle, name)
@@ -101,6 +102,15 @@ def test_batched_cases_equal_single_runs_bit_for_bit(vehicle, name):
     statuses = [r.status for r in batched]
     assert statuses == ["completed", "diverged", "completed", "completed"], statuses
     assert 1 < len(batched[1].times) < len(batched[0].times), "it diverged mid-run, the others went on"
+    # streaming metrics: windows of 24 samples folded into each case's metrics as the batch goes, the
+    # diverging case's end inside a window, nothing of the samples kept: the same status, message and bits
+    monkeypatch.setattr(batch_mod, "WINDOW", 24)
+    streamed = simulate_batch(scs, nthread=2, progress=False, keep_signals=False)
+    assert len(alone[0].times) > 3 * 24 and len(alone[1].times) > 24
+    for i, (b, a) in enumerate(zip(streamed, alone)):
+        assert b.signals == {} and b.times.tolist() == a.times[-1:].tolist(), f"{vehicle} case {i}"
+        b.signals, b.times = a.signals, a.times
+        assert _same(b, a) == [], f"{vehicle} case {i}, streamed"
 
 
 def test_a_case_whose_physics_callback_is_python_is_refused_in_one_line():

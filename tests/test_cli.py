@@ -36,6 +36,23 @@ def test_run_json_and_inspect_agree(mjatt_cmd, tmp_path):
     assert "equal to the run's stored metrics: yes" in text.stdout
 
 
+def test_inspect_says_by_how_much_stored_metrics_differ_and_who_wrote_them():
+    """A recording whose stored metrics differ from those recomputed (an older mjatt, which summed in
+    another order) gets the size of the difference, and the note when its mjatt is not this one."""
+    from types import SimpleNamespace
+
+    from mjatt import provenance
+    from mjatt.cli import _metrics_mismatch
+
+    here = provenance.environment()
+    track = SimpleNamespace(stored_metrics={"itae_q": 1.0, "peak_torque": 2.0})
+    recomputed = {"itae_q": 1.0 + 4.4e-16, "peak_torque": 2.0}
+    text = _metrics_mismatch(track, recomputed, SimpleNamespace(environment=here))
+    assert text.startswith("NO (1 differ, the largest by 4.4e-16 relative, in itae_q)") and "another mjatt" not in text
+    older = dict(here, mjatt="0.0.1", commit="0" * 40)
+    assert "written by another mjatt version" in _metrics_mismatch(track, recomputed, SimpleNamespace(environment=older))
+
+
 def test_list(mjatt_cmd):
     p = run(mjatt_cmd, "list", "--json")
     data = json.loads(p.stdout)

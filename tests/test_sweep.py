@@ -381,7 +381,8 @@ def test_resume_skips_finished_cases_and_equals_an_uninterrupted_run(serial_run,
 @pytest.mark.parametrize("engine", ["single", "batch"])
 def test_resume_after_killing_the_process(tmp_path, engine, monkeypatch):
     """Killed after two cases are on disk, the same command computes only the rest.  Batched, a memory budget
-    of 3 MiB (MJATT_BATCH_MEMORY; one worker) makes batches of two 20 s cases (~1.2 MB of sample buffers each)."""
+    of 3 MiB (MJATT_BATCH_MEMORY; one worker) makes batches of two cases (~1.2 MB each: a window of samples
+    and what a case holds besides, :func:`mjatt.batch.cases_per_batch`)."""
     spec_path = tmp_path / "kill.toml"
     spec_path.write_text(f'base = "satellite-pd"\ncases = 6\nseed = 5\noverrides = ["duration=20"]\n'
                          f'backend = "serial"\nengine = "{engine}"\n[dispersions]\nattitude = {{ kind = "uniform" }}\n')

@@ -82,9 +82,10 @@ never reached) fails every comparison except ``!=``.  Default: ``status == 'comp
 
 **Engine.**  ``batch`` (the default) steps the cases together on the batched engine (:mod:`mjatt.batch`):
 cases that share a vehicle, model file, duration and control rate go into batches of one
-``mujoco.batch.Batch`` each, sized by a memory budget (``MJATT_BATCH_MEMORY``, default 256 MiB of sample
-buffers shared by the batches running at one time, one per worker, so longer runs make smaller
-batches) and about four per worker; each batch is one task of the backend.  Every case's status,
+``mujoco.batch.Batch`` each, sized by a memory budget (``MJATT_BATCH_MEMORY``, default 256 MiB shared by
+the batches running at one time, one per worker) and about two per worker; each batch is one task of
+the backend.  A case accumulates its metrics as it runs and holds only a window of samples
+(:data:`mjatt.batch.WINDOW`), so a batch's size and a sweep's memory do not depend on run length.  Every case's status,
 message and metrics are those of its single run, bit for bit (the
 results digest is the same as with ``engine = "single"``, which runs each case alone).  A batch's cases
 reach ``cases.jsonl`` together when the batch ends.  A batch that cannot run (e.g. a winged cone with

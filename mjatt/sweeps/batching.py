@@ -4,14 +4,17 @@ A sweep with ``engine = "batch"`` (the default) groups its cases by what one ``m
 them to share (:func:`mjatt.batch.batch_key`: vehicle, model file, sample count and rate) and cuts each
 group into batches:
 
-* no bigger than the **memory budget** allows — every case of a batch holds its sample buffers until the
-  batch ends, so the batches running at one time (one per worker) share ``MJATT_BATCH_MEMORY`` bytes of
-  them (default 256 MiB): longer runs make smaller batches, and a sweep's memory does not grow with run
-  length;
-* and about four per worker (``ceil(cases / (4 workers))``, but at least :data:`MIN_BATCH` cases where there are
-  that many per worker), their count a multiple of the workers': every worker is busy to the end, the
-  progress line moves as batches finish, and a batch is still big enough that one law evaluation serves
-  many cases.
+* no bigger than the **memory budget** allows — the batches running at one time (one per worker) share
+  ``MJATT_BATCH_MEMORY`` bytes (default 256 MiB).  Where the vehicle accumulates its metrics as the run
+  goes (its ``metric_stream``: every shipped vehicle), a case holds a window of :data:`mjatt.batch.WINDOW`
+  samples at a time, so a batch's size does not depend on run length; otherwise a case holds every
+  sample until the batch ends, and longer runs make smaller batches.  Either way a sweep's memory does
+  not grow with run length;
+* and about two per worker (``ceil(cases / (2 workers))``, but at least :data:`MIN_BATCH` cases where there
+  are that many per worker), their count a multiple of the workers': every worker is busy to the end, the
+  progress line moves as batches finish, and a batch is big enough that one law evaluation serves many
+  cases (a 1 kHz Crazyflie batch ran at 0.47, 0.64 and 0.83 of one MjData's speed per case with 32, 64
+  and 128 cases).
 
 Each batch is one task on the backend (a process of the local pool, a Ray task), and its cases come back
 one result each, exactly what each would give alone (the engine is bit-identical to single runs).  A
@@ -34,7 +37,7 @@ ENGINES = ("batch", "single")
 #: bytes of sample buffers the batches running at one time may hold together (MJATT_BATCH_MEMORY overrides it)
 BATCH_MEMORY = 256 * 2**20
 #: the smallest batch worth making while a worker has that many cases (one law evaluation serves them all)
-MIN_BATCH = 32
+MIN_BATCH = 64
 #: scenario keys a dispersion may set that change what cases must share to batch together
 _KEY_FIELDS = ("vehicle", "model", "duration", "control_rate", "parts", "extends")
 
@@ -66,7 +69,7 @@ def make_batches(spec, tasks: list[dict], workers: int | None) -> list[dict]:
     """``tasks`` (one per case) as batch tasks ``{"batch": [case tasks], "case": first case}``: grouped by
     :func:`mjatt.batch.batch_key` (looked up per case only when a dispersion can change it), each group cut
     by the memory budget and the worker count."""
-    from mjatt.batch import batch_key, cases_per_batch
+    from mjatt.batch import batch_key, cases_per_batch, streaming_window
     from mjatt.runner import prepare_plant
 
     if not tasks:
@@ -87,9 +90,9 @@ def make_batches(spec, tasks: list[dict], workers: int | None) -> list[dict]:
     budget = batch_memory() // w  # one batch per worker at a time
     out = []
     for group in groups.values():
-        fit = cases_per_batch(first, adapter, model.nq, budget)
+        fit = cases_per_batch(first, adapter, model.nq, budget, streaming_window(first))
         share = min(MIN_BATCH, math.ceil(len(group) / w))
-        size = max(1, min(fit, max(share, math.ceil(len(group) / (4 * w)))))
+        size = max(1, min(fit, max(share, math.ceil(len(group) / (2 * w)))))
         # as many batches as a whole number of rounds of the workers: none waits for the last one alone
         count = math.ceil(math.ceil(len(group) / size) / w) * w
         size = math.ceil(len(group) / count)

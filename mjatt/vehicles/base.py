@@ -64,6 +64,11 @@ class Vehicle:
         metrics: ``"module:function"``, ``f(times, signals, scenario) -> {name: value}`` where
             ``scenario`` is the resolved scenario table (as stored in recordings).
         metric_docs: ``"module:attr"`` of ``{metric: (definition, unit)}``.
+        metric_stream: ``"module:Class"`` of the same metrics accumulated as the run goes (a
+            :class:`mjatt.metrics.MetricStream`: ``cls(scenario)``, ``update(times, signals)`` with consecutive
+            chunks, ``result()``), giving ``metrics``' values to the last bit however the samples are
+            chunked; a batch that keeps no signals then holds a window of samples per case, not the whole
+            run.  None: such batches hold every case's whole run.
         plant: the ``[plant]`` schema ``{key: (kind, default, doc)}`` (kinds of :mod:`mjatt.scenario`),
             or ``"module:attr"`` of it; the adapter's ``apply_plant`` applies the validated table.
         limits: the vehicle's envelope keys of the scenario's ``[limits]`` (schema as ``plant``), which its
@@ -96,6 +101,7 @@ class Vehicle:
     references: str
     metrics: str
     metric_docs: str
+    metric_stream: str | None = None
     plant: dict | str = field(default_factory=dict)
     moved_keys: dict | str = field(default_factory=dict)
     limits: dict | str = field(default_factory=dict)

@@ -20,6 +20,7 @@ VEHICLE = Vehicle(
     references=f"{_P}.references:REFERENCES",
     metrics=f"{_P}.metrics:crazyflie_metrics",
     metric_docs=f"{_P}.metrics:QUAD_METRIC_DOCS",
+    metric_stream=f"{_P}.metrics:QuadMetrics",
     limits={
         "max_position_error": ("pos", 10.0, "distance of the CoM from the reference position [m] beyond which the "
                                "run counts as diverged"),

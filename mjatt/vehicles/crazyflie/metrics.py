@@ -1,15 +1,13 @@
 """The Crazyflie's tracking indices (paper 001), each defined exactly; the run and ``mjatt inspect`` call
-the same :func:`quad_metrics` on the same arrays."""
+the same :class:`QuadMetrics` (a batch feeds it window by window: the same bits)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["QUAD_METRIC_DOCS", "quad_metrics", "crazyflie_metrics"]
+from mjatt.metrics import Held, HeldTime, MetricStream, Peak, Rms
 
-
-def _rms(x) -> float:
-    return float(np.sqrt(np.mean(np.square(x)))) if np.size(x) else float("nan")
+__all__ = ["QUAD_METRIC_DOCS", "QuadMetrics", "quad_metrics", "crazyflie_metrics"]
 
 
 #: metric → (definition, unit), for tables
@@ -27,8 +25,9 @@ QUAD_METRIC_DOCS = {
 }
 
 
-def quad_metrics(t: np.ndarray, signals: dict, config: dict | None = None) -> dict[str, float]:
-    """Tracking indices, each exactly:
+class QuadMetrics(MetricStream):
+    """The tracking indices of :data:`QUAD_METRIC_DOCS`, accumulated over consecutive chunks of a run's
+    samples, each exactly:
 
     * ``rms_pos_error``, ``max_pos_error``: RMS and max over the samples of ‖p − p_d‖ (3-D) [m];
     * ``rms_x/y/z``, ``max_x/y/z``: the same per world axis [m];
@@ -39,28 +38,54 @@ def quad_metrics(t: np.ndarray, signals: dict, config: dict | None = None) -> di
     * ``time_saturated_<flag>``: seconds with any component of the law's saturation flag
       ``sat_<flag>`` active (zero-order hold; laws report them as telemetry).
     """
-    e = signals["pos_error"]
-    dt = np.diff(t)
-    f = signals["thrust_cmd"]
-    U = signals["wrench_cmd"]
-    out = {
-        "rms_pos_error": _rms(np.linalg.norm(e, axis=1)),
-        "max_pos_error": float(np.max(np.linalg.norm(e, axis=1))),
-    }
-    for i, ax in enumerate("xyz"):
-        out[f"rms_{ax}"] = _rms(e[:, i])
-        out[f"max_{ax}"] = float(np.max(np.abs(e[:, i])))
-    out["rms_tilt_deg"] = _rms(np.degrees(signals["tilt"]))
-    out["rms_yaw_error_deg"] = _rms(np.degrees(signals["yaw_error"]))
-    out["thrust_effort"] = float(np.sum((f[:-1] ** 2).sum(axis=1) * dt))
-    out["torque_effort"] = float(np.sum((U[:-1, 1:] ** 2).sum(axis=1) * dt))
-    for name, arr in signals.items():
-        if name.startswith("sat_"):
-            active = np.any(np.nan_to_num(np.atleast_2d(arr.T).T) != 0, axis=1)[:-1]
-            out[f"time_saturated_{name[4:]}"] = float(np.sum(dt[active]))
-    return out
+
+    def __init__(self, scenario: dict | None = None):
+        super().__init__(scenario or {})
+        self.rms_norm, self.max_norm = Rms(), Peak()
+        self.rms_axis, self.max_axis = [Rms() for _ in "xyz"], [Peak() for _ in "xyz"]
+        self.tilt, self.yaw = Rms(), Rms()
+        self.thrust, self.torque = Held(), Held()
+        self.saturated: dict[str, HeldTime] = {}
+
+    def update(self, t: np.ndarray, signals: dict) -> None:
+        if not len(t):
+            return
+        e = signals["pos_error"]
+        norm = np.linalg.norm(e, axis=1)
+        self.rms_norm.add(norm)
+        self.max_norm.add(norm)
+        for i in range(3):
+            self.rms_axis[i].add(e[:, i])
+            self.max_axis[i].add(np.abs(e[:, i]))
+        self.tilt.add(np.degrees(signals["tilt"]))
+        self.yaw.add(np.degrees(signals["yaw_error"]))
+        f, U = signals["thrust_cmd"], signals["wrench_cmd"]
+        self.thrust.add(t, (f ** 2).sum(axis=1))
+        self.torque.add(t, (U[:, 1:] ** 2).sum(axis=1))
+        for name, arr in signals.items():
+            if name.startswith("sat_"):
+                on = np.any(np.nan_to_num(np.atleast_2d(arr.T).T) != 0, axis=1)
+                self.saturated.setdefault(name[4:], HeldTime()).add(t, on)
+
+    def result(self) -> dict[str, float]:
+        out = {"rms_pos_error": self.rms_norm.value(), "max_pos_error": self.max_norm.value()}
+        for i, ax in enumerate("xyz"):
+            out[f"rms_{ax}"] = self.rms_axis[i].value()
+            out[f"max_{ax}"] = self.max_axis[i].value()
+        out["rms_tilt_deg"] = self.tilt.value()
+        out["rms_yaw_error_deg"] = self.yaw.value()
+        out["thrust_effort"] = self.thrust.value()
+        out["torque_effort"] = self.torque.value()
+        for flag, acc in self.saturated.items():
+            out[f"time_saturated_{flag}"] = acc.value()
+        return out
+
+
+def quad_metrics(t: np.ndarray, signals: dict, config: dict | None = None) -> dict[str, float]:
+    """:class:`QuadMetrics` of a whole run's samples."""
+    return QuadMetrics.of(t, signals, config or {})
 
 
 def crazyflie_metrics(t: np.ndarray, signals: dict, scenario: dict) -> dict[str, float]:
-    """:func:`quad_metrics` (it needs nothing from the scenario)."""
-    return quad_metrics(t, signals)
+    """:class:`QuadMetrics` (it needs nothing from the scenario)."""
+    return QuadMetrics.of(t, signals, scenario)

@@ -23,6 +23,7 @@ VEHICLE = Vehicle(
     references=f"{_P}.references:REFERENCES",
     metrics=f"{_P}.metrics:satellite_metrics",
     metric_docs=f"{_P}.metrics:METRIC_DOCS",
+    metric_stream=f"{_P}.metrics:SatelliteMetrics",
     plant={
         "inertia": ("inertia", None, "plant J [kg m²]: 3 diagonal entries or a symmetric 3×3 (default: the model's)"),
         "inertia_scale": ("vec3pos", [1.0, 1.0, 1.0], "factor on each diagonal entry of the plant's J"),

@@ -1,17 +1,19 @@
 """The satellite's metric set (paper 000, the thesis's performance indices and eq 37), built from the
 generic indices of :mod:`mjatt.metrics`.
 
-The run and ``mjatt inspect`` call the same :func:`satellite_metrics` on the same arrays, so their
-numbers agree to the last bit.
+The run, a batch (fed window by window) and ``mjatt inspect`` use the same :class:`SatelliteMetrics`,
+whose value does not depend on how the samples were chunked, so their numbers agree to the last bit.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from mjatt.metrics import control_effort, ise, itae, peak_torque, reaching_time, settling_time
+from mjatt.metrics import Held, MetricStream, Peak, Reaching, Settling, Trapezoid
 
-__all__ = ["METRIC_DOCS", "compute_all", "satellite_metrics"]
+__all__ = ["METRIC_DOCS", "SatelliteMetrics", "compute_all", "satellite_metrics"]
 
 #: metric name → (definition, unit), shown by ``mjatt run`` / ``inspect`` and in reports
 METRIC_DOCS = {
@@ -26,31 +28,62 @@ METRIC_DOCS = {
 }
 
 
-def compute_all(t: np.ndarray, signals: dict[str, np.ndarray], config: dict) -> dict[str, float]:
-    """Every index from the logged signals.
+class SatelliteMetrics(MetricStream):
+    """The indices of :data:`METRIC_DOCS`, accumulated over consecutive chunks of a run's samples.
 
-    ``signals`` needs ``omega_error`` (N, 3), ``q_e`` (N, 3), ``error_angle`` (N,), ``torque_cmd`` (N, 3)
-    and optionally ``sliding`` (N, 3); ``config`` is the scenario's ``[metrics]`` table.
+    ``signals`` needs ``omega_error`` (m, 3), ``q_e`` (m, 3), ``error_angle`` (m,), ``torque_cmd`` (m, 3)
+    and optionally ``sliding`` (m, 3); the scenario's ``[metrics]`` table sets the settling band, its mode
+    and signal, and the reaching tolerance.
     """
-    w_e = signals["omega_error"]
-    q_e = signals["q_e"]
-    u = signals["torque_cmd"]
-    settle_signal = (signals["error_angle"] if config["settling_signal"] == "error_angle"
-                     else np.linalg.norm(w_e, axis=1))
-    out = {
-        "itae_omega": itae(t, w_e),
-        "itae_q": itae(t, q_e),
-        "ise_omega": ise(t, w_e),
-        "control_effort": control_effort(t, u),
-        "peak_torque": peak_torque(u),
-        "settling_time": settling_time(t, settle_signal, config["settling_band"], config["settling_mode"]),
-        "final_error_angle": float(np.degrees(signals["error_angle"][-1])),
-    }
-    if "sliding" in signals:
-        out["reaching_time"] = reaching_time(t, signals["sliding"], config["reach_tol"])
-    return out
+
+    def __init__(self, scenario: dict):
+        super().__init__(scenario)
+        config = scenario["metrics"]
+        self.by_rate = config["settling_signal"] != "error_angle"
+        self.itae_omega, self.itae_q, self.ise_omega = Trapezoid(), Trapezoid(), Trapezoid()
+        self.effort, self.peak = Held(), Peak()
+        self.settling = Settling(config["settling_band"], config["settling_mode"])
+        self.reaching = Reaching(config["reach_tol"])
+        self.sliding = False
+        self.last_angle = math.nan
+
+    def update(self, t: np.ndarray, signals: dict) -> None:
+        if not len(t):
+            return
+        w_e, q_e, u = signals["omega_error"], signals["q_e"], signals["torque_cmd"]
+        angle = signals["error_angle"]
+        self.itae_omega.add(t, t * np.abs(w_e).sum(axis=1))
+        self.itae_q.add(t, t * np.abs(q_e).sum(axis=1))
+        self.ise_omega.add(t, (w_e * w_e).sum(axis=1))
+        self.effort.add(t, (u * u).sum(axis=1))
+        self.peak.add(np.abs(u))
+        self.settling.add(t, np.linalg.norm(w_e, axis=1) if self.by_rate else angle)
+        self.last_angle = float(np.degrees(angle[-1]))
+        if "sliding" in signals:
+            self.sliding = True
+            self.reaching.add(t, signals["sliding"])
+
+    def result(self) -> dict[str, float]:
+        out = {
+            "itae_omega": self.itae_omega.value(),
+            "itae_q": self.itae_q.value(),
+            "ise_omega": self.ise_omega.value(),
+            "control_effort": self.effort.value(),
+            "peak_torque": self.peak.value(),
+            "settling_time": self.settling.value(),
+            "final_error_angle": self.last_angle,
+        }
+        if self.sliding:
+            out["reaching_time"] = self.reaching.value()
+        return out
+
+
+def compute_all(t: np.ndarray, signals: dict[str, np.ndarray], config: dict) -> dict[str, float]:
+    """Every index from the logged signals of a whole run (:class:`SatelliteMetrics` fed them at once);
+    ``config`` is the scenario's ``[metrics]`` table."""
+    return SatelliteMetrics.of(t, signals, {"metrics": config})
 
 
 def satellite_metrics(t: np.ndarray, signals: dict[str, np.ndarray], scenario: dict) -> dict[str, float]:
-    """:func:`compute_all` with the scenario's ``[metrics]`` table (``scenario`` is the resolved table)."""
-    return compute_all(t, signals, scenario["metrics"])
+    """The run's indices (``scenario`` is the resolved table: its ``[metrics]`` sets the bands)."""
+    return SatelliteMetrics.of(t, signals, scenario)

@@ -24,6 +24,7 @@ VEHICLE = Vehicle(
     references=f"{_P}.references:REFERENCES",
     metrics=f"{_P}.metrics:winged_cone_metrics",
     metric_docs=f"{_P}.metrics:HYPERSONIC_METRIC_DOCS",
+    metric_stream=f"{_P}.metrics:WingedConeMetrics",
     plant=f"{_P}.adapter:PLANT",
     moved_keys=f"{_P}.adapter:MOVED_KEYS",
     aliases=("hypersonic", "winged-cone"),

@@ -1,21 +1,19 @@
 """The winged cone's indices (paper 004), each defined in :data:`HYPERSONIC_METRIC_DOCS`; the run and
-``mjatt inspect`` call the same :func:`winged_cone_metrics` on the same arrays."""
+``mjatt inspect`` use the same :class:`WingedConeMetrics` (a batch feeds it window by window: the same bits)."""
 
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
+from mjatt.metrics import HeldTime, MetricStream, Peak, Rms, Sum
 from mjatt.vehicles.winged_cone import aero
 
-__all__ = ["HYPERSONIC_METRIC_DOCS", "hypersonic_metrics", "winged_cone_metrics"]
+__all__ = ["HYPERSONIC_METRIC_DOCS", "HypersonicMetrics", "WingedConeMetrics", "hypersonic_metrics", "winged_cone_metrics"]
 
 CHANNELS = ("alpha", "beta", "mu")
-
-
-def _rms(x) -> float:
-    return float(np.sqrt(np.mean(np.square(x)))) if np.size(x) else float("nan")
 
 
 #: metric → (definition, unit)
@@ -42,68 +40,204 @@ HYPERSONIC_METRIC_DOCS = {
 }
 
 
-def hypersonic_metrics(t: np.ndarray, signals: dict, window=(20.0, 30.0), band: float = 0.02) -> dict[str, float]:
-    """The indices of :data:`HYPERSONIC_METRIC_DOCS` from a run's signals (rad, s)."""
-    e = signals["attitude_error"]
-    nan = float("nan")
-    out: dict[str, float] = {"end_time": float(t[-1])}
-    w0, w1 = window
-    inwin = (t >= w0) & (t <= w1)
-    for i, c in enumerate(CHANNELS):
-        out[f"rms_{c}"] = _rms(e[:, i])
-        out[f"max_{c}"] = float(np.max(np.abs(e[:, i])))
-        out[f"max_{c}_window"] = float(np.max(np.abs(e[inwin, i]))) if inwin.any() else nan
-    out["rms_alpha_window"] = _rms(e[inwin, 0]) if inwin.any() else nan
-    rate = signals["ref_attitude_rate"][:, 0]
-    moving = np.nonzero(rate != 0.0)[0]
-    t_ramp0 = float(t[moving[0]]) if moving.size else np.inf
-    t_ramp1 = float(t[moving[-1]]) if moving.size else np.inf
-    transient = t < min(t_ramp0, w0)
-    e0 = float(e[0, 0])
-    if e0 != 0.0 and transient.sum() > 1:
-        ea = e[transient, 0]
-        out["overshoot_alpha"] = max(float(np.max(-math.copysign(1.0, e0) * ea)), 0.0)
-        out["overshoot_alpha_pct"] = 100.0 * out["overshoot_alpha"] / abs(e0)
-        idx = np.nonzero(np.abs(ea) > band * abs(e0))[0]
-        out["settling_alpha"] = float(t[transient][idx[-1]]) if idx.size else 0.0
-        if idx.size and idx[-1] == len(ea) - 1:
-            out["settling_alpha"] = nan  # not settled before the transient window ends
-    else:
-        out["overshoot_alpha"] = out["overshoot_alpha_pct"] = out["settling_alpha"] = nan
-    ramp = (t >= t_ramp0) & (t <= t_ramp1 + 2.0) & (t < w0)
-    out["max_alpha_ramp"] = float(np.max(np.abs(e[ramp, 0]))) if ramp.any() else nan
-    pre = (t >= 5.0) & (t < w0)
-    out["max_alpha_pre_window"] = float(np.max(np.abs(e[pre, 0]))) if pre.any() else nan
-    d = np.diff(signals["deflection"], axis=0)
-    dur = float(t[-1] - t[0]) if len(t) > 1 else nan
-    for i, s in enumerate(("de", "da", "dr")):
-        out[f"tv_{s}"] = float(np.sum(np.abs(d[:, i])))
-        nz = d[:, i][np.abs(d[:, i]) > 1e-7]
-        out[f"chatter_{s}"] = float(np.sum(np.diff(np.sign(nz)) != 0) / dur) if nz.size > 1 else 0.0
-    dt = np.diff(t)
-    sat = signals.get("sat_range")
-    if sat is not None:
-        active = np.any(np.nan_to_num(sat) != 0, axis=1)[:-1]
-        out["time_saturated"] = float(np.sum(dt[active]))
-    dem, cmd = signals.get("deflection_demand"), signals.get("deflection_cmd")
-    if dem is not None and cmd is not None:
-        clipped = np.clip(dem, -aero.DELTA_MAX, aero.DELTA_MAX)
-        active = np.any(np.abs(cmd - clipped) > 1e-12, axis=1)[:-1]
-        out["time_rate_limited"] = float(np.sum(dt[active]))
-    up, lo = signals.get("ppf_upper"), signals.get("ppf_lower")
-    if up is not None and np.all(np.isfinite(up[:-1])):
+class HypersonicMetrics(MetricStream):
+    """The indices of :data:`HYPERSONIC_METRIC_DOCS`, accumulated over consecutive chunks of a run's
+    samples (rad, s).  ``window``: the uncertainty window (t0, t1) [s]; ``band``: the settling band.
+
+    The initial transient is the samples before the command first ramps (``ref_attitude_rate`` ≠ 0) and
+    before the window: a prefix of the run.  The ramp's samples are those from the first ramping sample,
+    before the window, at most 2 s after the last ramping sample: a sample after the last ramping one
+    seen so far is held back (its max within 2 s of it, and beyond) until the next ramping sample
+    confirms it or the run ends.
+    """
+
+    def __init__(self, scenario: dict | None = None, window=(20.0, 30.0), band: float = 0.02):
+        super().__init__(scenario or {})
+        self.w0, self.w1 = window
+        self.band = band
+        self.t_first = self.t_last = None
+        self.rms, self.max = [Rms() for _ in CHANNELS], [Peak() for _ in CHANNELS]
+        self.max_window, self.rms_alpha_window = [Peak() for _ in CHANNELS], Rms()
+        # the initial transient (a prefix of the run)
+        self.e0, self.in_transient, self.n_transient = None, True, 0
+        self.overshoot, self.settle_t, self.last_transient_outside = Peak(), None, False
+        # the ramp
+        self.t_ramp0 = self.t_ramp1 = None
+        self.ramp, self.held_within, self.held_beyond = Peak(), Peak(), Peak()
+        self.pre_window = Peak()
+        # the surfaces
+        self.tv = [Sum() for _ in range(3)]
+        self.last_deflection = None
+        self.reversals, self.last_sign, self.n_moves = [0, 0, 0], [None] * 3, [0, 0, 0]
+        self.saturated, self.rate_limited = HeldTime(), HeldTime()
+        self.has_sat = self.has_rate = False
+        # the prescribed performance funnel
+        self.has_ppf, self.ppf_finite, self.last_upper_finite = False, True, None
+        self.violations, self.margin, self.expansions = 0, math.nan, 0
+        self.has_violation = self.has_events = False
+
+    def update(self, t: np.ndarray, signals: dict) -> None:
+        if not len(t):
+            return
+        e = signals["attitude_error"]
+        if self.t_first is None:
+            self.t_first, self.e0 = float(t[0]), float(e[0, 0])
+        self.t_last = float(t[-1])
+        inwin = (t >= self.w0) & (t <= self.w1)
+        for i in range(3):
+            self.rms[i].add(e[:, i])
+            self.max[i].add(np.abs(e[:, i]))
+            self.max_window[i].add(np.abs(e[inwin, i]))
+        self.rms_alpha_window.add(e[inwin, 0])
+        a = np.abs(e[:, 0])
+        moving = np.flatnonzero(signals["ref_attitude_rate"][:, 0] != 0.0)
+        if self.t_ramp0 is None and moving.size:
+            self.t_ramp0 = float(t[moving[0]])
+        self._transient(t, e[:, 0], moving)
+        self._ramp(t, a, moving)
+        self.pre_window.add(a[(t >= 5.0) & (t < self.w0)])
+        self._surfaces(t, signals)
+        self._ppf(e, signals)
+
+    def _transient(self, t, ea, moving) -> None:
+        if not self.in_transient:
+            return
+        end = min(self.t_ramp0 if self.t_ramp0 is not None else np.inf, self.w0)
+        transient = t < end
+        m = int(np.count_nonzero(transient))
+        if m < len(t):
+            self.in_transient = False
+        if not m or self.e0 == 0.0:
+            self.n_transient += m
+            return
+        ea = ea[:m]  # the transient is a prefix
+        self.n_transient += m
+        self.overshoot.add(-math.copysign(1.0, self.e0) * ea)
+        idx = np.nonzero(np.abs(ea) > self.band * abs(self.e0))[0]
+        if idx.size:
+            self.settle_t = float(t[idx[-1]])
+        self.last_transient_outside = bool(idx.size) and idx[-1] == m - 1
+
+    def _ramp(self, t, a, moving) -> None:
+        if self.t_ramp0 is None:
+            return
+        candidate = (t >= self.t_ramp0) & (t < self.w0)
+        start = 0
+        if moving.size:  # every sample up to the last ramping one is in the ramp (and any held back)
+            last = int(moving[-1])
+            self.t_ramp1 = float(t[last])
+            self.ramp.add(a[:last + 1][candidate[:last + 1]])
+            for held in (self.held_within, self.held_beyond):
+                if held._max is not None:
+                    self.ramp.add(np.array([held._max]))
+                held._max = None
+            start = last + 1
+        rest_t, rest_a = t[start:][candidate[start:]], a[start:][candidate[start:]]
+        within = rest_t <= self.t_ramp1 + 2.0
+        self.held_within.add(rest_a[within])
+        self.held_beyond.add(rest_a[~within])
+
+    def _surfaces(self, t, signals) -> None:
+        d = signals["deflection"]
+        if self.last_deflection is not None:
+            d = np.concatenate((self.last_deflection[None], d))
+        self.last_deflection = d[-1].copy()
+        step = np.diff(d, axis=0)
+        for i in range(3):
+            self.tv[i].add(np.abs(step[:, i]))
+            nz = step[:, i][np.abs(step[:, i]) > 1e-7]
+            if nz.size:
+                sign = np.sign(nz)
+                if self.last_sign[i] is not None:
+                    sign = np.concatenate(([self.last_sign[i]], sign))
+                self.reversals[i] += int(np.sum(np.diff(sign) != 0))
+                self.last_sign[i] = sign[-1]
+                self.n_moves[i] += nz.size
+        sat = signals.get("sat_range")
+        if sat is not None:
+            self.has_sat = True
+            self.saturated.add(t, np.any(np.nan_to_num(sat) != 0, axis=1))
+        dem, cmd = signals.get("deflection_demand"), signals.get("deflection_cmd")
+        if dem is not None and cmd is not None:
+            self.has_rate = True
+            clipped = np.clip(dem, -aero.DELTA_MAX, aero.DELTA_MAX)
+            self.rate_limited.add(t, np.any(np.abs(cmd - clipped) > 1e-12, axis=1))
+
+    def _ppf(self, e, signals) -> None:
+        up, lo = signals.get("ppf_upper"), signals.get("ppf_lower")
+        if up is None:
+            return
+        self.has_ppf = True
+        finite = np.all(np.isfinite(up), axis=1)
+        # the funnel must be finite at every sample but the last
+        if self.last_upper_finite is False or not np.all(finite[:-1]):
+            self.ppf_finite = False
+        self.last_upper_finite = bool(finite[-1])
         viol = signals.get("ppf_violation")
-        out["ppf_violations"] = float(np.sum(np.any(np.nan_to_num(viol) != 0, axis=1))) if viol is not None else 0.0
+        if viol is not None:
+            self.has_violation = True
+            self.violations += int(np.sum(np.any(np.nan_to_num(viol) != 0, axis=1)))
         bound = np.where(e >= 0, up, -lo)
-        margin = (bound - np.abs(e)) / bound
-        out["ppf_worst_margin"] = float(np.nanmin(margin))
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN chunk: its minimum is NaN
+            self.margin = float(np.fmin(self.margin, np.nanmin((bound - np.abs(e)) / bound)))
         ev = signals.get("scaling_event")
-        out["scaling_expansions"] = float(np.sum(np.nan_to_num(ev) > 0)) if ev is not None else 0.0
-    return out
+        if ev is not None:
+            self.has_events = True
+            self.expansions += int(np.sum(np.nan_to_num(ev) > 0))
+
+    def result(self) -> dict[str, float]:
+        nan = math.nan
+        out: dict[str, float] = {"end_time": self.t_last}
+        for i, c in enumerate(CHANNELS):
+            out[f"rms_{c}"] = self.rms[i].value()
+            out[f"max_{c}"] = self.max[i].value()
+            out[f"max_{c}_window"] = self.max_window[i].value()
+        out["rms_alpha_window"] = self.rms_alpha_window.value()
+        if self.e0 != 0.0 and self.n_transient > 1:
+            out["overshoot_alpha"] = max(self.overshoot.value(), 0.0)
+            out["overshoot_alpha_pct"] = 100.0 * out["overshoot_alpha"] / abs(self.e0)
+            out["settling_alpha"] = (nan if self.last_transient_outside  # not settled before the transient ends
+                                     else self.settle_t if self.settle_t is not None else 0.0)
+        else:
+            out["overshoot_alpha"] = out["overshoot_alpha_pct"] = out["settling_alpha"] = nan
+        ramp = Peak()
+        for part in (self.ramp, self.held_within):
+            if part._max is not None:
+                ramp.add(np.array([part._max]))
+        out["max_alpha_ramp"] = ramp.value()
+        out["max_alpha_pre_window"] = self.pre_window.value()
+        dur = self.t_last - self.t_first if self.t_last != self.t_first else nan
+        for i, s in enumerate(("de", "da", "dr")):
+            out[f"tv_{s}"] = self.tv[i].value()
+            out[f"chatter_{s}"] = float(self.reversals[i] / dur) if self.n_moves[i] > 1 else 0.0
+        if self.has_sat:
+            out["time_saturated"] = self.saturated.value()
+        if self.has_rate:
+            out["time_rate_limited"] = self.rate_limited.value()
+        if self.has_ppf and self.ppf_finite:
+            out["ppf_violations"] = float(self.violations) if self.has_violation else 0.0
+            out["ppf_worst_margin"] = self.margin
+            out["scaling_expansions"] = float(self.expansions) if self.has_events else 0.0
+        return out
+
+
+def hypersonic_metrics(t: np.ndarray, signals: dict, window=(20.0, 30.0), band: float = 0.02) -> dict[str, float]:
+    """The indices of :data:`HYPERSONIC_METRIC_DOCS` from a whole run's signals (:class:`HypersonicMetrics`)."""
+    stream = HypersonicMetrics(None, window, band)
+    stream.update(t, signals)
+    return stream.result()
+
+
+class WingedConeMetrics(HypersonicMetrics):
+    """:class:`HypersonicMetrics` with the scenario's uncertainty window ([plant]) and ``settling_band``."""
+
+    def __init__(self, scenario: dict):
+        plant = {**scenario.get("initial", {}), **scenario.get("plant", {})}  # older recordings: keys in [initial]
+        window = (float(plant.get("uncertainty_start", 20.0)), float(plant.get("uncertainty_stop", 30.0)))
+        super().__init__(scenario, window, scenario.get("metrics", {}).get("settling_band", 0.02))
 
 
 def winged_cone_metrics(t: np.ndarray, signals: dict, scenario: dict) -> dict[str, float]:
     """:func:`hypersonic_metrics` with the scenario's uncertainty window ([plant]) and ``settling_band``."""
-    plant = {**scenario.get("initial", {}), **scenario.get("plant", {})}  # older recordings: keys in [initial]
-    window = (float(plant.get("uncertainty_start", 20.0)), float(plant.get("uncertainty_stop", 30.0)))
-    return hypersonic_metrics(t, signals, window, scenario.get("metrics", {}).get("settling_band", 0.02))
+    return WingedConeMetrics.of(t, signals, scenario)
