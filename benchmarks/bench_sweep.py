@@ -8,7 +8,8 @@ A benchmark, not a test: it asserts nothing about time.  For each case below, in
 
   * B: one MjData of the case's model (after its ``[plant]`` changes, ``prepare_plant``) stepping the
     case's number of physics steps alone on one thread, in control-period batches (``mj_step(m, d, nstep)``),
-    zero controls; the machine's limit is ``nthread × B`` (nthread = the CPUs this process may use).
+    zero controls, the median of 5 runs; the machine's limit is ``nthread × B`` (nthread = the CPUs this process
+    may use).
   * batch: ``run_sweep(spec, engine="batch")`` — the whole sweep call, worker start-up included, into a fresh
     folder; the cases step in ``mujoco.batch.Batch`` batches, one per worker process (``--workers``).
   * pool: ``run_sweep(spec, engine="single")`` — the same sweep as a process pool of single runs (what the
@@ -70,17 +71,22 @@ def spec_of(case: Case, cases: int, quick: bool):
                             "dispersions": case.dispersions}, source=f"bench:{case.id}")
 
 
-def bare_seconds(spec) -> float:
-    """B for all of the sweep's cases: case 0's model stepped alone, its steps × the case count."""
+def bare_seconds(spec, rounds: int = 5) -> float:
+    """B for all of the sweep's cases: case 0's model stepped alone (the median of ``rounds`` runs from its
+    initial state: one run of a fraction of a second moved by up to 1.8 x between calls), its steps × the
+    case count."""
     sc = spec.scenario(0)
     m, adapter = prepare_plant(sc)
-    d = mujoco.MjData(m)
-    adapter.set_initial(d, sc.initial)
     nstep = control_steps(sc, m)
-    t0 = time.perf_counter()
-    for _ in range(sc.n_samples):
-        mujoco.mj_step(m, d, nstep)
-    return (time.perf_counter() - t0) * spec.cases
+    walls = []
+    for _ in range(rounds):
+        d = mujoco.MjData(m)
+        adapter.set_initial(d, sc.initial)
+        t0 = time.perf_counter()
+        for _ in range(sc.n_samples):
+            mujoco.mj_step(m, d, nstep)
+        walls.append(time.perf_counter() - t0)
+    return statistics.median(walls) * spec.cases
 
 
 def sweep_seconds(spec, engine: str, workers: int, root: Path) -> tuple[float, str]:

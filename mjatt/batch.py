@@ -29,6 +29,13 @@ and the law is written over a case axis (``CASE_AXIS``: the thesis PD, QuadLQR),
 The envelope's batched comparisons are the single run's; each case they flag is confirmed, and given
 its reason, by its own check.  Laws with memory keep it per case; every other law runs case by case.
 
+**Streaming metrics (``keep_signals=False``, a sweep's batches).**  Each case's output buffers then hold
+:data:`WINDOW` samples; when a window is full, every case folds it into its vehicle's metric accumulators
+(the descriptor's ``metric_stream``, :class:`mjatt.metrics.MetricStream`, whose values do not depend on
+the chunking to the last bit) and the rows are reused.  The cases share their sample times, reference
+tables and the zero disturbance where they are equal, so a batch's memory is about
+:data:`CASE_BYTES` per case whatever the run's length (:func:`cases_per_batch`).
+
 How the adapters see a simulation of the batch: :class:`SimulationView` has the MjData fields they
 use (``qpos``, ``qvel``, ``act``, ``ctrl``, ``qfrc_applied``, ``xfrc_applied``) as live rows of the
 batch's ``(nsim, ...)`` state arrays, so an adapter's ``read`` and ``command`` work on it unchanged.

@@ -20,10 +20,13 @@ N + 1 samples (both ends); the command computed at the last sample is logged but
 Time stamps are ``round(t_k · 1e9)`` ns, and the float times the metrics use are those integers / 1e9,
 so the recording (which stores ns) reproduces them exactly.
 
-Memory: the sample buffers hold every sample of the run (the metrics are computed over all of them), so
-a run needs about :func:`bytes_per_sample` × (N + 1) bytes; a run whose buffers would not fit in the
-memory available is refused before it starts (:class:`ScenarioError`, naming what it would need).  The
-recording itself is written chunk by chunk and holds nothing back.
+Memory: a run's sample buffers hold every sample (the result hands them back as its signals), so a run
+needs about :func:`bytes_per_sample` × (N + 1) bytes; a run whose buffers would not fit in the memory
+available is refused before it starts (:class:`ScenarioError`, naming what it would need).  The
+recording itself is written chunk by chunk and holds nothing back.  A run of a batch that keeps no
+signals (a sweep's) holds only a window of samples instead (``VehicleRun(window=...)``): each full
+window is folded into the vehicle's metrics, which are accumulated as the run goes
+(:class:`mjatt.metrics.MetricStream`, the same bits as over the whole record).
 
 Signals: SIGINT and SIGTERM stop the run between samples (:mod:`mjatt.interrupts`; never inside a chunk
 write), the recording is closed with status "interrupted", and :class:`mjatt.errors.Interrupted` is
@@ -419,8 +422,6 @@ def _shared_inputs(inputs: list | None, scenario: Scenario, reference) -> _Input
     key = (scenario.n_samples, scenario.control_period)
     for entry in inputs or ():
         if entry.key == key and entry.reference == reference:
-            if entry.zeros is None:
-                entry.zeros = np.zeros((len(entry.times), 3))
             return entry
     ns, times = scenario.sample_times()
     entry = _Inputs(key, reference, ns, times, reference_signals(reference, times))  # e.g. ref_quat, ref_omega
