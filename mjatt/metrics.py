@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 __all__ = [
-    "itae", "ise", "control_effort", "settling_time", "peak_torque", "reaching_time",
+    "trapezoid", "itae", "ise", "control_effort", "settling_time", "peak_torque", "reaching_time",
     "BLOCK", "Sum", "Trapezoid", "Held", "HeldTime", "Rms", "Peak", "Settling", "Reaching", "MetricStream",
 ]
 
@@ -234,18 +234,21 @@ class MetricStream:
         return stream.result()
 
 
+def trapezoid(t: np.ndarray, y: np.ndarray) -> float:
+    """∫ y dt by the trapezoidal rule over the whole record (:class:`Trapezoid` fed it at once)."""
+    acc = Trapezoid()
+    acc.add(t, y)
+    return acc.value()
+
+
 def itae(t: np.ndarray, e: np.ndarray) -> float:
     """ITAE = ∫ t Σ_i |e_i(t)| dt (trapezoidal)."""
-    acc = Trapezoid()
-    acc.add(t, t * np.abs(e).sum(axis=1))
-    return acc.value()
+    return trapezoid(t, t * np.abs(e).sum(axis=1))
 
 
 def ise(t: np.ndarray, e: np.ndarray) -> float:
     """ISE = ∫ Σ_i e_i(t)² dt (trapezoidal)."""
-    acc = Trapezoid()
-    acc.add(t, (e * e).sum(axis=1))
-    return acc.value()
+    return trapezoid(t, (e * e).sum(axis=1))
 
 
 def control_effort(t: np.ndarray, u: np.ndarray) -> float:

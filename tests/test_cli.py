@@ -46,9 +46,9 @@ def test_inspect_says_by_how_much_stored_metrics_differ_and_who_wrote_them():
 
     here = provenance.environment()
     track = SimpleNamespace(stored_metrics={"itae_q": 1.0, "peak_torque": 2.0})
-    recomputed = {"itae_q": 1.0 + 4.4e-16, "peak_torque": 2.0}
+    recomputed = {"itae_q": 1.0 + 2.0 ** -51, "peak_torque": 2.0}  # two ulps above 1
     text = _metrics_mismatch(track, recomputed, SimpleNamespace(environment=here))
-    assert text.startswith("NO (1 differ, the largest by 4.4e-16 relative, in itae_q)") and "another mjatt" not in text
+    assert text.startswith("NO (1 differ, the largest by 4.44e-16 relative, in itae_q)") and "another mjatt" not in text
     older = dict(here, mjatt="0.0.1", commit="0" * 40)
     assert "written by another mjatt version" in _metrics_mismatch(track, recomputed, SimpleNamespace(environment=older))
 

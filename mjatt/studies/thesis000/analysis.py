@@ -123,7 +123,7 @@ def measure(case, scenario, r) -> dict:
     for band in (0.05, 0.10):
         met[f"settling_time_{int(band * 100)}pct"] = M.settling_time(t, ang, band, "relative")
     met["settling_time_qe_max"] = M.settling_time(t, np.abs(s["q_e"]).max(axis=1), 0.02, "relative")
-    met["control_effort_trapz"] = M._trapz(t, (s["torque_cmd"] ** 2).sum(axis=1))
+    met["control_effort_trapz"] = M.trapezoid(t, (s["torque_cmd"] ** 2).sum(axis=1))
     if "torque_applied" in s:
         met["control_effort_applied"] = M.control_effort(t, s["torque_applied"])
     met["error_angle_0"] = float(np.degrees(ang[0]))
