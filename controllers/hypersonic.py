@@ -2,9 +2,18 @@
 prescribed-performance dynamic surface control with adaptive scaling and nonlinear disturbance
 observers) and the comparison laws DSC-NDO, PPSMC and PPDSC-NDO.
 
-Pure numpy; never imports mujoco.  ``compute(t, state)`` takes a :class:`HypersonicState` and returns
-the commanded surface deflections U = (δe, δa, δr) [rad] (left elevon, right elevon, rudder), clipped
-to ±20° (|δ| ≤ 20°, ``sat_range`` telemetry).  The reference is an :class:`AttitudeCommand`.
+Never imports mujoco.  ``compute(t, state)`` takes a :class:`HypersonicState` and returns the commanded
+surface deflections U = (δe, δa, δr) [rad] (left elevon, right elevon, rudder), clipped to ±20°
+(|δ| ≤ 20°, ``sat_range`` telemetry).  The reference is an :class:`AttitudeCommand`.
+
+**Compiled, written once.**  Each equation below is one scalar kernel (``_nominal``: eq 6, 8, 10–11;
+``_ppf_*``: eq 13–18 and Algorithm 1; ``_ndo_advance``: eq 26; ``_law_step``: the cascade, eq 30–39),
+compiled by numba (:mod:`mjatt.jit`) and run as the plain Python it is written in where numba is
+missing: the same bits (``tests/test_hypersonic.py``).  The classes keep their state in arrays and call
+the kernels, so one control sample is one compiled call (~12 µs on the development machine, 20–40 × less
+than the numpy version it replaced).
+The results equal the numpy version's to within what another CPU's SIMD kernels change (the golden
+pins, ≤ 1.1 × their CPU-path floor): only tanh rounds otherwise (libm's, not numpy's SIMD tanh).
 
 **Model (eq 4–12).**  θ = (α, β, μ), ω = (q, r, p) (the paper's order), affine form (eq 12)::
 
@@ -83,6 +92,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mjatt import jit
 from mjatt.controllers.base import DeclaredParams, Param, ParamError
 from mjatt import winged_cone_aero as aero
 from mjatt.hypersonic import HypersonicState
@@ -128,13 +138,187 @@ class AttitudeCommand:
                 "attitude_rate": np.array([r[1] for r in rows]).reshape(-1, 3)}
 
 
+# ---- compiled arithmetic ------------------------------------------------------------------------------------
+# Every equation below is written once, as a scalar kernel compiled by numba (mjatt.jit; plain Python without
+# numba).  The classes (NominalModel, PrescribedPerformance, NDO, the laws) hold their state in arrays and
+# call these kernels, so the law a single run and a batch evaluate is this code, and one control sample
+# is one compiled call (_law_step) instead of ~150 small numpy operations.
+jit.drop_stale(__file__, aero.__file__)
+_AJ = jit.aero_functions()
+_parts, _control_derivatives = _AJ["_parts"], _AJ["_control_derivatives"]
+_mach, _dynamic_pressure = _AJ["mach"], _AJ["dynamic_pressure"]
+_DEG, _SPAN, _CHORD, _AREA = aero.DEG, aero.SPAN, aero.CHORD, aero.AREA
+_INF = math.inf
+
+
+@jit.njit
+def _g_s(alpha, beta, out):
+    """Eq 6 into ``out`` (3, 3): θ̇ = g_s ω (+ Δ_s), ω = (q, r, p)."""
+    sa, ca, tb, sb = math.sin(alpha), math.cos(alpha), math.tan(beta), 1.0 / math.cos(beta)
+    out[0, 0], out[0, 1], out[0, 2] = 1.0, -sa * tb, -ca * tb
+    out[1, 0], out[1, 1], out[1, 2] = 0.0, -ca, sa
+    out[2, 0], out[2, 1], out[2, 2] = 0.0, sa * sb, ca * sb
+
+
+@jit.njit
+def _nominal(alpha, beta, V, H, q, r, p, nom, g_s, f_f, g_f):
+    """Eq 6, 8, 10–11 (:class:`NominalModel`) into ``g_s`` (3, 3), ``f_f`` (3,), ``g_f`` (3, 3); ``nom`` =
+    (alpha_scale, pitch transfer sign, yaw transfer sign, x_cg, Jx, Jy, Jz)."""
+    scale, pitch, yaw, x, Jx, Jy, Jz = nom[0], nom[1], nom[2], nom[3], nom[4], nom[5], nom[6]
+    M = _mach(V, H)
+    qs = _dynamic_pressure(V, H) * _AREA
+    A = scale * alpha
+    (CLa, _1, _2, CDa, _3, _4, _5, CYb, _6, _7, _8, Clb, _9, _10, _11, Clp, Clr, Cma, _12, _13, _14, Cmq, Cnb,
+     _15, _16, _17, Cnp, Cnr) = _parts(A, M, 0.0, 0.0, 0.0)
+    sa, ca = math.sin(alpha), math.cos(alpha)
+    half_v = 0.5 / V
+    b, cbar = _SPAN, _CHORD
+    f_f[0] = (Jz - Jx) / Jy * p * r + (qs * cbar * (Cma + Cmq * q * cbar * half_v)
+                                       + pitch * x * qs * (CDa * sa + CLa * ca)) / Jy
+    f_f[1] = (Jx - Jy) / Jz * p * q + (qs * b * (Cnb * beta + Cnp * p * b * half_v + Cnr * r * b * half_v)
+                                       + yaw * x * qs * CYb * beta) / Jz
+    f_f[2] = (Jy - Jz) / Jx * q * r + qs * b * (Clb * beta + Clp * p * b * half_v + Clr * r * b * half_v) / Jx
+    # eq 11 with the per-degree linear coefficients of the deflection polynomials (× 180/π: per radian)
+    cl_e, cd_e, cy_e, croll_e, cm_e, cn_e, cd_r, cy_r, cl_r, cn_r = _control_derivatives(A, M)
+    CL, CD, CY = (cl_e, cl_e, 0.0), (cd_e, cd_e, cd_r), (-cy_e, cy_e, cy_r)
+    Cl, Cm, Cn = (-croll_e, croll_e, cl_r), (cm_e, cm_e, 0.0), (-cn_e, cn_e, cn_r)
+    qd, px, yx = qs * _DEG, pitch * x, yaw * x
+    for j in range(3):
+        g_f[0, j] = qd * ((cbar * Cm[j] + px * (CD[j] * sa + CL[j] * ca)) / Jy)
+        g_f[1, j] = qd * ((b * Cn[j] + yx * CY[j]) / Jz)
+        g_f[2, j] = qd * (b * Cl[j] / Jx)
+    _g_s(alpha, beta, g_s)
+
+
+@jit.njit
+def _matvec(A, x, out, transpose=False):
+    """out = A x (or Aᵀ x) for 3 × 3 A."""
+    for i in range(3):
+        if transpose:
+            out[i] = A[0, i] * x[0] + A[1, i] * x[1] + A[2, i] * x[2]
+        else:
+            out[i] = A[i, 0] * x[0] + A[i, 1] * x[1] + A[i, 2] * x[2]
+
+
+# PPF parameters, packed: (L, U, λ, l, ψ1, ψ2, T, h, tan ϑ, scaling)
+PP_L, PP_U, PP_LAM, PP_SMALL_L, PP_PSI1, PP_PSI2, PP_LOCK, PP_H, PP_TAN, PP_SCALING = range(10)
+NPP = 10
+
+
+@jit.njit
+def _ppf_rho(t, pp, rho0, k, rho, rho_dot):
+    """Eq 13 per channel with k held: ρ = k (ρ0 − ρ∞) e^(−λt) + ρ∞, ρ̇ = −λ k (ρ0 − ρ∞) e^(−λt)."""
+    lam, psi2 = pp[PP_LAM], pp[PP_PSI2]
+    for i in range(rho0.size):
+        decay = (rho0[i] - psi2) * math.exp(-lam * t)
+        rho[i] = k[i] * decay + psi2
+        rho_dot[i] = -lam * k[i] * decay
+
+
+@jit.njit
+def _ppf_start(e0, pp, rho0, k, locked_until):
+    """Algorithm 1's initialisation: k = 1, ρ0 = l|e0| + ψ1 (ρ∞ = ψ2); False when some ρ0 ≤ ψ2."""
+    ok = True
+    for i in range(e0.size):
+        rho0[i] = pp[PP_SMALL_L] * abs(e0[i]) + pp[PP_PSI1]
+        k[i], locked_until[i] = 1.0, -_INF
+        ok = ok and rho0[i] > pp[PP_PSI2]
+    return ok
+
+
+@jit.njit
+def _ppf_factor(e, e_dot, pp):
+    """One Step-3 expansion factor (> 1 for e ≠ 0): (1 + tanh(|e|/l))^h, or (1 + |ė| tanh(|e|/l))^h when
+    |ė| > tan ϑ."""
+    g = math.tanh(abs(e) / pp[PP_SMALL_L])
+    base = 1.0 + g if abs(e_dot) <= pp[PP_TAN] else 1.0 + abs(e_dot) * g
+    return base ** pp[PP_H]
+
+
+@jit.njit
+def _ppf_update(t, e, e_dot, pp, rho0, k, locked_until, event):
+    """Algorithm 1 Steps 1–5 at time t (the module docstring's reconstruction): ``k`` and ``locked_until``
+    updated in place, ``event`` per channel +1 (expanded), −1 (restored) or 0.  Returns −1, or the channel
+    whose expansion could not cover its error (|e| ≫ ρ with the transient term died out)."""
+    L, U, lam, psi2 = pp[PP_L], pp[PP_U], pp[PP_LAM], pp[PP_PSI2]
+    for i in range(e.size):
+        event[i] = 0.0
+        decay = (rho0[i] - psi2) * math.exp(-lam * t)
+        rho = k[i] * decay + psi2
+        locked = t < locked_until[i]
+        if -L * rho < e[i] < U * rho:                       # Step 1: no violation
+            if not locked and k[i] != 1.0:                  # Step 2, F1 = F2 = 0: restore …
+                rho1 = (rho0[i] - psi2) * math.exp(-lam * t) + psi2
+                if -L * rho1 < e[i] < U * rho1:             # … when the normal PPF covers the error
+                    k[i] = 1.0
+                    event[i] = -1.0
+            continue
+        if pp[PP_SCALING] == 0.0:
+            continue
+        kk = k[i]
+        f = _ppf_factor(e[i], e_dot[i], pp)
+        covered = False
+        for _ in range(100_000):                            # Step 3 ↔ Step 4 until no violation
+            kk *= f
+            rho = kk * decay + psi2
+            if -L * rho < e[i] < U * rho:
+                covered = True
+                break
+        if not covered:
+            return i
+        k[i] = kk
+        locked_until[i] = t + pp[PP_LOCK]                   # Step 5: lock for T (restarted)
+        event[i] = 1.0
+    return -1
+
+
+_CLAMP = 1e-6   # x is clamped into (−L, U) by this fraction (the unprotected "computational singularity")
+
+
+@jit.njit
+def _ppf_transform(t, e, pp, rho0, k, eps, Td, TcTd, x, violated, rho, rho_dot):
+    """Eq 15–18 per channel: x = e/ρ (clamped into (−L, U)), ε = ½ ln((LU + U x)/(LU − L x)),
+    T_d = (1/(x + L) − 1/(x − U))/(2ρ), T_d⁻¹ T_c = −e ρ̇/ρ; ``violated`` where x ∉ (−L, U); ρ, ρ̇ too."""
+    L, U = pp[PP_L], pp[PP_U]
+    _ppf_rho(t, pp, rho0, k, rho, rho_dot)
+    lo, hi = -L * (1.0 - _CLAMP), U * (1.0 - _CLAMP)
+    for i in range(e.size):
+        xi = e[i] / rho[i]
+        violated[i] = 1.0 if (xi <= -L or xi >= U) else 0.0
+        if xi < lo:
+            xi = lo
+        elif xi > hi:
+            xi = hi
+        x[i] = xi
+        eps[i] = 0.5 * math.log((L * U + U * xi) / (L * U - L * xi))
+        Td[i] = (1.0 / (xi + L) - 1.0 / (xi - U)) / (2.0 * rho[i])
+        TcTd[i] = -e[i] * rho_dot[i] / rho[i]
+
+
+@jit.njit
+def _ndo_advance(dt, z0, z1, known0, known1, z_hat, d_hat, R, R2h1, R2h2, substeps):
+    """Eq 26 over dt, element-wise, in place: ẑ̇ = known + d̂, d̂̇ = R² (−h1 tanh(ẑ − z) − h2 tanh(d̂/R)),
+    with z and the known part interpolated linearly from (z0, known0) to (z1, known1); explicit Euler
+    sub-steps."""
+    h = dt / substeps
+    for i in range(z_hat.size):
+        zh, dh = z_hat[i], d_hat[i]
+        dz, dk = (z1[i] - z0[i]) / substeps, (known1[i] - known0[i]) * (h / substeps)
+        z, kh = z0[i], known0[i] * h
+        inv_R, a1, a2 = 1.0 / R[i], R2h1[i] * h, R2h2[i] * h
+        for _ in range(substeps):
+            zh, dh = zh + kh + h * dh, dh - a1 * math.tanh(zh - z) - a2 * math.tanh(dh * inv_R)
+            z = z + dz
+            kh = kh + dk
+        z_hat[i], d_hat[i] = zh, dh
+
+
 # ---- the nominal model -------------------------------------------------------------------------------------
 def g_s_matrix(alpha: float, beta: float) -> np.ndarray:
     """Eq 6: θ̇ = g_s ω (+ Δ_s), ω = (q, r, p)."""
-    sa, ca, tb, sb = math.sin(alpha), math.cos(alpha), math.tan(beta), 1.0 / math.cos(beta)
-    return np.array([[1.0, -sa * tb, -ca * tb],
-                     [0.0, -ca, sa],
-                     [0.0, sa * sb, ca * sb]])
+    out = np.empty((3, 3))
+    _g_s(float(alpha), float(beta), out)
+    return out
 
 
 class NominalModel:
@@ -147,33 +331,17 @@ class NominalModel:
                              + ", ".join(repr(t) for t in aero.TRANSFER_MODES))
         self.alpha_scale, self.transfer, self.x_cg = float(alpha_scale), transfer, float(x_cg)
         self.Jx, self.Jy, self.Jz = (float(v) for v in inertia)
-        self._pitch = 0.0 if transfer == "none" else 1.0   # sign of the pitch transfer term
-        self._yaw = {"site": 1.0, "eq1": -1.0, "none": 0.0}[transfer]
+        pitch = 0.0 if transfer == "none" else 1.0   # sign of the pitch transfer term
+        yaw = {"site": 1.0, "eq1": -1.0, "none": 0.0}[transfer]
+        #: what the kernel reads: (alpha_scale, pitch sign, yaw sign, x_cg, Jx, Jy, Jz)
+        self.packed = np.array([self.alpha_scale, pitch, yaw, self.x_cg, self.Jx, self.Jy, self.Jz])
 
     def evaluate(self, alpha: float, beta: float, V: float, H: float, rates) -> tuple:
         """(g_s, f_f, g_f) at (α, β, V, H, ω = (q, r, p))."""
-        q, r, p = float(rates[0]), float(rates[1]), float(rates[2])
-        M = aero.mach(V, H)
-        qs = aero.dynamic_pressure(V, H) * aero.AREA
-        A = self.alpha_scale * alpha
-        c = aero.coefficient_parts(A, M)
-        sa, ca = math.sin(alpha), math.cos(alpha)
-        half_v = 0.5 / V
-        x, b, cbar = self.x_cg, aero.SPAN, aero.CHORD
-        Jx, Jy, Jz = self.Jx, self.Jy, self.Jz
-        f_q = (Jz - Jx) / Jy * p * r + (qs * cbar * (c["Cma"] + c["Cmq"] * q * cbar * half_v)
-                                        + self._pitch * x * qs * (c["CDa"] * sa + c["CLa"] * ca)) / Jy
-        f_r = (Jx - Jy) / Jz * p * q + (qs * b * (c["Cnb"] * beta + c["Cnp"] * p * b * half_v
-                                                  + c["Cnr"] * r * b * half_v)
-                                        + self._yaw * x * qs * c["CYb"] * beta) / Jz
-        f_p = (Jy - Jz) / Jx * q * r + qs * b * (c["Clb"] * beta + c["Clp"] * p * b * half_v
-                                                 + c["Clr"] * r * b * half_v) / Jx
-        jac = aero.control_jacobian(A, M)
-        g_q = cbar * jac["Cm"] + self._pitch * x * (jac["CD"] * sa + jac["CL"] * ca)
-        g_r = b * jac["Cn"] + self._yaw * x * jac["CY"]
-        g_p = b * jac["Cl"]
-        g_f = (qs * aero.DEG) * np.array([g_q / Jy, g_r / Jz, g_p / Jx])
-        return g_s_matrix(alpha, beta), np.array([f_q, f_r, f_p]), g_f
+        g_s, f_f, g_f = np.empty((3, 3)), np.empty(3), np.empty((3, 3))
+        _nominal(float(alpha), float(beta), float(V), float(H), float(rates[0]), float(rates[1]), float(rates[2]),
+                 self.packed, g_s, f_f, g_f)
+        return g_s, f_f, g_f
 
 
 # ---- prescribed performance with adaptive scaling (Algorithm 1) -------------------------------------------
@@ -181,7 +349,7 @@ class PrescribedPerformance:
     """Eq 13–18 per channel, with the adaptive scaling of Algorithm 1 (``scaling``) as reconstructed in
     the module docstring.  ``update`` runs Steps 1–5 at a sample; ``transform`` gives ε, T_d, T_c."""
 
-    CLAMP = 1e-6
+    CLAMP = _CLAMP
 
     def __init__(self, L=1.0, U=1.0, lam=0.1, l=1.1, psi1=1.0, psi2=0.8, lock_time=2.0, h=6.0,
                  theta=math.pi / 2, scaling=True, n=3):
@@ -189,6 +357,9 @@ class PrescribedPerformance:
         self.psi1, self.psi2, self.lock_time, self.h = float(psi1), float(psi2), float(lock_time), float(h)
         self.tan_theta = math.tan(theta)
         self.scaling, self.n = bool(scaling), n
+        #: what the kernels read (PP_* order)
+        self.packed = np.array([self.L, self.U, self.lam, self.l, self.psi1, self.psi2, self.lock_time, self.h,
+                                self.tan_theta, float(self.scaling)])
         self.rho0 = np.full(n, np.nan)
         self.k = np.ones(n)
         self.locked_until = np.full(n, -np.inf)
@@ -196,18 +367,16 @@ class PrescribedPerformance:
 
     def start(self, e0) -> None:
         """Initialisation: k = 1, ρ0 = l|e0| + ψ1, ρ∞ = ψ2."""
-        self.rho0 = self.l * np.abs(np.asarray(e0, float)) + self.psi1
-        if np.any(self.rho0 <= self.psi2):
-            raise ParamError(f"rho0 = l|e0| + psi1 must exceed rho_inf = psi2 = {self.psi2:g}")
-        self.k = np.ones(self.n)
-        self.locked_until = np.full(self.n, -np.inf)
         self.events = []
+        if not _ppf_start(np.asarray(e0, float).reshape(self.n), self.packed, self.rho0, self.k, self.locked_until):
+            raise ParamError(f"rho0 = l|e0| + psi1 must exceed rho_inf = psi2 = {self.psi2:g}")
 
     def rho(self, t: float, k=None) -> tuple[np.ndarray, np.ndarray]:
         """(ρ, ρ̇) at t with the current (or given) k (k held: ρ̇ has no jump terms)."""
-        k = self.k if k is None else k
-        decay = (self.rho0 - self.psi2) * math.exp(-self.lam * t)
-        return k * decay + self.psi2, -self.lam * k * decay
+        k = self.k if k is None else np.broadcast_to(np.asarray(k, float), (self.n,)).copy()
+        rho, rho_dot = np.empty(self.n), np.empty(self.n)
+        _ppf_rho(float(t), self.packed, self.rho0, k, rho, rho_dot)
+        return rho, rho_dot
 
     def inside(self, t: float, e, k=None) -> np.ndarray:
         rho, _ = self.rho(t, k)
@@ -215,55 +384,29 @@ class PrescribedPerformance:
 
     def factor(self, e: float, e_dot: float) -> float:
         """One Step-3 expansion factor (> 1 for e ≠ 0)."""
-        g = math.tanh(abs(e) / self.l)
-        base = 1.0 + g if abs(e_dot) <= self.tan_theta else 1.0 + abs(e_dot) * g
-        return base ** self.h
+        return _ppf_factor(float(e), float(e_dot), self.packed)
 
     def update(self, t: float, e, e_dot) -> np.ndarray:
         """Algorithm 1 Steps 1–5 at time t; returns per channel +1 (expanded), −1 (restored) or 0."""
-        e = np.asarray(e, float)
+        e = np.asarray(e, float).reshape(self.n)
         event = np.zeros(self.n)
-        ok = self.inside(t, e)
-        for i in range(self.n):
-            locked = t < self.locked_until[i]
-            if ok[i]:
-                if not locked and self.k[i] != 1.0:      # Step 2, F1 = F2 = 0: restore …
-                    rho1 = (self.rho0[i] - self.psi2) * math.exp(-self.lam * t) + self.psi2
-                    if -self.L * rho1 < e[i] < self.U * rho1:   # … when the normal PPF covers the error
-                        self.k[i] = 1.0
-                        event[i] = -1.0
-                        self.events.append((t, i, "restore", 1.0))
-                continue
-            if not self.scaling:
-                continue
-            decay = (self.rho0[i] - self.psi2) * math.exp(-self.lam * t)
-            k = self.k[i]
-            f = self.factor(e[i], e_dot[i])
-            for _ in range(100_000):                      # Step 3 ↔ Step 4 until no violation
-                k *= f
-                rho = k * decay + self.psi2
-                if -self.L * rho < e[i] < self.U * rho:
-                    break
-            else:  # pragma: no cover - needs |e| ≫ ρ with decay ~ 0 (the transient term has died out)
-                raise ArithmeticError(f"PPF expansion could not cover e = {e[i]:g} at t = {t:g}")
-            self.k[i] = k
-            self.locked_until[i] = t + self.lock_time     # Step 5: lock for T (restarted)
-            event[i] = 1.0
-            self.events.append((t, i, "expand", k))
+        bad = _ppf_update(float(t), e, np.asarray(e_dot, float).reshape(self.n), self.packed, self.rho0, self.k,
+                          self.locked_until, event)
+        if bad >= 0:
+            raise ArithmeticError(f"PPF expansion could not cover e = {e[bad]:g} at t = {t:g}")
+        self.events += _events(t, event, self.k)
         return event
 
     def transform(self, t: float, e) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(ε, T_d diagonal, T_d⁻¹ T_c, x, violated) of eq 15–18 with x clamped into (−L, U)."""
-        e = np.asarray(e, float)
-        rho, rho_dot = self.rho(t)
-        x = e / rho
-        L, U = self.L, self.U
-        violated = (x <= -L) | (x >= U)
-        x = np.clip(x, -L * (1.0 - self.CLAMP), U * (1.0 - self.CLAMP))
-        eps = 0.5 * np.log((L * U + U * x) / (L * U - L * x))
-        Td = (1.0 / (x + L) - 1.0 / (x - U)) / (2.0 * rho)
-        Tc_over_Td = -e * rho_dot / rho                   # T_d⁻¹ T_c
-        return eps, Td, Tc_over_Td, x, violated
+        e = np.asarray(e, float).reshape(self.n)
+        eps, Td, TcTd, x, violated, rho, rho_dot = (np.empty(self.n) for _ in range(7))
+        _ppf_transform(float(t), e, self.packed, self.rho0, self.k, eps, Td, TcTd, x, violated, rho, rho_dot)
+        return eps, Td, TcTd, x, violated.astype(bool)
+
+
+def _events(t: float, event: np.ndarray, k: np.ndarray) -> list:
+    return [(t, i, "expand" if ev > 0 else "restore", float(k[i])) for i, ev in enumerate(event) if ev != 0.0]
 
 
 # ---- nonlinear disturbance observer (eq 26) -----------------------------------------------------------------
@@ -278,25 +421,140 @@ class NDO:
         self.d_hat = None
 
     def reset(self, z0) -> None:
-        self.z_hat = np.array(z0, dtype=float)
+        self.z_hat = np.array(z0, dtype=float).reshape(-1)
         self.d_hat = np.zeros_like(self.z_hat)
+        self._packed = [np.ascontiguousarray(np.broadcast_to(v, self.z_hat.shape), dtype=float)
+                        for v in (self.R, self._R2h1, self._R2h2)]
 
     def advance(self, dt: float, z0, z1, known0, known1, substeps: int = 4) -> None:
         """Integrate over dt with z and the known part interpolated linearly from (z0, known0) to
         (z1, known1); explicit Euler sub-steps."""
-        h = dt / substeps
-        zh, dh = self.z_hat, self.d_hat
-        dz_step, dk_step = (z1 - z0) / substeps, (known1 - known0) * (h / substeps)
-        z, kh = z0, known0 * h
-        inv_R, a1, a2 = 1.0 / self.R, self._R2h1 * h, self._R2h2 * h
-        for _ in range(substeps):
-            zh, dh = zh + kh + h * dh, dh - a1 * np.tanh(zh - z) - a2 * np.tanh(dh * inv_R)
-            z = z + dz_step
-            kh = kh + dk_step
-        self.z_hat, self.d_hat = zh, dh
+        n = self.z_hat.size
+        z0, z1, known0, known1 = (np.broadcast_to(np.asarray(v, float), (n,)).copy() for v in (z0, z1, known0, known1))
+        _ndo_advance(float(dt), z0, z1, known0, known1, self.z_hat, self.d_hat, *self._packed, int(substeps))
 
 
 # ---- the laws -----------------------------------------------------------------------------------------------
+# A law's parameters, packed (P_*), and its memory per case (M_*: the previous sample, the NDO estimates, the
+# PPF's ρ0, k and lock, the DSC filter state ω_d); _law_step reads and updates them.
+P_C1, P_C2, P_ETA = 0, 3, 6
+P_TAU, P_K, P_DMAX, P_CROSS, P_SIGMA, P_GUARD, P_SUB, P_TS, P_USE_PPF, P_USE_NDO, P_SMC = range(9, 20)
+P_R, P_R2H1, P_R2H2, P_PP = 20, 26, 32, 38
+NPAR = P_PP + NPP
+M_FIRST, M_TP, M_ZP, M_KP, M_ZH, M_DH, M_RHO0, M_K, M_LOCK, M_WD = 0, 1, 2, 8, 14, 20, 26, 29, 32, 35
+NMEM = 38
+#: _law_step's return codes besides 0 (ok); 10 + i: channel i's PPF expansion could not cover its error
+BAD_RHO0 = 1
+BAD_EXPANSION = 10
+# rows of the telemetry array, in _HypersonicLaw.TELEMETRY's order
+(T_ERR, T_EPS, T_UPPER, T_LOWER, T_K, T_VIOL, T_EVENT, T_NDO_S, T_NDO_F, T_WD, T_S2, T_U, T_SAT) = range(13)
+
+
+@jit.njit
+def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, mem, cmd, tel):
+    """One sample of the cascade (nominal model → PPF → outer virtual law + filter → inner law → U), the
+    memory ``mem`` (M_*) updated; the command into ``cmd`` (3,), the telemetry into ``tel`` (13, 3).
+    Returns 0, :data:`BAD_RHO0` or :data:`BAD_EXPANSION` + channel."""
+    K = par[P_K]
+    first = mem[M_FIRST] != 0.0
+    g_s, f_f, g_f = np.empty((3, 3)), np.empty(3), np.empty((3, 3))
+    _nominal(attitude[0], attitude[1], V, H, rates[0], rates[1], rates[2], nom, g_s, f_f, g_f)
+    for i in range(3):
+        f_f[i] = K * f_f[i]
+        for j in range(3):
+            g_f[i, j] = K * g_f[i, j]
+    theta, omega, thd, thd_dot = K * attitude, K * rates, K * th_d, K * th_d_dot
+    z, known = np.empty(6), np.empty(6)               # (θ, ω) and the known parts (g_s ω, f_f + g_f δ)
+    _matvec(g_s, omega, known[:3])
+    _matvec(g_f, deflection, known[3:])
+    for i in range(3):
+        z[i], z[3 + i] = theta[i], omega[i]
+        known[3 + i] = f_f[i] + known[3 + i]
+    zh, dh = mem[M_ZH:M_ZH + 6], mem[M_DH:M_DH + 6]
+    if par[P_USE_NDO] != 0.0:        # eq 26, 30–31: the outer (θ) and inner (ω) observers as one 6-vector
+        if first:
+            zh[:] = z
+            dh[:] = 0.0
+        else:
+            _ndo_advance(t - mem[M_TP], mem[M_ZP:M_ZP + 6], z, mem[M_KP:M_KP + 6], known, zh, dh,
+                         par[P_R:P_R + 6], par[P_R2H1:P_R2H1 + 6], par[P_R2H2:P_R2H2 + 6], int(par[P_SUB]))
+    else:
+        dh[:] = 0.0
+    d_s, d_f = dh[:3], dh[3:]
+    mem[M_TP] = t
+    mem[M_ZP:M_ZP + 6] = z
+    mem[M_KP:M_KP + 6] = known
+
+    e = theta - thd
+    tel[T_ERR] = e / K
+    S1, Td, TcTd = np.empty(3), np.ones(3), np.zeros(3)
+    tel[T_EVENT] = 0.0
+    tel[T_VIOL] = 0.0
+    rho0, k, lock = mem[M_RHO0:M_RHO0 + 3], mem[M_K:M_K + 3], mem[M_LOCK:M_LOCK + 3]
+    if par[P_USE_PPF] != 0.0:        # eq 13–18, Algorithm 1
+        pp = par[P_PP:P_PP + NPP]
+        if first and not _ppf_start(e, pp, rho0, k, lock):
+            return BAD_RHO0
+        e_dot = known[:3] + d_s - thd_dot
+        bad = _ppf_update(t, e, e_dot, pp, rho0, k, lock, tel[T_EVENT])
+        if bad >= 0:
+            return BAD_EXPANSION + bad
+        x, rho, rho_dot = np.empty(3), np.empty(3), np.empty(3)
+        _ppf_transform(t, e, pp, rho0, k, S1, Td, TcTd, x, tel[T_VIOL], rho, rho_dot)
+        tel[T_UPPER] = pp[PP_U] * rho / K
+        tel[T_LOWER] = -pp[PP_L] * rho / K
+        tel[T_K] = k
+    else:                            # DSC-NDO: S1 = e, T_d = I, T_c = 0
+        S1[:] = e
+        tel[T_UPPER] = np.nan
+        tel[T_LOWER] = np.nan
+        tel[T_K] = 1.0
+    tel[T_EPS] = S1
+
+    c1, c2 = par[P_C1:P_C1 + 3], par[P_C2:P_C2 + 3]
+    omega1 = np.linalg.solve(g_s, thd_dot - d_s - TcTd - c1 * S1)                 # eq 33
+    omega_d = mem[M_WD:M_WD + 3]
+    if first:
+        omega_d[:] = omega1                                                      # ω_d(0) = ω1(0)
+    tau = par[P_TAU]
+    omega_d_dot = (omega1 - omega_d) / tau                                       # eq 34
+    sigma = omega_d - omega1                                                     # eq 35
+    S2 = omega - omega_d
+    v = -f_f + omega_d_dot - c2 * S2
+    w = np.empty(3)
+    if par[P_CROSS] != 0.0:
+        _matvec(g_s, Td * S1, w, True)
+        v -= w                                                                   # −(T_d g_s)ᵀ S1
+    if par[P_SMC] != 0.0:            # PPSMC: −η sign(s), s = S2
+        eta = par[P_ETA:P_ETA + 3]
+        for i in range(3):
+            v[i] -= eta[i] * (1.0 if S2[i] > 0.0 else (-1.0 if S2[i] < 0.0 else S2[i] * 0.0))
+    else:                            # −Δ̂_f and the guarded σ-term S2 (S1ᵀ T_d g_s σ)/(‖S2‖² + guard)
+        inner = d_f.copy()
+        if par[P_SIGMA] != 0.0:
+            _matvec(g_s, sigma, w)
+            s = S1[0] * (Td[0] * w[0]) + S1[1] * (Td[1] * w[1]) + S1[2] * (Td[2] * w[2])
+            den = S2[0] * S2[0] + S2[1] * S2[1] + S2[2] * S2[2] + par[P_GUARD]
+            inner += S2 * s / den
+        v -= inner
+    u = np.linalg.solve(g_f, v)                                                  # eq 39
+    tel[T_NDO_S] = d_s / K
+    tel[T_NDO_F] = d_f / K
+    tel[T_WD] = omega_d / K
+    tel[T_S2] = S2 / K
+    tel[T_U] = u
+    # the exact zero-order-hold step of the filter to the next sample
+    a = math.exp(-par[P_TS] / tau)
+    omega_d[:] = omega1 + (omega_d - omega1) * a
+    lim = par[P_DMAX]
+    for i in range(3):
+        tel[T_SAT, i] = 1.0 if u[i] > lim else (-1.0 if u[i] < -lim else 0.0)
+        cmd[i] = lim if u[i] > lim else (-lim if u[i] < -lim else u[i])
+    mem[M_FIRST] = 0.0
+    return 0
+
+
+# ---- the laws' parameters ------------------------------------------------------------------------------
 _COMMON = {
     "c1": Param("vec3", (2.0, 2.0, 2.0), "C1, outer-loop gain [1/s] (Table 2)", low=0.0, strict_low=True),
     "c2": Param("vec3", (1.0, 1.0, 1.0), "C2, inner-loop gain [1/s] (Table 2)", low=0.0, strict_low=True),
@@ -340,7 +598,9 @@ _SIGMA = {
 
 
 class _HypersonicLaw(DeclaredParams):
-    """Shared cascade: nominal model → (PPF) → outer virtual law + filter → inner law → U."""
+    """Shared cascade: nominal model → (PPF) → outer virtual law + filter → inner law → U (:func:`_law_step`).
+
+    The parameters are packed for the kernel at :meth:`reset` (the runner resets a law before each run)."""
 
     VEHICLE = "winged_cone"
     SAMPLED = True
@@ -358,10 +618,14 @@ class _HypersonicLaw(DeclaredParams):
         if sample_time is None or not sample_time > 0:
             raise ParamError(f"{type(self).__name__} needs the control period (sample_time > 0)")
         self.sample_time = float(sample_time)
-        self.K = aero.DEG if self.units == "deg" else 1.0
         self.model = None
         self.telemetry: dict[str, np.ndarray] = {}
         self.reset()
+
+    @property
+    def K(self) -> float:
+        """The loop quantities' unit: 1 (rad) or π/180 … per radian (``units = "deg"``: degrees)."""
+        return aero.DEG if self.units == "deg" else 1.0
 
     def nominal_model(self, airframe: aero.AeroConfig | None) -> NominalModel:
         """The law's :class:`NominalModel`: its own alpha_scale/transfer, else the airframe's."""
@@ -373,92 +637,49 @@ class _HypersonicLaw(DeclaredParams):
             m = self.model = NominalModel(scale, transfer, air.x_cg)
         return m
 
-    def _make_ppf(self) -> PrescribedPerformance | None:
-        if not self.USE_PPF:
-            return None
-        extra = dict(lock_time=self.lock_time, h=self.h, theta=self.theta) if self.SCALING else {}
-        return PrescribedPerformance(self.ppf_L, self.ppf_U, self.lam, self.l, self.psi1, self.psi2,
-                                     scaling=self.SCALING, **extra)
+    def _packed_params(self) -> np.ndarray:
+        """The parameters in :func:`_law_step`'s layout (P_*)."""
+        par = np.zeros(NPAR)
+        par[P_C1:P_C1 + 3], par[P_C2:P_C2 + 3] = self.c1, self.c2
+        par[P_ETA:P_ETA + 3] = getattr(self, "eta", 0.0)
+        par[P_TAU], par[P_K], par[P_DMAX], par[P_TS] = self.tau, self.K, self.delta_max, self.sample_time
+        par[P_CROSS], par[P_SIGMA] = float(self.cross_term), float(getattr(self, "sigma_term", False))
+        par[P_GUARD] = getattr(self, "s2_guard", 0.0)
+        par[P_USE_PPF], par[P_USE_NDO], par[P_SMC] = float(self.USE_PPF), float(self.USE_NDO), float(self.INNER == "smc")
+        if self.USE_NDO:
+            ndo = NDO([self.r_s] * 3 + [self.r_f] * 3, [self.h_s1] * 3 + [self.h_f1] * 3,
+                      [self.h_s2] * 3 + [self.h_f2] * 3)
+            par[P_SUB] = self.ndo_substeps
+            par[P_R:P_R + 6], par[P_R2H1:P_R2H1 + 6], par[P_R2H2:P_R2H2 + 6] = ndo.R, ndo._R2h1, ndo._R2h2
+        if self.USE_PPF:
+            extra = dict(lock_time=self.lock_time, h=self.h, theta=self.theta) if self.SCALING else {}
+            par[P_PP:P_PP + NPP] = PrescribedPerformance(self.ppf_L, self.ppf_U, self.lam, self.l, self.psi1,
+                                                         self.psi2, scaling=self.SCALING, **extra).packed
+        return par
 
     def reset(self) -> None:
         self.telemetry = {}
-        self.ppf = self._make_ppf()
-        self.ndo = NDO([self.r_s] * 3 + [self.r_f] * 3, [self.h_s1] * 3 + [self.h_f1] * 3,
-                       [self.h_s2] * 3 + [self.h_f2] * 3) if self.USE_NDO else None
-        self._prev = None
-        self._omega_d = None
+        self._par = self._packed_params()
+        self._mem = np.zeros(NMEM)
+        self._mem[M_FIRST] = 1.0
 
     def compute(self, t: float, state: HypersonicState) -> np.ndarray:
-        K = self.K
-        alpha, beta = float(state.attitude[0]), float(state.attitude[1])
-        g_s, f_f, g_f = self.nominal_model(state.airframe).evaluate(alpha, beta, state.V, state.H, state.rates)
-        theta = K * np.asarray(state.attitude, float)
-        omega = K * np.asarray(state.rates, float)
-        f_f, g_f = K * f_f, K * g_f
         th_d, th_d_dot = self.reference.attitude(t)
-        th_d, th_d_dot = K * th_d, K * th_d_dot
-        known_s = g_s @ omega
-        known_f = f_f + g_f @ np.asarray(state.deflection, float)
-        first = self._prev is None
-        z = np.concatenate((theta, omega))
-        known = np.concatenate((known_s, known_f))
-        if self.USE_NDO:   # the outer (θ) and inner (ω) observers as one 6-vector
-            if first:
-                self.ndo.reset(z)
-            else:
-                tp, zp, kp = self._prev
-                self.ndo.advance(t - tp, zp, z, kp, known, self.ndo_substeps)
-            d_s, d_f = self.ndo.d_hat[:3], self.ndo.d_hat[3:]
-        else:
-            d_s = d_f = np.zeros(3)
-        self._prev = (t, z, known)
-
-        e = theta - th_d
-        event = np.zeros(3)
-        if self.ppf is not None:
-            if first:
-                self.ppf.start(e)
-            e_dot = known_s + d_s - th_d_dot
-            event = self.ppf.update(t, e, e_dot)
-            S1, Td, TcTd, _x, violated = self.ppf.transform(t, e)
-            rho, _ = self.ppf.rho(t)
-        else:
-            S1, Td, TcTd, violated = e, np.ones(3), np.zeros(3), np.zeros(3, bool)
-            rho = np.full(3, np.nan)
-
-        omega1 = np.linalg.solve(g_s, th_d_dot - d_s - TcTd - self.c1 * S1)          # eq 33
-        if self._omega_d is None:
-            self._omega_d = omega1.copy()                                           # ω_d(0) = ω1(0)
-        omega_d = self._omega_d
-        omega_d_dot = (omega1 - omega_d) / self.tau                                 # eq 34
-        sigma = omega_d - omega1                                                    # eq 35
-        S2 = omega - omega_d
-        v = -f_f + omega_d_dot - self.c2 * S2
-        if self.cross_term:
-            v -= g_s.T @ (Td * S1)                                                  # −(T_d g_s)ᵀ S1
-        v -= self._inner(S1, S2, Td, g_s, sigma, d_f)
-        u = np.linalg.solve(g_f, v)                                                 # eq 39
-        # exact ZOH step of the filter to the next sample
-        a = math.exp(-self.sample_time / self.tau)
-        self._omega_d = omega1 + (omega_d - omega1) * a
-        lim = self.delta_max
-        sat = np.where(u > lim, 1.0, np.where(u < -lim, -1.0, 0.0))
-        cmd = np.clip(u, -lim, lim)
-        self.telemetry = {
-            "theta_error": e / K, "epsilon": S1, "ppf_upper": self.ppf_U * rho / K if self.ppf else rho,
-            "ppf_lower": -self.ppf_L * rho / K if self.ppf else rho,
-            "ppf_k": self.ppf.k.copy() if self.ppf else np.ones(3), "ppf_violation": violated.astype(float),
-            "scaling_event": event, "ndo_outer": d_s / K, "ndo_inner": d_f / K, "omega_d": omega_d / K,
-            "S2": S2 / K, "u_demand": u, "sat_range": sat,
-        }
+        cmd, tel = np.empty(3), np.empty((13, 3))
+        vec = np.ascontiguousarray
+        code = _law_step(float(t), vec(state.attitude, float), vec(state.rates, float), float(state.V),
+                         float(state.H), vec(state.deflection, float), vec(th_d, float), vec(th_d_dot, float),
+                         self._par, self.nominal_model(state.airframe).packed, self._mem, cmd, tel)
+        if code:
+            self._raise(code, t, tel)
+        self.telemetry = dict(zip(self.TELEMETRY, tel))
         return cmd
 
-    def _inner(self, S1, S2, Td, g_s, sigma, d_f) -> np.ndarray:
-        """The law-specific inner terms (subtracted from v)."""
-        out = d_f.copy()
-        if self.sigma_term:
-            out += S2 * (S1 @ (Td * (g_s @ sigma))) / (S2 @ S2 + self.s2_guard)
-        return out
+    def _raise(self, code: int, t: float, tel: np.ndarray):
+        if code == BAD_RHO0:
+            raise ParamError(f"rho0 = l|e0| + psi1 must exceed rho_inf = psi2 = {self.psi2:g}")
+        e = tel[T_ERR, code - BAD_EXPANSION] * self.K
+        raise ArithmeticError(f"PPF expansion could not cover e = {e:g} at t = {t:g}")
 
 
 class IPPDSC_NDO(_HypersonicLaw):
@@ -490,9 +711,6 @@ class PPSMC(_HypersonicLaw):
     INNER = "smc"
     PARAMS = {**_COMMON, **_PPF,
               "eta": Param("vec3", (0.5, 0.5, 0.5), "switching gain η [units/s²]", low=0.0)}
-
-    def _inner(self, S1, S2, Td, g_s, sigma, d_f) -> np.ndarray:
-        return self.eta * np.sign(S2)
 
 
 # ---- eq 51: the NDO test ------------------------------------------------------------------------------------

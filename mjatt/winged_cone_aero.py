@@ -319,24 +319,36 @@ def coefficients(alpha_deg: float, M: float, beta: float, de_deg: float = 0.0, d
     )
 
 
-def control_jacobian(alpha_deg: float, M: float) -> dict[str, np.ndarray]:
-    """Per-**degree** derivatives of each total coefficient with respect to (δe, δa, δr) at δ = 0: the
-    linear coefficients of the deflection polynomials (the source platform's affine control model;
-    e.g. ∂CL_RE/∂RE = −4.14e-4 − 3.51e-6 A + 8.72e-6 M − 1.7e-7 A M).  Keys CL, CD, CY, Cl, Cm, Cn → (3,)."""
-    A, AM = float(alpha_deg), float(alpha_deg) * float(M)
+def _control_derivatives(A, M):
+    """The per-degree derivatives of :func:`control_jacobian` as scalars (plain arithmetic: compiled from this
+    source by :func:`mjatt.jit.aero_functions` for the laws' kernels): the elevons' cl_e, cd_e, cy_e, croll_e,
+    cm_e, cn_e, then the rudder's CD, CY, Cl, Cn entries."""
+    AM = A * M
     cl_e = -4.14E-04 - 3.51E-06 * A + 8.72E-06 * M - 1.70E-07 * AM
     cd_e = -3.6417E-05 - 5.3015E-07 * AM
     cy_e = 2.27E-07 + 4.11E-09 * AM
     croll_e = 1.170E-04 + 2.794E-08 * AM
     cm_e = 2.89E-04 + 4.48E-06 * A - 5.87E-06 * M + 9.72E-08 * AM
     cn_e = -1.30E-05 - 8.93E-08 * AM
+    cd_r = -1.83E-06 + 9.13E-09 * AM
+    cy_r = 3.84E-04 - 1.17E-05 * A - 1.07E-05 * M + 2.60E-07 * AM
+    cl_r = 1.1441E-04 - 2.6824E-06 * A - 3.5496E-06 * M + 5.5547E-08 * AM
+    cn_r = -5.28E-04 + 1.39E-05 * A + 1.65E-05 * M - 3.13E-07 * AM
+    return cl_e, cd_e, cy_e, croll_e, cm_e, cn_e, cd_r, cy_r, cl_r, cn_r
+
+
+def control_jacobian(alpha_deg: float, M: float) -> dict[str, np.ndarray]:
+    """Per-**degree** derivatives of each total coefficient with respect to (δe, δa, δr) at δ = 0: the
+    linear coefficients of the deflection polynomials (the source platform's affine control model;
+    e.g. ∂CL_RE/∂RE = −4.14e-4 − 3.51e-6 A + 8.72e-6 M − 1.7e-7 A M).  Keys CL, CD, CY, Cl, Cm, Cn → (3,)."""
+    cl_e, cd_e, cy_e, croll_e, cm_e, cn_e, cd_r, cy_r, cl_r, cn_r = _control_derivatives(float(alpha_deg), float(M))
     return {
         "CL": np.array([cl_e, cl_e, 0.0]),
-        "CD": np.array([cd_e, cd_e, -1.83E-06 + 9.13E-09 * AM]),
-        "CY": np.array([-cy_e, cy_e, 3.84E-04 - 1.17E-05 * A - 1.07E-05 * M + 2.60E-07 * AM]),
-        "Cl": np.array([-croll_e, croll_e, 1.1441E-04 - 2.6824E-06 * A - 3.5496E-06 * M + 5.5547E-08 * AM]),
+        "CD": np.array([cd_e, cd_e, cd_r]),
+        "CY": np.array([-cy_e, cy_e, cy_r]),
+        "Cl": np.array([-croll_e, croll_e, cl_r]),
         "Cm": np.array([cm_e, cm_e, 0.0]),
-        "Cn": np.array([-cn_e, cn_e, -5.28E-04 + 1.39E-05 * A + 1.65E-05 * M - 3.13E-07 * AM]),
+        "Cn": np.array([-cn_e, cn_e, cn_r]),
     }
 
 

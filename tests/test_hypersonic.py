@@ -399,6 +399,58 @@ def test_laws_follow_the_protocol(cls):
     assert cls.VEHICLE == "winged_cone"
 
 
+def _law_samples(name: str, units: str, n: int = 300) -> dict[str, np.ndarray]:
+    """Commands and telemetry of law ``name`` over ``n`` samples of a moving, seeded state (past the
+    ramp's start and through PPF expansions), stacked per key."""
+    import mjatt.controllers.hypersonic as hyp
+
+    rng = np.random.default_rng(7)
+    law = getattr(hyp, name)(sample_time=1e-3, units=units)
+    out: dict[str, list] = {"u": []}
+    for k in range(n):
+        t = 9.9 + k * 1e-3
+        st = HypersonicState(t, np.array([0.14, 0.01, -0.02]) + rng.normal(0, 0.3 if k == 150 else 0.02, 3),
+                             rng.normal(0, 0.05, 3), 4590.0, 0.0, 0.0, 33000.0 + rng.normal(0, 10.0),
+                             rng.normal(0, 0.05, 3), np.array([1.0, 0, 0, 0]), aero.PLATFORM)
+        out["u"].append(law.compute(t, st))
+        for key, v in law.telemetry.items():
+            out.setdefault(key, []).append(np.array(v))
+    return {k: np.array(v) for k, v in out.items()}
+
+
+LAW_CASES = [(n, u) for n in ("IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC") for u in ("rad", "deg")]
+
+
+def test_compiled_laws_equal_their_python_source(tmp_path):
+    """Each law is one implementation: numba kernels (``_law_step`` and what it calls) compiled from the
+    Python they are written in.  Run as that Python (``NUMBA_DISABLE_JIT=1``: what an environment without
+    numba runs, with numpy's LAPACK for the two solves), every command and telemetry value is the same to
+    the last bit as compiled, for every law in both units, through PPF expansions (a mutation that lets
+    numba contract a multiply-add or expand an integer power would show here)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "python_path.py"
+    script.write_text("import sys, numpy as np; sys.path.insert(0, sys.argv[2]); import test_hypersonic as t\n"
+                      "np.savez(sys.argv[1], **{f'{n}|{u}|{k}': v for n, u in t.LAW_CASES\n"
+                      "         for k, v in t._law_samples(n, u).items()})\n")
+    out = tmp_path / "python.npz"
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    subprocess.run([sys.executable, str(script), str(out), str(Path(__file__).parent)], env=env, check=True,
+                   timeout=600)
+    with np.load(out) as py:
+        events = 0
+        for n, u in LAW_CASES:
+            got = _law_samples(n, u)
+            for k, v in got.items():
+                assert np.array_equal(v, py[f"{n}|{u}|{k}"], equal_nan=True), (n, u, k, json.dumps(
+                    float(np.nanmax(np.abs(v - py[f"{n}|{u}|{k}"])))))
+            events += int(np.abs(got["scaling_event"]).sum())
+    assert events > 0   # the expansions' path was run
+
+
 def test_nominal_model_allocation():
     """g_s (eq 6) inverts; g_f has the elevons' symmetric pitch and antisymmetric roll/yaw columns."""
     gs = g_s_matrix(0.1, 0.05)

@@ -61,12 +61,12 @@ import contextlib
 import ctypes
 import hashlib
 import math
-import types as _pytypes
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from mjatt import jit
 from mjatt.errors import CallbackError
 from mjatt.vehicles.winged_cone import aero
 from mjatt.vehicles.winged_cone.callback import WingedConeAero, install, install_many, installed_callback, remove, \
@@ -138,7 +138,8 @@ def _drop_stale_cache() -> None:
     both sources next to the cache and drop the cached objects when it changes (a checkout without a
     writable __pycache__ is an installed package, whose reinstall changes this file's stamp as well)."""
     here = Path(__file__)
-    digest = hashlib.sha256(Path(aero.__file__).read_bytes() + here.read_bytes()).hexdigest()
+    digest = hashlib.sha256(Path(aero.__file__).read_bytes() + Path(jit.__file__).read_bytes()
+                            + here.read_bytes()).hexdigest()
     cache = here.parent / "__pycache__"
     stamp = cache / "winged_cone_compiled.sha256"
     try:
@@ -154,27 +155,9 @@ def _drop_stale_cache() -> None:
         pass
 
 
-def _compile_from_source(names: tuple[str, ...]) -> dict:
-    """numba-compile aero's scalar functions ``names`` from their own code objects, in a namespace where
-    the functions they call are the compiled ones (one source for both backends)."""
-    ns = {k: v for k, v in vars(aero).items() if isinstance(v, float)}
-    ns["math"], ns["__name__"] = math, aero.__name__  # numba resolves the module (its cache) by __name__
-    out = {}
-    for n in names:
-        f = getattr(aero, n)
-        # Integer literals become floats: in Python ``A ** 3`` (float A) is pow(A, 3.0); numba would expand an
-        # integer power into multiplications (other roundings, and these polynomials cancel heavily: ~1e-10
-        # relative on a moment).  With float exponents both call the C library's pow — the same numbers.
-        code = f.__code__.replace(co_consts=tuple(float(c) if type(c) is int else c for c in f.__code__.co_consts))
-        out[n] = ns[n] = numba.njit(cache=True)(_pytypes.FunctionType(code, ns, n))
-    return out
-
-
 if AVAILABLE:
     _drop_stale_cache()
-    _aj = _compile_from_source(("_cl_elevon", "_cd_elevon", "_cy_elevon", "_croll_elevon", "_cm_elevon", "_cn_elevon",
-                              "_parts", "density", "temperature", "speed_of_sound", "gravity", "smoothstep",
-                              "disturbance_wave"))
+    _aj = jit.aero_functions()  # aero's scalar functions compiled from their own source
     parts, density, speed_of_sound, gravity = _aj["_parts"], _aj["density"], _aj["speed_of_sound"], _aj["gravity"]
     smoothstep, wave = _aj["smoothstep"], _aj["disturbance_wave"]
     DEG, SPAN, CHORD, AREA = aero.DEG, aero.SPAN, aero.CHORD, aero.AREA

@@ -1,0 +1,95 @@
+"""numba for mjatt's compiled arithmetic: the winged cone's aerodynamics and its laws' kernels.
+
+numba is a dependency of mjatt.  Without it (an environment that could not install it) :func:`njit`
+returns the function itself, so a kernel runs as the plain Python it is written in: the same
+arithmetic, hundreds of times slower; nothing else changes.
+
+* :func:`njit`: ``numba.njit(cache=True)`` (compiled on first call, cached on disk next to the source).
+* :func:`compile_from_source`: numba-compile scalar functions of another module from their own code
+  objects (one source for the Python and the compiled path).
+* :func:`aero_functions`: the winged-cone database's scalar functions compiled that way, once per
+  process (shared by the compiled passive force and the laws' nominal model).
+* :func:`drop_stale`: numba keys a cached function by its own file only, so a kernel calling functions
+  of another file would keep a stale cache when only that file changes; this drops it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import types as _pytypes
+from pathlib import Path
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - exercised only in an environment without numba
+    numba = None
+
+__all__ = ["AVAILABLE", "njit", "compile_from_source", "aero_functions", "drop_stale"]
+
+AVAILABLE = numba is not None
+
+#: the winged-cone database's scalar functions that compiled code calls (mjatt.winged_cone_aero)
+AERO_FUNCTIONS = ("_cl_elevon", "_cd_elevon", "_cy_elevon", "_croll_elevon", "_cm_elevon", "_cn_elevon", "_parts",
+                  "_control_derivatives", "density", "temperature", "speed_of_sound", "mach", "dynamic_pressure",
+                  "gravity", "smoothstep", "disturbance_wave")
+
+
+def njit(f):
+    """``numba.njit(cache=True)(f)``, or ``f`` itself without numba."""
+    return numba.njit(cache=True)(f) if AVAILABLE else f
+
+
+def compile_from_source(module, names: tuple[str, ...]) -> dict:
+    """Compile ``module``'s scalar functions ``names`` from their own code objects, in a namespace where the
+    functions they call are the compiled ones and the module's float constants are globals.
+
+    Integer literals become floats: in Python ``A ** 3`` (float A) is pow(A, 3.0); numba would expand an
+    integer power into multiplications (other roundings, and the winged cone's polynomials cancel heavily:
+    ~1e-10 relative on a moment).  With float exponents both call the C library's pow: the same numbers.
+    Without numba the module's own functions are returned."""
+    if not AVAILABLE:
+        return {n: getattr(module, n) for n in names}
+    ns = {k: v for k, v in vars(module).items() if isinstance(v, float)}
+    ns["math"], ns["__name__"] = math, module.__name__  # numba resolves the module (its cache) by __name__
+    out = {}
+    for n in names:
+        f = getattr(module, n)
+        code = f.__code__.replace(co_consts=tuple(float(c) if type(c) is int else c for c in f.__code__.co_consts))
+        out[n] = ns[n] = numba.njit(cache=True)(_pytypes.FunctionType(code, ns, n))
+    return out
+
+
+_AERO: dict = {}
+
+
+def aero_functions() -> dict:
+    """:data:`AERO_FUNCTIONS` of :mod:`mjatt.winged_cone_aero`, compiled (name → function), once per process."""
+    if not _AERO:
+        from mjatt import winged_cone_aero
+
+        _AERO.update(compile_from_source(winged_cone_aero, AERO_FUNCTIONS))
+    return _AERO
+
+
+def drop_stale(owner: str | Path, *dependencies: str | Path) -> None:
+    """Drop the cached compiled functions of the file ``owner`` when it or one of ``dependencies`` (the files
+    whose compiled functions it calls) changed since they were cached: a digest of all of them is kept next
+    to the cache.  Without a writable ``__pycache__`` (an installed package, whose reinstall changes the
+    owner's stamp anyway) nothing is done."""
+    if not AVAILABLE:
+        return
+    owner = Path(owner)
+    files = (owner, Path(__file__), *map(Path, dependencies))
+    digest = hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()
+    cache = owner.parent / "__pycache__"
+    stamp = cache / f"{owner.stem}.numba-deps.sha256"
+    try:
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for f in cache.glob(f"{owner.stem}.*.nb[ic]"):
+            f.unlink()
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:
+        pass
