@@ -55,7 +55,9 @@ class DeclaredParams:
     PARAMS: ClassVar[dict[str, Param]] = {}
     #: True for a law whose ``compute`` is written over a leading case axis: the same code takes one
     #: state (arrays (3,), (4,)) or a batch's (arrays (N, 3), (N, 4)) with its parameters stacked (N, ...)
-    #: by :meth:`stack`, so a batch of cases evaluates the law once per control period
+    #: by :meth:`stack`, so a batch of cases evaluates the law once per control period (a law may instead
+    #: override :meth:`stack` to return an object that evaluates its cases together, as the winged cone's
+    #: compiled laws do)
     CASE_AXIS: ClassVar[bool] = False
 
     def _init_params(self, params: dict[str, Any]) -> None:

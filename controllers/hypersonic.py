@@ -93,12 +93,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjatt import jit
-from mjatt.controllers.base import DeclaredParams, Param, ParamError
+from mjatt.controllers.base import DeclaredParams, Param, ParamError, same_reference
 from mjatt import winged_cone_aero as aero
 from mjatt.hypersonic import HypersonicState
 
 __all__ = ["HypersonicState", "AttitudeCommand", "NominalModel", "PrescribedPerformance", "NDO",
-           "IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC", "ndo_test", "NdoTestResult", "g_s_matrix"]
+           "IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC", "LawCases", "ndo_test", "NdoTestResult", "g_s_matrix"]
 
 
 # ---- the attitude command ----------------------------------------------------------------------------------
@@ -198,6 +198,38 @@ def _matvec(A, x, out, transpose=False):
             out[i] = A[0, i] * x[0] + A[1, i] * x[1] + A[2, i] * x[2]
         else:
             out[i] = A[i, 0] * x[0] + A[i, 1] * x[1] + A[i, 2] * x[2]
+
+
+@jit.njit
+def _solve3(A, b, x):
+    """x = A⁻¹ b for 3 × 3 ``A`` by Gaussian elimination with partial pivoting (LAPACK's getrf/getrs for
+    this size; written out so that NaN propagates, as numpy's solve lets it, where numba's raises).
+    Returns False when a pivot is exactly zero (a singular ``A``, which numpy's solve refuses)."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = A[0, 0], A[0, 1], A[0, 2], A[1, 0], A[1, 1], A[1, 2], \
+        A[2, 0], A[2, 1], A[2, 2]
+    b0, b1, b2 = b[0], b[1], b[2]
+    # column 0: the largest |a_i0| is the pivot
+    if abs(a10) > abs(a00) and abs(a10) >= abs(a20):
+        a00, a01, a02, b0, a10, a11, a12, b1 = a10, a11, a12, b1, a00, a01, a02, b0
+    elif abs(a20) > abs(a00) and abs(a20) > abs(a10):
+        a00, a01, a02, b0, a20, a21, a22, b2 = a20, a21, a22, b2, a00, a01, a02, b0
+    if a00 == 0.0:
+        return False
+    f1, f2 = a10 / a00, a20 / a00
+    a11, a12, b1 = a11 - f1 * a01, a12 - f1 * a02, b1 - f1 * b0
+    a21, a22, b2 = a21 - f2 * a01, a22 - f2 * a02, b2 - f2 * b0
+    if abs(a21) > abs(a11):   # column 1
+        a11, a12, b1, a21, a22, b2 = a21, a22, b2, a11, a12, b1
+    if a11 == 0.0:
+        return False
+    f = a21 / a11
+    a22, b2 = a22 - f * a12, b2 - f * b1
+    if a22 == 0.0:
+        return False
+    x[2] = b2 / a22
+    x[1] = (b1 - a12 * x[2]) / a11
+    x[0] = (b0 - a01 * x[1] - a02 * x[2]) / a00
+    return True
 
 
 # PPF parameters, packed: (L, U, λ, l, ψ1, ψ2, T, h, tan ϑ, scaling)
@@ -444,7 +476,7 @@ NPAR = P_PP + NPP
 M_FIRST, M_TP, M_ZP, M_KP, M_ZH, M_DH, M_RHO0, M_K, M_LOCK, M_WD = 0, 1, 2, 8, 14, 20, 26, 29, 32, 35
 NMEM = 38
 #: _law_step's return codes besides 0 (ok); 10 + i: channel i's PPF expansion could not cover its error
-BAD_RHO0 = 1
+BAD_RHO0, BAD_SINGULAR = 1, 2
 BAD_EXPANSION = 10
 # rows of the telemetry array, in _HypersonicLaw.TELEMETRY's order
 (T_ERR, T_EPS, T_UPPER, T_LOWER, T_K, T_VIOL, T_EVENT, T_NDO_S, T_NDO_F, T_WD, T_S2, T_U, T_SAT) = range(13)
@@ -454,7 +486,7 @@ BAD_EXPANSION = 10
 def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, mem, cmd, tel):
     """One sample of the cascade (nominal model → PPF → outer virtual law + filter → inner law → U), the
     memory ``mem`` (M_*) updated; the command into ``cmd`` (3,), the telemetry into ``tel`` (13, 3).
-    Returns 0, :data:`BAD_RHO0` or :data:`BAD_EXPANSION` + channel."""
+    Returns 0, :data:`BAD_RHO0`, :data:`BAD_SINGULAR` or :data:`BAD_EXPANSION` + channel."""
     K = par[P_K]
     first = mem[M_FIRST] != 0.0
     g_s, f_f, g_f = np.empty((3, 3)), np.empty(3), np.empty((3, 3))
@@ -512,7 +544,9 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
     tel[T_EPS] = S1
 
     c1, c2 = par[P_C1:P_C1 + 3], par[P_C2:P_C2 + 3]
-    omega1 = np.linalg.solve(g_s, thd_dot - d_s - TcTd - c1 * S1)                 # eq 33
+    omega1 = np.empty(3)
+    if not _solve3(g_s, thd_dot - d_s - TcTd - c1 * S1, omega1):                 # eq 33
+        return BAD_SINGULAR
     omega_d = mem[M_WD:M_WD + 3]
     if first:
         omega_d[:] = omega1                                                      # ω_d(0) = ω1(0)
@@ -537,7 +571,9 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
             den = S2[0] * S2[0] + S2[1] * S2[1] + S2[2] * S2[2] + par[P_GUARD]
             inner += S2 * s / den
         v -= inner
-    u = np.linalg.solve(g_f, v)                                                  # eq 39
+    u = np.empty(3)
+    if not _solve3(g_f, v, u):                                                   # eq 39
+        return BAD_SINGULAR
     tel[T_NDO_S] = d_s / K
     tel[T_NDO_F] = d_f / K
     tel[T_WD] = omega_d / K
@@ -552,6 +588,20 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
         cmd[i] = lim if u[i] > lim else (-lim if u[i] < -lim else u[i])
     mem[M_FIRST] = 0.0
     return 0
+
+
+@jit.njit
+def _law_steps(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, mem, running, cmd, tel, codes):
+    """:func:`_law_step` for each running case of a batch (row i of every (N, ...) argument: the same call,
+    on the same numbers, as a single run's); a stopped case's command and telemetry are NaN, its memory kept."""
+    for i in range(attitude.shape[0]):
+        if running[i]:
+            codes[i] = _law_step(t, attitude[i], rates[i], V[i], H[i], deflection[i], th_d, th_d_dot, par[i],
+                                 nom[i], mem[i], cmd[i], tel[i])
+        else:
+            codes[i] = 0
+            cmd[i] = np.nan
+            tel[i] = np.nan
 
 
 # ---- the laws' parameters ------------------------------------------------------------------------------
@@ -604,6 +654,7 @@ class _HypersonicLaw(DeclaredParams):
 
     VEHICLE = "winged_cone"
     SAMPLED = True
+    CASE_AXIS = True   # a batch's cases: one call of _law_steps per period (see stack)
     USE_PPF = True
     SCALING = False
     USE_NDO = True
@@ -671,15 +722,66 @@ class _HypersonicLaw(DeclaredParams):
                          float(state.H), vec(state.deflection, float), vec(th_d, float), vec(th_d_dot, float),
                          self._par, self.nominal_model(state.airframe).packed, self._mem, cmd, tel)
         if code:
-            self._raise(code, t, tel)
+            raise self._error(code, t, tel)
         self.telemetry = dict(zip(self.TELEMETRY, tel))
         return cmd
 
-    def _raise(self, code: int, t: float, tel: np.ndarray):
+    def _error(self, code: int, t: float, tel: np.ndarray) -> Exception:
+        """The exception of :func:`_law_step`'s return ``code`` (``tel``: that sample's telemetry)."""
         if code == BAD_RHO0:
-            raise ParamError(f"rho0 = l|e0| + psi1 must exceed rho_inf = psi2 = {self.psi2:g}")
+            return ParamError(f"rho0 = l|e0| + psi1 must exceed rho_inf = psi2 = {self.psi2:g}")
+        if code == BAD_SINGULAR:
+            return np.linalg.LinAlgError("Singular matrix")
         e = tel[T_ERR, code - BAD_EXPANSION] * self.K
-        raise ArithmeticError(f"PPF expansion could not cover e = {e:g} at t = {t:g}")
+        return ArithmeticError(f"PPF expansion could not cover e = {e:g} at t = {t:g}")
+
+    @classmethod
+    def stack(cls, laws: list) -> "LawCases | None":
+        """The laws of a batch's cases (instances of this class, just reset, following one reference) as one
+        :class:`LawCases`, or None when they cannot share one evaluation."""
+        if not laws or any(type(law) is not cls for law in laws) or not same_reference(laws):
+            return None
+        return LawCases(laws)
+
+
+class LawCases:
+    """The winged-cone laws of N cases evaluated together: each case's packed parameters and memory are
+    row i of (N, ...) arrays, and one call of :func:`_law_steps` per sample runs every case's
+    :func:`_law_step` (bit-identical to the case alone).  The batch's lane keeps :attr:`running` (the cases
+    still running) up to date; a case whose law fails appears in :attr:`failed` (case → exception) and the
+    others go on."""
+
+    def __init__(self, laws: list):
+        self.laws = list(laws)
+        first = self.laws[0]
+        self.reference, self.TELEMETRY = first.reference, first.TELEMETRY
+        self._par = np.array([law._par for law in self.laws])
+        self._mem = np.array([law._mem for law in self.laws])
+        self.running = np.ones(len(self.laws), dtype=np.bool_)
+        self.failed: dict[int, Exception] = {}
+        self.telemetry: dict[str, np.ndarray] = {}
+        self._airframes, self._nom = None, None
+
+    def _nominal(self, airframes) -> np.ndarray:
+        """(N, 7): each case's nominal model (its law's own configuration, else its airframe's)."""
+        if airframes is not self._airframes:
+            self._nom = np.array([law.nominal_model(a).packed for law, a in zip(self.laws, airframes)])
+            self._airframes = airframes
+        return self._nom
+
+    def compute(self, t: float, state: HypersonicState) -> np.ndarray:
+        """(N, 3) commands from a batch's state: (N, 3) attitude, rates and deflection, (N,) V and H, the
+        cases' airframes as a list."""
+        th_d, th_d_dot = self.reference.attitude(t)
+        n = len(self.laws)
+        cmd, tel, codes = np.empty((n, 3)), np.empty((n, 13, 3)), np.zeros(n, dtype=np.int64)
+        vec = np.ascontiguousarray
+        _law_steps(float(t), vec(state.attitude, float), vec(state.rates, float), vec(state.V, float),
+                   vec(state.H, float), vec(state.deflection, float), vec(th_d, float), vec(th_d_dot, float),
+                   self._par, self._nominal(state.airframe), self._mem, self.running, cmd, tel, codes)
+        self.failed = {int(i): self.laws[i]._error(int(codes[i]), t, tel[i]) for i in np.flatnonzero(codes)}
+        self.telemetry = dict(zip(self.TELEMETRY, tel.transpose(1, 0, 2)))
+        return cmd
 
 
 class IPPDSC_NDO(_HypersonicLaw):

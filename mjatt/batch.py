@@ -19,15 +19,20 @@ MuJoCo's batch is bit-identical to a loop over one MjData per simulation, and ev
 every vehicle in the registry.
 
 **One law evaluation for all cases (the lane, :class:`_Lane`).**  Where the vehicle reads and commands
-every case at once (its adapter's ``batch_io``: the satellite triad, the multirotor on its fast path)
-and the law is written over a case axis (``CASE_AXIS``: the thesis PD, QuadLQR), a period is instead::
+every case at once (its adapter's ``batch_io``: the satellite triad, the multirotor on its fast path, the
+winged cone) and the law is written over a case axis (``CASE_AXIS``: the thesis PD, QuadLQR, the winged
+cone's four laws, whose compiled kernel runs every case in one call), a period is instead::
 
     batch_io.read (all cases) → law.compute once on (N, ...) states → limit → batch_io.command
     batch.step(running, nstep)
     body rate, MuJoCo's reset or warnings and the vehicle's envelope checked for all cases at once
 
 The envelope's batched comparisons are the single run's; each case they flag is confirmed, and given
-its reason, by its own check.  Laws with memory keep it per case; every other law runs case by case.
+its reason, by its own check.  A vehicle whose read itself stops a run (the winged cone's flight envelope)
+flags the cases in its batch IO's ``left``: they stop at that sample, with no command logged, as alone.
+A law over the case axis may name the cases it failed for (``failed``) and skip the stopped ones
+(``running``, kept up to date by the lane): those end as "error", the others go on.  Laws with memory
+keep it per case; every other law runs case by case.
 
 **Streaming metrics (``keep_signals=False``, a sweep's batches).**  Each case's output buffers then hold
 :data:`WINDOW` samples; when a window is full, every case folds it into its vehicle's metric accumulators
@@ -240,7 +245,7 @@ class _Case:
     view: SimulationView | None = None
     status: str = "completed"
     message: str = ""
-    done: int = 0
+    done: int | None = None  # samples it ran, once it ended (None: still running; 0: its law failed at once)
     error: BaseException | None = None  # what ended an "error" case (a single run raises it)
 
 
@@ -407,6 +412,9 @@ class _Lane:
             all_alive = False
 
         all_alive, saturate = True, bool(self.saturate.any())
+        if hasattr(self.law, "running"):  # a law that skips the stopped cases reads this mask (kept up to date)
+            self.law.running = alive
+        left = getattr(self.io, "left", None)  # the cases a read finds outside the vehicle's envelope
 
         with _stepping(cases, scenario, progress, label) as bar:
             rows, base = len(self.demand), 0
@@ -417,6 +425,13 @@ class _Lane:
                     base = k
                 j = k - base  # the output row of sample k
                 state = self.io.read(t, j)
+                gone_now = None
+                if left is not None and (left & alive).any():  # as alone: the read stops it, no command logged
+                    gone_now = left & alive
+                    kept = self.demand[j, gone_now].copy(), self.cmd[j, gone_now].copy()
+                    stop(gone_now, k, "diverged", lambda i: str(SimulationDiverged(t, self.io.left_text(i))))
+                    if not alive.any():
+                        break
                 u = self.demand[j]
                 try:
                     u[:] = self.law.compute(t, state)
@@ -425,16 +440,26 @@ class _Lane:
                         cases[i].error = e
                     stop(alive, k - 1, "error", lambda i, e=e: f"error at t = {times[k]:.3f} s: {e!r}")
                     break
+                failed = getattr(self.law, "failed", None)
+                if failed:  # a law over the case axis that names the cases it failed for: those end, as alone
+                    mask = np.zeros(len(cases), bool)
+                    for i, e in failed.items():
+                        cases[i].error, mask[i] = e, True
+                    stop(mask, k - 1, "error", lambda i: f"error at t = {times[k]:.3f} s: {failed[i]!r}")
+                    if not alive.any():
+                        break
                 if saturate:
                     u = self._limit(u)
                 self.cmd[j] = u
+                if gone_now is not None:
+                    self.demand[j, gone_now], self.cmd[j, gone_now] = kept
                 # as a single run: Σ|c| < bound implies every |c| < bound; only where not, each one is checked
                 bad = ~(np.abs(u).sum(axis=1) < MAX_COMMAND)
                 if bad.any():
                     bad &= ~np.all(np.abs(u) < MAX_COMMAND, axis=1)
                 if bad.any():
                     stop(bad, k, "diverged", lambda i: str(SimulationDiverged(t, command_text(self.cmd[j, i].tolist()))))
-                self._log_telemetry(j, bad)
+                self._log_telemetry(j, bad if gone_now is None else bad | gone_now, alive)
                 if k == n or not alive.any():
                     break
                 self.io.command(self.cmd[j])
@@ -479,16 +504,18 @@ class _Lane:
             limited = np.array([r.adapter.limit(x) if s else x for r, x, s in zip(self.runs, u, self.saturate)])
         return np.where(self.saturate[:, None], limited, u)
 
-    def _log_telemetry(self, k: int, skip: np.ndarray) -> None:
-        """Output row ``k`` of the law's telemetry; not for the cases ``skip`` (their command ended them at
-        this sample, before a single run logs it)."""
+    def _log_telemetry(self, k: int, skip: np.ndarray, alive: np.ndarray) -> None:
+        """Output row ``k`` of the law's telemetry; not for the cases ``skip`` (their command or read ended
+        them at this sample, before a single run logs it).  A case has telemetry signals once it logged a
+        row, as alone (``alive``: the cases that log this one)."""
         for name, value in self.law.telemetry.items():
             buf = self.telemetry.get(name)
             if buf is None:
                 value = np.asarray(value)
                 buf = self.telemetry[name] = np.full((len(self.demand), len(self.runs), value[0].size), np.nan)
                 for i, r in enumerate(self.runs):
-                    r.telemetry[name] = buf[:, i]
+                    if alive[i]:
+                        r.telemetry[name] = buf[:, i]
             buf[k] = np.reshape(value, (len(self.runs), -1))
             buf[k, skip] = np.nan
 
@@ -522,7 +549,7 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
                 except Exception as e:  # noqa: BLE001  (this case's law failed; the others go on)
                     c.status, c.done, c.error = "error", k, e
                     c.message = f"error at t = {times[k]:.3f} s: {e!r}"
-            running = [c for c in running if c.done == 0]
+            running = [c for c in running if c.done is None]
             if k == n:
                 break
             for c in running:
@@ -539,7 +566,7 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
                     c.status, c.done = "diverged", k + 1
                     c.message = str(SimulationDiverged(times[k + 1], stepper.warning_text(c.index) or reason
                                                        or "MuJoCo reset the state"))
-            running = [c for c in running if c.done == 0]
+            running = [c for c in running if c.done is None]
             if not running:
                 break
             if (k + 1) % 1000 == 0:
@@ -551,7 +578,7 @@ def _fold(cases: list[_Case], k: int) -> None:
     """Windowed runs at sample ``k``: every case's samples so far (a stopped case's up to its end) go into
     its metrics, and its output rows are free for the next window."""
     for c in cases:
-        c.run.fold(min(k, c.done) if c.done else k)
+        c.run.fold(k if c.done is None else min(k, c.done))
 
 
 #: samples a case's output buffers hold at a time when a batch keeps no signals (streaming metrics)
@@ -581,7 +608,7 @@ def _stepping(cases: list[_Case], scenario: Scenario, progress, label):
         blas.restore_original_limits()
         bar.close()
     for c in cases:
-        if c.done == 0:
+        if c.done is None:
             c.done = scenario.n_samples + 1
 
 

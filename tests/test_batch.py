@@ -201,6 +201,43 @@ def test_quadrotors_leaving_their_envelope_mid_batch_end_as_alone():
     assert batched[2].metrics != batched[0].metrics  # its own gain flew
 
 
+def test_winged_cones_leaving_the_envelope_or_failing_their_law_mid_batch_end_as_alone(monkeypatch):
+    """The winged cone's lane (its batch IO reads every case in one compiled call, the laws run over the
+    case axis): a case whose read finds it outside the flight envelope stops at that sample with the single
+    run's reason and samples, also when its end falls inside a window of streamed metrics; a case whose law
+    fails at its first sample (ρ0 ≤ ψ2 with ψ2 dispersed) ends as an "error" exactly as when the batch
+    evaluates each case's law alone; the others go on, bit-identical to alone."""
+    base = ["duration=0.2", "limits.max_rate=50"]
+    scs = [load_scenario("hypersonic-ippdsc", overrides=base + o) for o in (
+        [],
+        ["plant.aero_offsets=[0, 0, 0, 0, 8.0, 0]"],   # a pitching moment the surfaces cannot hold: α > 45°
+        ["seed=3", "initial.rates=[0.05, 0.0, 0.0]"],
+        ["controller.psi2=1.5"],                        # ρ0 = l|e0| + ψ1 = 1.044 ≤ ψ2: the law refuses at t = 0
+    )]
+    batched = simulate_batch(scs, progress=False)
+    assert "one law evaluation" in batched[0].extra["engine"]
+    assert [r.status for r in batched] == ["completed", "diverged", "completed", "error"]
+    assert "left the flight envelope" in batched[1].message and 1 < len(batched[1].times) < len(batched[0].times)
+    assert "rho0" in batched[3].message
+    for i in (0, 1, 2):
+        assert _same(batched[i], simulate(scs[i], progress=False)) == [], f"case {i}"
+    with pytest.raises(Exception, match="rho0"):
+        simulate(scs[3], progress=False)
+    monkeypatch.setattr(batch_mod._Lane, "of", classmethod(lambda cls, *a: None))  # each case's law alone
+    per_case = simulate_batch(scs, progress=False)
+    assert "law per case" in per_case[0].extra["engine"]
+    for i in range(4):
+        assert _same(batched[i], per_case[i]) == [], f"case {i}, per case"
+    monkeypatch.undo()
+    monkeypatch.setattr(batch_mod, "WINDOW", 24)   # the envelope is left at sample 34: in the second window
+    streamed = simulate_batch(scs, progress=False, keep_signals=False)
+    for i in range(4):
+        b, a = streamed[i], batched[i]
+        assert b.signals == {} and b.times.tolist() == a.times[-1:].tolist(), f"case {i}"
+        b.signals, b.times = a.signals, a.times
+        assert _same(b, a) == [], f"case {i}, streamed"
+
+
 def test_cases_hold_one_model_or_per_simulation_fields_where_that_is_exact():
     """A batch keeps one model for cases whose plants are equal, per-simulation values of the fields that
     differ (a dispersed inertia), and each case's own copy only where something a batch cannot hold per

@@ -424,9 +424,9 @@ LAW_CASES = [(n, u) for n in ("IPPDSC_NDO", "PPDSC_NDO", "DSC_NDO", "PPSMC") for
 def test_compiled_laws_equal_their_python_source(tmp_path):
     """Each law is one implementation: numba kernels (``_law_step`` and what it calls) compiled from the
     Python they are written in.  Run as that Python (``NUMBA_DISABLE_JIT=1``: what an environment without
-    numba runs, with numpy's LAPACK for the two solves), every command and telemetry value is the same to
-    the last bit as compiled, for every law in both units, through PPF expansions (a mutation that lets
-    numba contract a multiply-add or expand an integer power would show here)."""
+    numba runs), every command and telemetry value is the same to the last bit as compiled, for every law
+    in both units, through PPF expansions (compiling with fastmath, which lets numba contract and reorder,
+    fails this test)."""
     import json
     import os
     import subprocess

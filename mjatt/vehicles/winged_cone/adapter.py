@@ -316,9 +316,20 @@ class WingedConeAdapter(FreeBodyAdapter):
             buffers["mach_qbar"][k] = (w.mach, w.qbar)
         self._act = st.deflection
         if not (abs(fs["alpha"]) <= self.ENVELOPE and abs(fs["beta"]) <= self.ENVELOPE):
-            raise SimulationDiverged(t, f"left the flight envelope: α = {math.degrees(fs['alpha']):.1f}°, "
-                                        f"β = {math.degrees(fs['beta']):.1f}° (limit ±{math.degrees(self.ENVELOPE):g}°)")
+            raise SimulationDiverged(t, self.envelope_text(fs["alpha"], fs["beta"]))
         return st
+
+    def envelope_text(self, alpha: float, beta: float) -> str:
+        """Why a run stops outside the flight envelope (|α|, |β| ≤ :attr:`ENVELOPE`)."""
+        return (f"left the flight envelope: α = {math.degrees(alpha):.1f}°, β = {math.degrees(beta):.1f}° "
+                f"(limit ±{math.degrees(self.ENVELOPE):g}°)")
+
+    def batch_io(self, adapters, arrays, buffers):
+        """Read/limit/command of a batch of winged cones at once (:mod:`mjatt.batch`), or None where some case
+        cannot (the batch then reads and commands each case alone)."""
+        from mjatt.vehicles.winged_cone.batch_io import WingedConeBatch
+
+        return WingedConeBatch.of(adapters, arrays, buffers)
 
     # ---- commands ------------------------------------------------------------------------------------------
     def limit(self, u: np.ndarray) -> np.ndarray:

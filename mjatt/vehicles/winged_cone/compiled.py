@@ -79,7 +79,8 @@ try:  # numba is a dependency of mjatt; without it only the Python backend is av
 except ImportError:  # pragma: no cover - exercised only in an environment without numba
     numba = None
 
-__all__ = ["AVAILABLE", "CompiledWingedConeAero", "aero_outputs", "batch_session", "bound_rows", "flight_state"]
+__all__ = ["AVAILABLE", "CompiledWingedConeAero", "aero_outputs", "batch_session", "batch_table", "bound_rows",
+           "flight_state", "read_cases"]
 
 AVAILABLE = numba is not None
 
@@ -382,6 +383,35 @@ if AVAILABLE:
         mu = math.atan2(rw21, rw22)
         return alpha, beta, mu, V, gamma, chi, wx, -wy, -wz
 
+    @numba.njit(cache=True)
+    def read_cases(t, j, qpos, qvel, act, idx, table, rows, envelope, b_att, b_rates, b_flight, b_pos, b_quat,
+                   b_defl, b_force, b_moment, b_mq, left):
+        """The adapter's ``read`` for every case of a batch at once (:mod:`mjatt.vehicles.winged_cone.batch_io`):
+        case i's state from row i of the batch's ``qpos``, ``qvel``, ``act`` (element indices ``idx``: quat 4,
+        pos 3, vel 3, omega 3, act 3), its logged signals into output row ``j`` of the (rows, N, width) buffers
+        (the aerodynamic outputs with its parameter row ``table[rows[i]]`` at ``t``), and ``left[i]``: whether
+        it is outside the flight envelope |α|, |β| ≤ ``envelope``.  The same calls on the same numbers as
+        ``read`` (flight_state, aero_outputs), so the same bits."""
+        out = np.empty(15)
+        for i in range(qpos.shape[0]):
+            q0, q1, q2, q3 = qpos[i, idx[0]], qpos[i, idx[1]], qpos[i, idx[2]], qpos[i, idx[3]]
+            a, b, mu, V, gamma, chi, p, q, r = flight_state_c(q0, q1, q2, q3, qvel[i, idx[7]], qvel[i, idx[8]],
+                                                              qvel[i, idx[9]], qvel[i, idx[10]], qvel[i, idx[11]],
+                                                              qvel[i, idx[12]])
+            H = qpos[i, idx[6]]
+            d0, d1, d2 = act[i, idx[13]], act[i, idx[14]], act[i, idx[15]]
+            b_att[j, i, 0], b_att[j, i, 1], b_att[j, i, 2] = a, b, mu
+            b_rates[j, i, 0], b_rates[j, i, 1], b_rates[j, i, 2] = q, r, p
+            b_flight[j, i, 0], b_flight[j, i, 1], b_flight[j, i, 2], b_flight[j, i, 3] = V, gamma, chi, H
+            b_pos[j, i, 0], b_pos[j, i, 1], b_pos[j, i, 2] = qpos[i, idx[4]], qpos[i, idx[5]], H
+            b_quat[j, i, 0], b_quat[j, i, 1], b_quat[j, i, 2], b_quat[j, i, 3] = q0, q1, q2, q3
+            b_defl[j, i, 0], b_defl[j, i, 1], b_defl[j, i, 2] = d0, d1, d2
+            wrench(table[rows[i]], a, b, V, H, p, q, r, d0, d1, d2, t, out)
+            b_force[j, i, 0], b_force[j, i, 1], b_force[j, i, 2] = out[9], out[10], out[11]
+            b_moment[j, i, 0], b_moment[j, i, 1], b_moment[j, i, 2] = out[6], out[7], out[8]
+            b_mq[j, i, 0], b_mq[j, i, 1] = out[13], out[12]
+            left[i] = not (abs(a) <= envelope and abs(b) <= envelope)
+
 
 def _build() -> dict:
     """The compiled functions; the C entry point is compiled on first use (it holds the table's address)."""
@@ -528,6 +558,14 @@ def _publish(cases: list) -> None:
         h.case = i
     _batch_cases[:] = order
     _SLOT[S_N] = len(order)
+
+
+def batch_table(handlers) -> tuple[np.ndarray, np.ndarray]:
+    """The parameter table the compiled callback reads now (batch rows, NP) and each of ``handlers``' row in it
+    (int64): valid inside their :func:`batch_session`, until another session publishes a table."""
+    if any(h.case is None for h in handlers):
+        raise CallbackError("a winged-cone batch case is not bound (outside its batch_session)")
+    return _batch_table[0][1], np.array([h.case for h in handlers], dtype=np.int64)
 
 
 @contextlib.contextmanager
