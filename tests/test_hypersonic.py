@@ -535,3 +535,25 @@ def test_compare_hypersonic_smoke(tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "Reconstructions" in text and "Table 4" in text
     assert "report:" in format_compare_hypersonic(res)
+
+
+def test_the_laws_3x3_solve_is_numpys_on_random_and_pivoting_systems():
+    """The laws' written-out solve (eq 33, eq 39) against numpy's LAPACK solve: random systems, ones that
+    need each row exchange, a singular one (refused, as numpy refuses it) and NaN (propagated, as numpy)."""
+    from mjatt.controllers.hypersonic import _solve3
+
+    rng = np.random.default_rng(3)
+    mats = [rng.normal(size=(3, 3)) for _ in range(500)]
+    mats += [np.array([[1e-9, 1, 2], [3, 1, 0], [1, 5, 1]]), np.array([[1e-9, 1, 2], [1, 2, 0], [3, 5, 1]]),
+             np.array([[2.0, 1, 0], [1, 0.5, 3], [0, 4, 1]])]          # pivots from row 1, row 2, then in column 1
+    for A in mats:
+        b, x = rng.normal(size=3), np.empty(3)
+        assert _solve3(A, b, x)
+        want = np.linalg.solve(A, b)
+        assert np.allclose(x, want, rtol=1e-9, atol=1e-12 * np.abs(want).max()), (A, x, want)
+    x = np.empty(3)
+    assert not _solve3(np.array([[1.0, 2, 3], [2, 4, 6], [1, 0, 1]]), np.ones(3), x)
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.solve(np.array([[1.0, 2, 3], [2, 4, 6], [1, 0, 1]]), np.ones(3))
+    assert _solve3(np.eye(3), np.array([np.nan, 1.0, 2.0]), x) and np.isnan(x).all()
+    assert np.isnan(np.linalg.solve(np.eye(3), np.array([np.nan, 1.0, 2.0]))).all()
