@@ -8,8 +8,9 @@ A benchmark, not a test: it asserts nothing about time.  For each case below, in
 
   * B: one MjData of the case's model (after its ``[plant]`` changes, ``prepare_plant``) stepping the
     case's number of physics steps alone on one thread, in control-period batches (``mj_step(m, d, nstep)``),
-    zero controls, the median of 5 runs; the machine's limit is ``nthread × B`` (nthread = the CPUs this process
-    may use).
+    zero controls, the median of 5 runs, measured before the first sweep and after each sweep (a sweep's share
+    uses the mean of the B just before and just after it); the machine's limit is ``nthread × B`` (nthread =
+    the CPUs this process may use).
   * batch: ``run_sweep(spec, engine="batch")`` — the whole sweep call, worker start-up included, into a fresh
     folder; the cases step in ``mujoco.batch.Batch`` batches, one per worker process (``--workers``).
   * pool: ``run_sweep(spec, engine="single")`` — the same sweep as a process pool of single runs (what the
@@ -120,6 +121,10 @@ def main(argv=None) -> int:
                 wall, digest = sweep_seconds(specs[c.id], engine, workers, root)
                 c.times.setdefault(engine, []).append(wall)
                 c.digests.setdefault(engine, set()).add(digest)
+                # B again right after each sweep: this machine's speed moved by up to 2 x between calls, so a
+                # share uses the B measured on either side of its own sweep
+                c.times["B"].append(bare_seconds(specs[c.id]))
+                c.times.setdefault(f"B {engine}", []).append(statistics.mean(c.times["B"][-2:]))
     print(f"{'case':<16} {'B [s]':>8} " + " ".join(f"{e + ' [s]':>11} {'share':>6}" for e in args.engines)
           + (f" {'batch/pool':>10} {'same results':>12}" if len(args.engines) == 2 else ""))
     for c in cases:
@@ -127,14 +132,16 @@ def main(argv=None) -> int:
         line = f"{c.id:<16} {B:8.2f} "
         for e in args.engines:
             w = statistics.median(c.times[e])
-            line += f"{w:11.2f} {B / (cpus * w):6.2f} "
+            share = statistics.median(b / (cpus * x) for b, x in zip(c.times[f"B {e}"], c.times[e]))
+            line += f"{w:11.2f} {share:6.2f} "
         if len(args.engines) == 2:
             ratio = statistics.median(c.times["single"]) / statistics.median(c.times["batch"])
             same = len(c.digests["batch"] | c.digests["single"]) == 1
             line += f"{ratio:10.2f} {'yes' if same else 'NO':>12}"
         print(line)
-    print(f"share = (cases x B) / ({cpus} x wall): 1.0 is every CPU stepping physics all the time, start-up "
-          f"included.  Load average at end {os.getloadavg()[0]:.2f}.")
+    print(f"share = (cases x B) / ({cpus} x wall), with the B measured just before and after that sweep (the B "
+          f"column: the median of all): 1.0 is every CPU stepping physics all the time, start-up included.  "
+          f"Load average at end {os.getloadavg()[0]:.2f}.")
     return 0
 
 

@@ -420,10 +420,7 @@ class _Lane:
             rows, base = len(self.demand), 0
             for k in range(n + 1):
                 t = t_list[k]
-                if k - base == rows:  # the window is full: its samples go into each case's metrics
-                    _fold(cases, k)
-                    base = k
-                j = k - base  # the output row of sample k
+                base, j = _window_row(cases, k, base, rows)
                 state = self.io.read(t, j)
                 gone_now = None
                 if left is not None and (left & alive).any():  # as alone: the read stops it, no command logged
@@ -508,6 +505,7 @@ class _Lane:
         """Output row ``k`` of the law's telemetry; not for the cases ``skip`` (their command or read ended
         them at this sample, before a single run logs it).  A case has telemetry signals once it logged a
         row, as alone (``alive``: the cases that log this one)."""
+        any_skip = bool(skip.any())
         for name, value in self.law.telemetry.items():
             buf = self.telemetry.get(name)
             if buf is None:
@@ -516,8 +514,9 @@ class _Lane:
                 for i, r in enumerate(self.runs):
                     if alive[i]:
                         r.telemetry[name] = buf[:, i]
-            buf[k] = np.reshape(value, (len(self.runs), -1))
-            buf[k, skip] = np.nan
+            buf[k] = value if getattr(value, "ndim", 0) == 2 else np.reshape(value, (len(self.runs), -1))
+            if any_skip:
+                buf[k, skip] = np.nan
 
     def _disturb(self, k: int, t: float, state) -> None:
         """Row ``k`` of each case's disturbance (its state-dependent part from its own attitude), held."""
@@ -538,9 +537,7 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
     with _stepping(cases, scenario, progress, label) as bar:
         for k in range(n + 1):
             t = t_list[k]
-            if k - base == rows:  # the window is full: its samples go into each case's metrics
-                _fold(cases, k)
-                base = k
+            base, _ = _window_row(cases, k, base, rows)
             for c in running:
                 try:
                     c.run.sample(c.view, k, t)
@@ -572,6 +569,15 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
             if (k + 1) % 1000 == 0:
                 bar.update(times[k + 1])
     return time.perf_counter() - wall0
+
+
+def _window_row(cases: list[_Case], k: int, base: int, rows: int) -> tuple[int, int]:
+    """(the sample output row 0 holds, the output row of sample ``k``): when the window of ``rows`` rows is
+    full, its samples go into each case's metrics first and the rows start again."""
+    if k - base == rows:
+        _fold(cases, k)
+        base = k
+    return base, k - base
 
 
 def _fold(cases: list[_Case], k: int) -> None:

@@ -145,6 +145,15 @@ class Peak:
             m = np.max(x)
             self._max = m if self._max is None else np.maximum(self._max, m)
 
+    def merge(self, other: "Peak") -> None:
+        """Fold in the samples ``other`` has seen (its maximum), as if they had been fed here."""
+        if other._max is not None:
+            self._max = other._max if self._max is None else np.maximum(self._max, other._max)
+
+    def clear(self) -> None:
+        """Forget every sample fed so far."""
+        self._max = None
+
     def value(self) -> float:
         return math.nan if self._max is None else float(self._max)
 

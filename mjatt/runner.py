@@ -129,12 +129,19 @@ def _gib(n: float) -> str:
 PEAK_OVER_BUFFERS = 1.25
 
 
-def check_memory(scenario: Scenario, adapter, nq: int) -> None:
-    """Refuse (ScenarioError) a run whose sample buffers would not fit in the memory available."""
+def check_memory(scenario: Scenario, adapter, nq: int, window: int | None = None) -> None:
+    """Refuse (ScenarioError) a run whose sample buffers would not fit in the memory available.  A windowed
+    run (``window`` output rows, a batch's streaming metrics) still holds its inputs for every sample: the
+    sample times, the reference and the tabulated disturbance."""
     rows = scenario.n_samples + 1
     ref = reference_signals(scenario.make_reference(), np.array([0.0, scenario.control_period]))  # the widths
-    per = bytes_per_sample(adapter, sum(v.shape[1] if v.ndim == 2 else 1 for v in ref.values()), nq)
-    need, avail = int(PEAK_OVER_BUFFERS * rows * per), memory_available()
+    ref_width = sum(v.shape[1] if v.ndim == 2 else 1 for v in ref.values())
+    per = bytes_per_sample(adapter, ref_width, nq)
+    total = rows * per
+    if window is not None:
+        per_input = 8 * (ref_width + 3 + 2) + 32  # reference, disturbance, times, the Python-float times
+        total = rows * per_input + min(rows, window) * (per - per_input)
+    need, avail = int(PEAK_OVER_BUFFERS * total), memory_available()
     if avail is not None and need > avail:
         raise ScenarioError(f"{scenario.source}: duration = {scenario.duration:g} s at control_rate = "
                             f"{scenario.control_rate:g} Hz is {rows:,} samples: the run would need about {_gib(need)} "
@@ -255,8 +262,7 @@ class VehicleRun:
         hold the whole run (a recording, the result's signals).  ``inputs``: a list the runs of one batch
         share, so that runs with equal sample times and references share one table of them."""
         self.scenario, self.adapter, self.ctrl = scenario, adapter, controller
-        if window is None:
-            check_memory(scenario, adapter, data.qpos.shape[0])  # before the buffers are allocated
+        check_memory(scenario, adapter, data.qpos.shape[0], window)  # before the buffers are allocated
         controller.reset()
         adapter.set_initial(data, scenario.initial)
         self.n = n = scenario.n_samples
@@ -365,11 +371,15 @@ class VehicleRun:
         again at the end."""
         start = max(s.start, self._derived_upto)
         if s.stop > start:
-            for k, v in self.adapter.derived(self.sig, self.refs, slice(start, s.stop)).items():
-                self.derived[k][start:s.stop] = v
+            self._derive(self.refs, slice(start, s.stop))
             if start == self._derived_upto:
                 self._derived_upto = s.stop
         return _logged(self.sig, self.derived, self.telemetry, self.refs, self.dist, s)
+
+    def _derive(self, refs: dict, rows: slice) -> None:
+        """The derived signals of output ``rows`` (``refs`` indexed as the rows)."""
+        for k, v in self.adapter.derived(self.sig, refs, rows).items():
+            self.derived[k][rows] = v
 
     def fold(self, upto: int) -> None:
         """A windowed run: samples [base, upto) go into the metrics (their derived signals first), and the
@@ -378,14 +388,8 @@ class VehicleRun:
         if m <= 0:
             return
         s, rows = slice(self.base, upto), slice(0, m)
-        refs = {name: v[s] for name, v in self.refs.items()}
-        for name, v in self.adapter.derived(self.sig, refs, rows).items():
-            self.derived[name][rows] = v
-        logged = {name: arr[rows] for name, arr in self.sig.items()}
-        logged.update({name: arr[rows] for name, arr in self.derived.items()})
-        logged.update(refs)
-        logged["disturbance"] = self.dist[s]
-        logged.update({name: arr[rows] for name, arr in self.telemetry.items()})
+        self._derive({name: v[s] for name, v in self.refs.items()}, rows)
+        logged = _logged(self.sig, self.derived, self.telemetry, self.refs, self.dist, s, rows)
         self.stream.update(self.times[s], {k: np.ascontiguousarray(v) for k, v in logged.items()})
         for buf in self.telemetry.values():  # a row a law leaves out stays NaN, as in a whole run's buffer
             buf[rows] = np.nan
@@ -554,10 +558,13 @@ def vehicle_metrics(vehicle: str, times: np.ndarray, signals: dict, scenario: di
     return vehicles.metrics_of(vehicle, times, signals, scenario)
 
 
-def _logged(sig, derived, telemetry, refs, dist, s) -> dict[str, np.ndarray]:
-    out = {name: arr[s] for name, arr in sig.items()}
-    out.update({name: arr[s] for name, arr in derived.items()})
+def _logged(sig, derived, telemetry, refs, dist, s, rows=None) -> dict[str, np.ndarray]:
+    """Every logged signal of samples ``s``: the inputs (reference, disturbance) are indexed by sample, the
+    outputs by their buffers' ``rows`` (default ``s``; a windowed run's rows hold a window of samples)."""
+    rows = s if rows is None else rows
+    out = {name: arr[rows] for name, arr in sig.items()}
+    out.update({name: arr[rows] for name, arr in derived.items()})
     out.update({name: arr[s] for name, arr in refs.items()})
     out["disturbance"] = dist[s]
-    out.update({name: arr[s] for name, arr in telemetry.items()})
+    out.update({name: arr[rows] for name, arr in telemetry.items()})
     return out

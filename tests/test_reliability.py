@@ -62,6 +62,21 @@ def test_memory_refusal_names_what_the_run_needs(monkeypatch):
         simulate(sc)
 
 
+def test_a_windowed_batch_case_is_refused_when_its_inputs_alone_do_not_fit(monkeypatch):
+    """A sweep's batch holds a window of output rows per case, but each case's sample times, reference and
+    disturbance for the whole run: a run whose inputs alone exceed the memory available is refused in one
+    line, as a single run is, instead of failing to allocate; one that fits runs."""
+    import mjatt.runner as runner
+    from mjatt.batch import simulate_batch
+
+    monkeypatch.setattr(runner, "memory_available", lambda: 50 * 2**20)  # 50 MiB free
+    sc = load_scenario("satellite-pd", overrides=["control_rate=1000", "duration=1000"])  # 1e6 samples
+    with pytest.raises(runner.ScenarioError, match=r"1,000,001 samples: the run would need about .* of memory"):
+        simulate_batch([sc], progress=False, keep_signals=False)
+    short = load_scenario("satellite-pd", overrides=["control_rate=1000", "duration=20"])  # 20 001: ~3 MiB of inputs
+    assert simulate_batch([short], progress=False, keep_signals=False)[0].status == "completed"
+
+
 def test_extends_chain_1500_deep_is_one_line(tmp_path):
     (tmp_path / "s0.toml").write_text('extends = "satellite-pd"\nduration = 1.0\n')
     for i in range(1, 1500):

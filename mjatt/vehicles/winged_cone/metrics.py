@@ -128,9 +128,8 @@ class HypersonicMetrics(MetricStream):
             self.t_ramp1 = float(t[last])
             self.ramp.add(a[:last + 1][candidate[:last + 1]])
             for held in (self.held_within, self.held_beyond):
-                if held._max is not None:
-                    self.ramp.add(np.array([held._max]))
-                held._max = None
+                self.ramp.merge(held)
+                held.clear()
             start = last + 1
         rest_t, rest_a = t[start:][candidate[start:]], a[start:][candidate[start:]]
         within = rest_t <= self.t_ramp1 + 2.0
@@ -203,8 +202,7 @@ class HypersonicMetrics(MetricStream):
             out["overshoot_alpha"] = out["overshoot_alpha_pct"] = out["settling_alpha"] = nan
         ramp = Peak()
         for part in (self.ramp, self.held_within):
-            if part._max is not None:
-                ramp.add(np.array([part._max]))
+            ramp.merge(part)
         out["max_alpha_ramp"] = ramp.value()
         out["max_alpha_pre_window"] = self.pre_window.value()
         dur = self.t_last - self.t_first if self.t_last != self.t_first else nan
