@@ -13,7 +13,8 @@ missing: the same bits (``tests/test_hypersonic.py``).  The classes keep their s
 the kernels, so one control sample is one compiled call (~12 µs on the development machine, 20–40 × less
 than the numpy version it replaced).
 The results equal the numpy version's to within what another CPU's SIMD kernels change (the golden
-pins, ≤ 1.1 × their CPU-path floor): only tanh rounds otherwise (libm's, not numpy's SIMD tanh).
+pins: at most 1.7 × their CPU-path floor, against a tolerance of 10 ×): tanh (libm's, not numpy's SIMD
+tanh) and the written-out 3 × 3 solves round otherwise.
 
 **Model (eq 4–12).**  θ = (α, β, μ), ω = (q, r, p) (the paper's order), affine form (eq 12)::
 
