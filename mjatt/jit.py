@@ -10,7 +10,8 @@ arithmetic, hundreds of times slower; nothing else changes.
 * :func:`aero_functions`: the winged-cone database's scalar functions compiled that way, once per
   process (shared by the compiled passive force and the laws' nominal model).
 * :func:`drop_stale`: numba keys a cached function by its own file only, so a kernel calling functions
-  of another file would keep a stale cache when only that file changes; this drops it.
+  of another file (or compiled by this one) would keep a stale cache when only that file changes; this
+  drops it.  The one mechanism for every compiled module (the laws, the passive force, aero's functions).
 """
 
 from __future__ import annotations
@@ -68,6 +69,8 @@ def aero_functions() -> dict:
     if not _AERO:
         from mjatt import winged_cone_aero
 
+        # numba keys their cache by aero's file; how they are compiled is this file's: a change here drops it
+        drop_stale(winged_cone_aero.__file__)
         _AERO.update(compile_from_source(winged_cone_aero, AERO_FUNCTIONS))
     return _AERO
 

@@ -87,9 +87,14 @@ def bytes_per_sample(adapter, reference_widths: int, nq: int) -> int:
     each), and the list of Python-float sample times the loop hands to the laws (32 bytes a sample); a
     law's telemetry comes on top."""
     a = adapter
-    numbers = (sum(a.SIGNALS.values()) + 2 * a.COMMAND_WIDTH + sum(a.DERIVED.values()) + reference_widths
-               + 3 + 2 + nq)
-    return 8 * numbers + 32
+    outputs = sum(a.SIGNALS.values()) + 2 * a.COMMAND_WIDTH + sum(a.DERIVED.values()) + nq
+    return 8 * outputs + input_bytes_per_sample(reference_widths)
+
+
+def input_bytes_per_sample(reference_widths: int) -> int:
+    """The part of :func:`bytes_per_sample` a run holds for every sample even when its outputs are windowed:
+    the reference, the tabulated disturbance, both time columns and the Python-float sample times."""
+    return 8 * (reference_widths + 3 + 2) + 32
 
 
 def memory_available() -> int | None:
@@ -139,7 +144,7 @@ def check_memory(scenario: Scenario, adapter, nq: int, window: int | None = None
     per = bytes_per_sample(adapter, ref_width, nq)
     total = rows * per
     if window is not None:
-        per_input = 8 * (ref_width + 3 + 2) + 32  # reference, disturbance, times, the Python-float times
+        per_input = input_bytes_per_sample(ref_width)
         total = rows * per_input + min(rows, window) * (per - per_input)
     need, avail = int(PEAK_OVER_BUFFERS * total), memory_available()
     if avail is not None and need > avail:

@@ -52,11 +52,9 @@ class WingedConeBatch:
 
     def _parameter_rows(self):
         """The published batch table and each case's row (looked up again only when the table changes)."""
-        table, rows = compiled.batch_table(self.handlers) if self._table is None else (self._table, self._rows)
-        if table is not compiled._batch_table[0][1]:
-            table, rows = compiled.batch_table(self.handlers)
-        self._table, self._rows = table, rows
-        return table, rows
+        if self._table is None or self._table is not compiled.published_params():
+            self._table, self._rows = compiled.batch_table(self.handlers)
+        return self._table, self._rows
 
     def read(self, t: float, j: int) -> HypersonicState:
         """Every case's state at the sample of output row ``j``; writes that row of the logged signals and

@@ -51,7 +51,7 @@ to :func:`aero.aero_wrench`; the generalised force differs from mj_applyFT's by 
 Jacobian takes the lever arms through the subtree CoM at H ≈ 33 km: ≤ 2e-12 of the force's magnitude);
 whole runs agree to ~1e-13 in every state signal.
 
-The compiled functions are cached on disk by numba (``cache=True``; see :func:`_drop_stale_cache`);
+The compiled functions are cached on disk by numba (``cache=True``; stale ones dropped by :func:`mjatt.jit.drop_stale`);
 only the C entry point, which holds the table's address, is compiled in each process (under a second).
 """
 
@@ -59,9 +59,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
-import hashlib
 import math
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -133,31 +131,9 @@ def bound_rows() -> int:
 _jit: dict = {}
 
 
-def _drop_stale_cache() -> None:
-    """numba's cache is keyed by each function's own file: the compiled functions here call aero's, so an
-    edit of aero's source (``mjatt/winged_cone_aero.py``) alone would not invalidate them.  Keep a digest of
-    both sources next to the cache and drop the cached objects when it changes (a checkout without a
-    writable __pycache__ is an installed package, whose reinstall changes this file's stamp as well)."""
-    here = Path(__file__)
-    digest = hashlib.sha256(Path(aero.__file__).read_bytes() + Path(jit.__file__).read_bytes()
-                            + here.read_bytes()).hexdigest()
-    cache = here.parent / "__pycache__"
-    stamp = cache / "winged_cone_compiled.sha256"
-    try:
-        if stamp.is_file() and stamp.read_text() == digest:
-            return
-        source = Path(aero.__file__)  # aero's compiled functions are cached next to aero's own file
-        stale = list(source.parent.glob(f"__pycache__/{source.stem}.*.nb[ic]")) + list(cache.glob("compiled.*.nb[ic]"))
-        for f in stale:
-            f.unlink()
-        cache.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:
-        pass
-
-
 if AVAILABLE:
-    _drop_stale_cache()
+    # the functions here call aero's: their cache goes when aero's source changes (mjatt.jit.drop_stale)
+    jit.drop_stale(__file__, aero.__file__)
     _aj = jit.aero_functions()  # aero's scalar functions compiled from their own source
     parts, density, speed_of_sound, gravity = _aj["_parts"], _aj["density"], _aj["speed_of_sound"], _aj["gravity"]
     smoothstep, wave = _aj["smoothstep"], _aj["disturbance_wave"]
@@ -560,12 +536,18 @@ def _publish(cases: list) -> None:
     _SLOT[S_N] = len(order)
 
 
+def published_params() -> np.ndarray | None:
+    """The batch parameter table the compiled callback reads now (rows, NP), or None: a new array each time a
+    session publishes one."""
+    return _batch_table[0][1] if _batch_table else None
+
+
 def batch_table(handlers) -> tuple[np.ndarray, np.ndarray]:
-    """The parameter table the compiled callback reads now (batch rows, NP) and each of ``handlers``' row in it
-    (int64): valid inside their :func:`batch_session`, until another session publishes a table."""
+    """:func:`published_params` and each of ``handlers``' row in it (int64): valid inside their
+    :func:`batch_session`, until another session publishes a table."""
     if any(h.case is None for h in handlers):
         raise CallbackError("a winged-cone batch case is not bound (outside its batch_session)")
-    return _batch_table[0][1], np.array([h.case for h in handlers], dtype=np.int64)
+    return published_params(), np.array([h.case for h in handlers], dtype=np.int64)
 
 
 @contextlib.contextmanager
