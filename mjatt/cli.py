@@ -5,7 +5,7 @@
     mjatt run --from RUN.rrd [--set KEY=VALUE ...] [--out FILE.rrd [--force]] [--json]   (again, from the file alone)
     mjatt scene SCENE [--out FILE.rrd [--force]] [--json]
     mjatt sweep SWEEP.toml [--out DIR] [--backend serial|local|ray] [--workers N] [--address A]
-                           [--engine batch|single] [--record] [--limit N] [--json]
+                           [--engine batch|single] [--record] [--record-case N ...] [--limit N] [--json]
     mjatt inspect FILE.rrd [--json | --model]
     mjatt crosscheck VEHICLE [--perturb KEY=VALUE] [--set KEY=VALUE] [--json]   (every vehicle with an analytic model: mjatt list)
     mjatt tune satellite --method frequency [--kd thesis|optimal] [--json]
@@ -102,6 +102,8 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--engine", choices=("batch", "single"),
                     help="override the spec's engine: cases together in mujoco.batch (default) or each alone")
     sw.add_argument("--record", action="store_true", help="write one .rrd per case")
+    sw.add_argument("--record-case", type=int, action="append", metavar="N", dest="record_cases",
+                    help="also record case N (re-run alone after the sweep, in OUT/recordings/); repeatable")
     sw.add_argument("--limit", type=int, help="run at most N new cases this time")
     sw.add_argument("--json", action="store_true")
 
@@ -456,7 +458,8 @@ def _cmd_sweep(args) -> int:
         out = Path(args.out) if args.out else default_out_dir(args.spec)
         with Heartbeat(f"sweep {spec.name}"):
             summary = run_sweep(spec, out, backend=args.backend, workers=args.workers, address=args.address,
-                                record=True if args.record else None, limit=args.limit, engine=args.engine)
+                                record=True if args.record else None, limit=args.limit, engine=args.engine,
+                                record_cases=args.record_cases)
     except ScenarioError as e:
         raise BadInput(" ".join(str(e).split())) from None
     except KeyboardInterrupt as e:

@@ -357,6 +357,54 @@ def test_worst_record_writes_the_worst_cases_alone_as_intact_recordings(tmp_path
     assert not any("does not reproduce" in n for n in s["notes"])
 
 
+def test_named_cases_come_out_as_recordings_of_their_runs_alone(tmp_path, monkeypatch):
+    """record_cases (and --record-case) name cases to record: each is re-run alone after the batched sweep,
+    written once even when it is a worst case too, and equals its row (status, message, metrics)."""
+    from mjatt.inspect import read_recording
+    from mjatt.sweeps import run as sweep_run
+
+    calls = []
+    real = sweep_run.record_alone
+    monkeypatch.setattr(sweep_run, "record_alone", lambda *a: calls.append(a[2]) or real(*a))
+    spec = spec_of(cases=5, worst={"count": 1, "record": True}, record_cases=[3, 0, 3])
+    assert spec.record_cases == (3, 0)
+    part = sw.run_sweep(spec, tmp_path, backend="serial", limit=2)  # cases 0 and 1 only
+    assert [c["case"] for c in part["recorded"]] == [0] and any("case 3 of record_cases is not computed yet" in n
+                                                                for n in part["notes"])
+    calls.clear()
+    s = sw.run_sweep(spec, tmp_path, backend="serial", record_cases=[4, 0])
+    worst = s["worst"]["cases"][0]["case"]
+    assert [c["case"] for c in s["recorded"]] == [3, 0, 4]
+    assert sorted(calls) == sorted({worst, 3, 0, 4})  # a worst case that is named too is re-run once
+    rows = sw.read_cases(tmp_path / "cases.jsonl")
+    assert all(r["engine"].startswith("batch") for r in rows.values())
+    for c in s["recorded"]:
+        rec = read_recording(c["recording"])
+        assert c["same"] and rec.integrity == "intact" and rec.run_info["status"] == rows[c["case"]]["status"]
+        assert Path(c["recording"]).name == f"case-{c['case']:05d}.rrd"
+    text = sw.format_summary(s)
+    assert "cases recorded by name (record_cases):" in text and "case-00004.rrd" in text
+    assert "case-00003.rrd" in (tmp_path / "summary.md").read_text()
+
+
+@pytest.mark.parametrize("value, match", [
+    ([7], r"t\.toml: record_cases: case 7 is not allowed: this sweep's cases are 0 to 4"),
+    ("0", r"record_cases = '0' is not allowed: expected a list of case numbers"),
+    ([True], r"expected a list of case numbers"),
+])
+def test_record_cases_outside_the_sweep_are_refused(value, match):
+    with pytest.raises(ScenarioError, match=match):
+        spec_of(cases=5, record_cases=value)
+
+
+def test_record_case_on_the_command_line_outside_the_sweep_is_one_line_exit_2(tmp_path):
+    spec_path = tmp_path / "s.toml"
+    spec_path.write_text('base = "satellite-pd"\ncases = 3\noverrides = ["duration=1"]\n')
+    p = _mjatt("sweep", str(spec_path), "--out", str(tmp_path / "out"), "--record-case", "3")
+    assert p.returncode == 2 and p.stderr.strip().count("\n") == 0, p.stderr
+    assert "--record-case: case 3 is not allowed: this sweep's cases are 0 to 2" in p.stderr
+
+
 # ------------------------------------------------------------------ resume
 def test_resume_skips_finished_cases_and_equals_an_uninterrupted_run(serial_run, tmp_path):
     out_s, summary_s = serial_run
@@ -489,3 +537,29 @@ def test_a_summary_that_cannot_be_written_is_exit_4_and_the_cases_are_kept(tmp_p
         sw.run_sweep(spec, tmp_path, progress=False)
     assert len(sw.read_cases(tmp_path / "cases.jsonl")) == 2
     assert not list(tmp_path.glob("*.tmp"))
+
+
+@pytest.mark.slow
+def test_a_ray_that_cannot_start_ends_in_bounded_time_with_one_line(tmp_path):
+    """Before: under ``ulimit -v 8000000`` (shared and HPC login nodes) ``--backend ray`` printed nothing and
+    hung until killed: Ray's processes cannot start, and ``ray.init`` waits inside its C++ core."""
+    import os
+    import resource
+
+    pytest.importorskip("ray")
+    spec_path = tmp_path / "ray.toml"
+    spec_path.write_text('base = "satellite-pd"\ncases = 2\nseed = 5\noverrides = ["duration=2"]\n'
+                         '[dispersions]\nattitude = { kind = "uniform" }\n')
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (8_000_000 * 1024, 8_000_000 * 1024))
+
+    t0 = time.monotonic()
+    p = _mjatt("sweep", str(spec_path), "--backend", "ray", "--workers", "2", "--out", str(tmp_path / "out"),
+               preexec_fn=limit, env=os.environ | {"MJATT_RAY_START_TIMEOUT": "15"}, timeout=120)
+    assert p.returncode == 2, p.stderr[:2000]
+    assert time.monotonic() - t0 < 60
+    last = p.stderr.strip().splitlines()[-1]
+    # Ray's start either hangs (then the timeout ends it) or its processes die at once: both say so
+    assert last.startswith("mjatt: error: ") and "backend = 'ray': could not start a local Ray" in last, last
+    assert "ulimit -v: 8000000 kB" in last and "--backend local" in last

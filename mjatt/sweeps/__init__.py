@@ -24,6 +24,8 @@ A sweep file (TOML)::
     success = "final_error_angle < 0.1 and settling_time < 40"     # see "Success" below
     worst = { metric = "final_error_angle", order = "max", count = 5, record = true }   # optional;
                                    # record: the worst cases re-run alone, one .rrd each in OUT/recordings/
+    record_cases = [0, 17]         # optional: these cases too, each re-run alone with a recording after the
+                                   # sweep (as worst.record; `mjatt sweep --record-case N` adds one)
     backend = "local"              # "serial" | "local" (process pool, default) | "ray"
     workers = 2                    # local: processes (default: the CPUs this process may use);
                                    # ray: CPUs of the local Ray it starts / tasks in flight
@@ -78,7 +80,8 @@ never reached) fails every comparison except ``!=``.  Default: ``status == 'comp
                     differs: resumed from a run elsewhere, or computed on another Ray node)
     plots/          metrics_hist.png, success_vs_inputs.png (when matplotlib is importable)
     recordings/     case-00012.rrd ... (``record = true``: every case; ``worst.record = true``: the worst cases,
-                    re-run alone after the sweep, as their re-run command would)
+                    and ``record_cases``: the cases named, each re-run alone after the sweep, as its re-run
+                    command would; the summary says whether each one reproduced its row exactly)
 
 **Engine.**  ``batch`` (the default) steps the cases together on the batched engine (:mod:`mjatt.batch`):
 cases that share a vehicle, model file, duration and control rate go into batches of one

@@ -15,7 +15,7 @@ from mjatt.progress import CountProgress
 from mjatt.schema import suggest
 from mjatt.sweeps.backends import BACKENDS, require_ray, run_tasks, worker_count
 from mjatt.sweeps.batching import ENGINES, make_batches
-from mjatt.sweeps.spec import SweepSpec, load_sweep
+from mjatt.sweeps.spec import SweepSpec, load_sweep, record_cases_of
 from mjatt.sweeps.store import CasesLog, default_out_dir, open_out_dir, read_cases
 from mjatt.sweeps.summary import write_summary
 from mjatt.sweeps.worker import _clean_metrics
@@ -23,7 +23,8 @@ from mjatt.sweeps.worker import _clean_metrics
 
 def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *, backend: str | None = None,
               workers: int | None = None, address: str | None = None, progress: bool | None = None,
-              record: bool | None = None, limit: int | None = None, engine: str | None = None) -> dict:
+              record: bool | None = None, limit: int | None = None, engine: str | None = None,
+              record_cases: list[int] | None = None) -> dict:
     """Run (or resume) a sweep and write its results; returns the summary (see :func:`format_summary`).
 
     Args:
@@ -33,6 +34,8 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
         backend, workers, address, record, engine: override the spec's values (None: the spec's).
         progress: progress bar on stderr (None: only when stderr is a terminal).
         limit: compute at most this many new cases, then write a partial summary (``complete`` false).
+        record_cases: case numbers to record besides the spec's ``record_cases`` (each re-run alone after
+            the sweep, one .rrd in ``OUT/recordings/``, checked against its row as worst.record's are).
 
     Raises ScenarioError for bad input (exit status 2 in the CLI).  Ctrl-C stops the sweep: the cases
     finished so far are on disk, and the same command resumes.
@@ -56,6 +59,8 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
     if address is not None and backend != "ray":
         raise ScenarioError(f"--address {address!r} is not allowed with backend {backend!r}: it is for backend 'ray'")
     record = spec.record if record is None else record
+    asked = record_cases_of(list(record_cases or []), spec.cases, "--record-case")
+    named = tuple(dict.fromkeys((*spec.record_cases, *asked)))
     if backend == "ray":
         require_ray(src)
     out = Path(out_dir) if out_dir is not None else default_out_dir(src if src != "<dict>" else "sweep")
@@ -113,7 +118,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
                 "wall_time": wall, "cases_per_min": 60.0 * computed / wall if computed and wall > 0 else None,
                 "engine": engine if batched else "single", "batches": len(tasks) if batched else None}
     alone = record_alone if spec.worst["record"] else None
-    return write_summary(spec, out, rows, run_info, record, record_worst=alone)
+    return write_summary(spec, out, rows, run_info, record, record_worst=alone, named=named, record_one=record_alone)
 
 
 def run_case(spec: SweepSpec | str | Path, index: int, out: str | Path | None = None):

@@ -27,7 +27,8 @@ FORMAT = 1  # of sweep.json / cases.jsonl
 #: the most cases one sweep may have: 10 million cases of even 0.1 s each are ~12 days of one core, and the
 #: results table and the to-do list grow with the count
 MAX_CASES = 10**7
-#: the sweep file's scalar keys (mjatt.schema); "success", "worst" and "dispersions" have their own parsers
+#: the sweep file's scalar keys (mjatt.schema); "success", "worst", "dispersions" and "record_cases" have
+#: their own parsers
 TOP = {
     "name": Field("str", None, "sweep name (default: the file's stem)"),
     "description": Field("str", None, "free text"),
@@ -43,7 +44,7 @@ TOP = {
                     "mujoco.batch, mjatt.batch) or 'single' (each case alone)", choices=ENGINES),
     "results": Field("str", "parquet", "results table format", choices=("parquet", "csv")),
 }
-TOP_KEYS = (*TOP, "success", "worst", "dispersions")
+TOP_KEYS = (*TOP, "success", "worst", "dispersions", "record_cases")
 
 
 @dataclass(frozen=True)
@@ -76,6 +77,8 @@ class SweepSpec:
     results: str
     dispersions: list[Dispersion]
     base_raw: dict = field(repr=False)
+    #: the cases named for a recording each (re-run alone after the sweep, as worst.record does)
+    record_cases: tuple[int, ...] = ()
     name: str = ""
     description: str = ""
     #: path → sha256 of the files the cases read (base scenario chain, model); part of the hash
@@ -155,6 +158,7 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     files = _depends_on(base_ref, base_raw["model"])
     success = criterion_from_toml(data.get("success"), source, base_sc.vehicle)
     worst = _worst(data.get("worst", {}), source, base_sc.vehicle)
+    named = record_cases_of(data.get("record_cases", []), cases, f"{source}: record_cases")
 
     disp_table = data.get("dispersions", {})
     if not isinstance(disp_table, dict):
@@ -171,7 +175,7 @@ def sweep_from_dict(data: dict, source: str = "<dict>", base_dir: str | Path | N
     spec = SweepSpec(source=source, base=base, base_ref=base_ref, cases=cases, seed=seed, overrides=list(overrides),
                      success=success, worst=worst, backend=backend, workers=workers, address=address, record=record,
                      results=results, engine=engine, dispersions=disps, base_raw=base_raw, name=data.get("name", ""),
-                     description=data.get("description", ""), files=files)
+                     description=data.get("description", ""), files=files, record_cases=named)
     _check_ends(spec, source)
     return spec
 
@@ -194,6 +198,16 @@ def _depends_on(base_ref: str, model: str) -> dict[str, str]:
         except OSError as e:
             raise ScenarioError(f"{p}: cannot read it to hash it ({e.strerror})") from None
     return out
+
+
+def record_cases_of(value: Any, cases: int, where: str) -> tuple[int, ...]:
+    """The case numbers of ``value`` (a list of integers in [0, cases)), in order, each once."""
+    if not isinstance(value, (list, tuple)) or any(isinstance(i, bool) or not isinstance(i, int) for i in value):
+        raise ScenarioError(f"{where} = {value!r} is not allowed: expected a list of case numbers, e.g. [0, 17]")
+    for i in value:
+        if not 0 <= i < cases:
+            raise ScenarioError(f"{where}: case {i} is not allowed: this sweep's cases are 0 to {cases - 1}")
+    return tuple(dict.fromkeys(value))
 
 
 def _worst(table: Any, source: str, vehicle: str | None = None) -> dict:

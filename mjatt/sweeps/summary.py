@@ -47,8 +47,12 @@ def _json_safe(x):
 
 
 def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict, record: bool,
-                  record_worst=None) -> dict:
-    """Write the results table, the plots, summary.json and summary.md from the finished rows; the summary."""
+                  record_worst=None, named: tuple[int, ...] = (), record_one=None) -> dict:
+    """Write the results table, the plots, summary.json and summary.md from the finished rows; the summary.
+
+    ``record_worst`` / ``record_one``: ``(spec, out, case, row) -> {"recording", "same"}``, the case re-run
+    alone with a recording (:func:`mjatt.sweeps.run.record_alone`), for the worst cases (worst.record) and
+    for the ``named`` ones (record_cases)."""
     rows = [rows_by[i] for i in sorted(rows_by) if i < spec.cases]
     notes: list[str] = []
     cols, table = results_table(spec, rows)
@@ -75,7 +79,7 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
         v = -math.inf if (v is None or math.isnan(v)) else (-v if w_order == "max" else v)
         return (rank, v, t["case"])
 
-    worst = []
+    worst, recorded = [], {}  # recorded: case -> what record_alone returned for it
     for t in sorted(table, key=badness)[: spec.worst["count"]]:
         i = t["case"]
         worst.append({"case": i, "status": t["status"], "success": t["success"], "message": t["message"],
@@ -83,11 +87,21 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
                       "seed": {"master": spec.seed, "case": i, "scenario_seed": rows_by[i]["inputs"].get("seed")},
                       "inputs": rows_by[i]["inputs"], "command": rerun_command(spec, i)})
         if record_worst is not None:  # worst.record: the case alone, with a recording
-            alone = record_worst(spec, out, i, rows_by[i])
+            alone = recorded[i] = record_worst(spec, out, i, rows_by[i])
             worst[-1]["recording"] = alone["recording"]
-            if not alone["same"]:
-                notes.append(f"case {i} re-run alone for its recording does not reproduce the sweep's status and "
-                             "metrics exactly; the recording shows the run alone")
+    named_out = []
+    for i in named:  # record_cases: each named case alone, with a recording (once, if it is a worst one too)
+        if i not in rows_by:
+            notes.append(f"case {i} of record_cases is not computed yet, so it has no recording: run the sweep again "
+                         "to finish it")
+            continue
+        alone = recorded.get(i) or recorded.setdefault(i, record_one(spec, out, i, rows_by[i]))
+        named_out.append({"case": i, "status": rows_by[i]["status"], "message": rows_by[i]["message"],
+                          "command": rerun_command(spec, i), "recording": alone["recording"], "same": alone["same"]})
+    for i, alone in recorded.items():
+        if not alone["same"]:
+            notes.append(f"case {i} re-run alone for its recording does not reproduce the sweep's status and "
+                         "metrics exactly; the recording shows the run alone")
     try:
         plots, note = write_plots(spec, out, table, metrics, input_names(rows))
     except OSError as e:
@@ -114,6 +128,7 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
                     "count": n_success, "rate": n_success / n if n else None, "of": n},
         "metrics": pct,
         "worst": {"metric": w_metric, "order": w_order, "cases": worst},
+        "recorded": named_out,
         "results_digest": results_digest(rows),
         "files": {"cases": str(out / "cases.jsonl"), "results": str(results_path),
                   "summary_json": str(out / "summary.json"), "summary_md": str(out / "summary.md"),
@@ -192,6 +207,11 @@ def _markdown(s: dict) -> str:
               + f"): {c['status']}, {'success' if c['success'] else 'FAIL'}, {c['metric']} = {_fmt(c['value'])}"
               + (f" — {c['message']}" if c["message"] else ""),
               f"  `{c['command']}`"] + ([f"  recording: `{c['recording']}`"] if c.get("recording") else [])
+    if s.get("recorded"):
+        L += ["", "## Cases recorded by name (record_cases)", ""]
+        for c in s["recorded"]:
+            L += [f"- case {c['case']}: {c['status']}" + (f" — {c['message']}" if c["message"] else ""),
+                  f"  `{c['command']}`", f"  recording: `{c['recording']}`"]
     L += ["", "## Files", ""]
     for k, v in s["files"].items():
         if k == "plots":
@@ -238,6 +258,11 @@ def format_summary(summary: dict) -> str:
         L.append(f"    {c['command']}")
         if c.get("recording"):
             L.append(f"    recording: {c['recording']}")
+    if s.get("recorded"):
+        L += ["", "cases recorded by name (record_cases):"]
+        for c in s["recorded"]:
+            L += [f"  case {c['case']}: {c['status']}" + (f" — {c['message']}" if c["message"] else ""),
+                  f"    {c['command']}", f"    recording: {c['recording']}"]
     L += ["", f"results: {s['files']['results']}", f"summary: {s['files']['summary_md']}"]
     if s["files"]["plots"]:
         L.append("plots: " + ", ".join(s["files"]["plots"]))
