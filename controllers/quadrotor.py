@@ -88,6 +88,7 @@ import math
 import numpy as np
 import scipy.linalg
 
+from mjatt import jit
 from mjatt.controllers.base import DeclaredParams, Param, ParamError, same_reference
 from mjatt.controllers.trajectories import Hover
 from mjatt.multirotor import MultirotorModel, QuadrotorState
@@ -144,22 +145,40 @@ def quat_to_euler_zyx(q) -> np.ndarray:
         return np.array([math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
                          math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z)))),
                          math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))])
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    phi = _libm_atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    theta = _libm_asin(np.minimum(1.0, np.maximum(-1.0, 2.0 * (w * y - x * z))))
-    psi = _libm_atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.stack([phi, theta, psi], axis=-1)
+    rows = np.ascontiguousarray(q.reshape(-1, 4))
+    out = np.empty((rows.shape[0], 3))
+    _euler_kernel()(rows, out)
+    return out.reshape(*q.shape[:-1], 3)
 
 
-def _libm_atan2(y, x) -> np.ndarray:
-    return np.asarray(_ATAN2(y, x), dtype=float)
+def _euler_rows_python(q: np.ndarray, out: np.ndarray) -> None:
+    """Row i of ``out`` = (φ, θ, ψ) of quaternion row i of ``q``: the one-sample arithmetic, with the C
+    library's atan2/asin (numba compiles math.atan2/asin to the same calls), a NaN kept as NaN."""
+    for i in range(q.shape[0]):
+        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        s = 2.0 * (w * y - x * z)
+        if s > 1.0:
+            s = 1.0
+        elif s < -1.0:
+            s = -1.0
+        out[i, 0] = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        out[i, 1] = math.asin(s)
+        out[i, 2] = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def _libm_asin(x) -> np.ndarray:
-    return np.asarray(_ASIN(x), dtype=float)
+@functools.cache
+def _euler_kernel():
+    """:func:`_euler_rows_python` compiled (once per process, cached on disk); without numba, numpy over the
+    C library's functions."""
+    return jit.njit(_euler_rows_python) if jit.AVAILABLE else _euler_rows_numpy
 
 
-_ATAN2, _ASIN = np.frompyfunc(math.atan2, 2, 1), np.frompyfunc(math.asin, 1, 1)
+def _euler_rows_numpy(q: np.ndarray, out: np.ndarray) -> None:
+    w, x, y, z = q.T
+    atan2, asin = np.frompyfunc(math.atan2, 2, 1), np.frompyfunc(math.asin, 1, 1)
+    out[:, 0] = atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    out[:, 1] = asin(np.minimum(1.0, np.maximum(-1.0, 2.0 * (w * y - x * z))))
+    out[:, 2] = atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def euler_zyx_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:

@@ -169,26 +169,39 @@ class Stepper:
 def differing_fields(models: list[mujoco.MjModel]) -> dict[str, np.ndarray] | None:
     """The model fields in which ``models`` differ from the first, {name: (N, ...) values}, when every
     difference is in a field a batch can hold per simulation (``mujoco.batch.MODEL_FIELDS``); None when
-    some other part differs (a mesh, the statistics mj_setConst derives), so only own copies are exact."""
+    some other part differs (a mesh, the statistics mj_setConst derives), so only own copies are exact.
+
+    Fields are compared bit for bit: a -0.0 where the first model has 0.0 is a difference (the simulation
+    then gets its own value), and a NaN equals the same NaN."""
     from mujoco import batch
 
     base = models[0]
+    whole = _model_bytes(base)
+    others = [m for m in models[1:] if m is not base and _model_bytes(m) != whole]
+    if not others:  # every model saves to the same bytes (mj_saveModel: every field and statistic)
+        return {}
     for other in _UNEXPANDABLE:
-        ref = _field(base, other)
-        if any(not np.array_equal(_field(m, other), ref) for m in models[1:]):
+        ref = _field(base, other).tobytes()
+        if any(_field(m, other).tobytes() != ref for m in others):
             return None
     out = {}
     for name in batch.MODEL_FIELDS:
-        ref = _field(base, name)
-        values = [_field(m, name) for m in models]
-        if any(not np.array_equal(v, ref) for v in values[1:]):
-            out[name] = np.stack([np.asarray(v) for v in values])
+        ref = _field(base, name).tobytes()
+        if any(_field(m, name).tobytes() != ref for m in others):
+            out[name] = np.stack([_field(m, name) for m in models])
     return out
 
 
-def _field(m: mujoco.MjModel, name: str):
+def _model_bytes(m: mujoco.MjModel) -> bytes:
+    """The model as MuJoCo saves it (an .mjb image)."""
+    buf = np.empty(mujoco.mj_sizeModel(m), np.uint8)
+    mujoco.mj_saveModel(m, None, buf)
+    return buf.tobytes()
+
+
+def _field(m: mujoco.MjModel, name: str) -> np.ndarray:
     obj, _, attr = name.rpartition(".")
-    return np.asarray(getattr(getattr(m, obj) if obj else m, attr))
+    return np.ascontiguousarray(getattr(getattr(m, obj) if obj else m, attr))
 
 
 def _unexpandable() -> tuple[str, ...]:

@@ -256,6 +256,11 @@ def test_cases_hold_one_model_or_per_simulation_fields_where_that_is_exact():
     stepper = Stepper(inertia, 1)
     assert stepper.models == "fields"
     np.testing.assert_array_equal(stepper.batch.expanded("body_inertia")[2], inertia[2].body_inertia)
+    signed = [copy.copy(m) for _ in range(2)]  # compared bit for bit: -0.0 is not the first model's 0.0
+    assert signed[0].dof_damping[0] == 0.0
+    signed[1].dof_damping[0] = -0.0
+    assert list(differing_fields(signed)) == ["dof_damping"]
+    assert np.signbit(Stepper(signed, 1).batch.expanded("dof_damping")[1, 0])
     stat = [copy.copy(m) for _ in range(2)]
     stat[1].stat.meaninertia *= 2.0
     assert differing_fields(stat) is None and Stepper(stat, 1).models == "own"

@@ -526,3 +526,22 @@ def test_euler_angles_one_sample_and_many_are_the_same_bits():
     q /= np.linalg.norm(q, axis=1)[:, None]
     one_by_one = np.array([quat_to_euler_zyx(x) for x in q])
     assert one_by_one.tobytes() == quat_to_euler_zyx(q).tobytes()
+    assert quat_to_euler_zyx(q.reshape(40, 500, 4)).tobytes() == one_by_one.tobytes()
+
+
+def test_euler_angles_compiled_equal_numpy_over_the_c_library():
+    """The many-sample path's compiled loop equals numpy over the C library's atan2/asin (its fallback
+    without numba) bit for bit, quaternions off the unit sphere included, and NaN where it has NaN."""
+    from mjatt.controllers.quadrotor import _euler_kernel, _euler_rows_numpy
+
+    rng = np.random.default_rng(8)
+    q = rng.normal(size=(5000, 4)) * rng.uniform(0.5, 2.0, size=(5000, 1))  # not normalised: clipped asin
+    q[:7] = [[np.nan, 0, 0, 0], [1, np.nan, 0, 0], [0.5, 0.5, 0.5, 0.5], [0, 0, 0, 0],
+             [np.sqrt(0.5), 0, np.sqrt(0.5), 0], [-0.0, 0, -0.0, 0], [np.inf, 0, 0, 0]]
+    compiled, reference = np.empty((5000, 3)), np.empty((5000, 3))
+    _euler_kernel()(q, compiled)
+    with np.errstate(invalid="ignore"):  # inf · 0
+        _euler_rows_numpy(q, reference)
+    nan = np.isnan(reference)
+    assert nan[:2].all() and nan[6, 0] and np.array_equal(np.isnan(compiled), nan)  # (a NaN's sign bit may differ)
+    assert compiled[~nan].tobytes() == reference[~nan].tobytes()
