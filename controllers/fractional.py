@@ -17,7 +17,6 @@ streaming (one ``update(f_k)`` per control sample of fixed step h, ``reset()`` b
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
 
 __all__ = ["GrunwaldLetnikov", "Oustaloup", "gl_weights", "OUSTALOUP_MAX_NYQUIST_FRACTION"]
 
@@ -190,9 +189,12 @@ class Oustaloup:
         self.zpk_continuous = (-wz, -wp, self.w_high ** order)
         # bilinear s = 2 fs (z−1)/(z+1); prewarping at ω_c uses fs = ω_c / (2 tan(ω_c h/2)).
         fs = 1.0 / h if prewarp is None else prewarp / (2.0 * np.tan(prewarp * h / 2.0))
+        from scipy import signal  # here, not at import: scipy.signal takes ~1 s to import, most runs never need it
+
         zd, pd, kd = signal.bilinear_zpk(*self.zpk_continuous, fs)
         #: the discrete filter as second-order sections
         self.sos = signal.zpk2sos(zd, pd, kd)
+        self._sosfilt = signal.sosfilt
         self.reset()
 
     def reset(self) -> None:
@@ -202,7 +204,7 @@ class Oustaloup:
     def update(self, f_k) -> np.ndarray:
         """Take f(t_k) (shape (n_channels,)) and return the filter output ≈ D^order f at t_k."""
         x = _channels(f_k, self.n_channels)
-        y, self._zi = signal.sosfilt(self.sos, x[:, None], axis=-1, zi=self._zi)
+        y, self._zi = self._sosfilt(self.sos, x[:, None], axis=-1, zi=self._zi)
         return y[:, 0]
 
     def frequency_response(self, w) -> tuple[np.ndarray, np.ndarray]:
@@ -212,5 +214,8 @@ class Oustaloup:
         z, p, kc = self.zpk_continuous
         s = 1j * w[:, None]
         h_cont = kc * np.prod((s - z) / (s - p), axis=1)
+        from scipy import signal
+
         _, h_disc = signal.freqz_sos(self.sos, worN=w * self.h)
         return h_cont, h_disc
+

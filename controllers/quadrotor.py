@@ -88,7 +88,6 @@ import math
 import numpy as np
 import scipy.linalg
 
-from mjatt import jit
 from mjatt.controllers.base import DeclaredParams, Param, ParamError, same_reference
 from mjatt.controllers.trajectories import Hover
 from mjatt.multirotor import MultirotorModel, QuadrotorState
@@ -170,6 +169,8 @@ def _euler_rows_python(q: np.ndarray, out: np.ndarray) -> None:
 def _euler_kernel():
     """:func:`_euler_rows_python` compiled (once per process, cached on disk); without numba, numpy over the
     C library's functions."""
+    from mjatt import jit  # numba's import (~0.8 s) only where many samples are derived
+
     return jit.njit(_euler_rows_python) if jit.AVAILABLE else _euler_rows_numpy
 
 

@@ -50,6 +50,21 @@ def test_pure_modules_load_no_simulator(module):
     assert p.returncode == 0, p.stderr
 
 
+@pytest.mark.parametrize("scenario, absent", [
+    ("satellite-pd", ("numba", "scipy.signal", "mjatt.controllers.hypersonic", "mjatt.controllers.quadrotor")),
+    ("crazyflie-lqr-square", ("scipy.signal", "mjatt.controllers.hypersonic", "mjatt.controllers.pdbeta")),
+])
+def test_a_run_imports_the_laws_of_its_vehicle_only(scenario, absent):
+    """Start-up: a run (each sweep worker too) imports its own law's module, not the others' (the winged
+    cone's import numba, ~0.8 s; the fractional ones scipy.signal, ~1 s); the registry still lists every law."""
+    code = (f"import sys; from mjatt import controllers, load_scenario, simulate; "
+            f"r = simulate(load_scenario({scenario!r}, ['duration=0.1'])); assert r.status == 'completed'; "
+            f"assert len(controllers.REGISTRY) >= 20 and 'ippdsc_ndo' in controllers.REGISTRY; "
+            f"print([m for m in {absent!r} if m in sys.modules])")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and p.stdout.strip() == "[]", p.stdout + p.stderr[-2000:]
+
+
 def test_no_bare_controllers_package_installed():
     """The laws ship as mjatt.controllers: outside the checkout there is no top-level 'controllers'."""
     code = "import importlib.util, sys; sys.exit(0 if importlib.util.find_spec('controllers') is None else 1)"
@@ -156,7 +171,7 @@ def test_import_graph_sees_the_known_edges():
     """The graph is read correctly: edges that exist by construction, and the package rule."""
     graph = _import_graph()
     assert "mjatt.controllers.base" in graph["mjatt.controllers.pd"]          # from mjatt.controllers.base import …
-    assert "mjatt.controllers.pd" in graph["mjatt.controllers"]               # the package's re-export
+    assert graph["mjatt.controllers"] == {"mjatt.controllers.base"}           # the laws: when their entry is read
     assert "mjatt.controllers" not in graph["mjatt.controllers.pd"]           # own package: no edge
     assert "mjatt.vehicles" in graph["mjatt.runner"]                          # from mjatt import vehicles
     assert "mjatt.recording" in graph["mjatt.runner"]                         # a function-level import

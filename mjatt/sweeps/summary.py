@@ -95,7 +95,9 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
             notes.append(f"case {i} of record_cases is not computed yet, so it has no recording: run the sweep again "
                          "to finish it")
             continue
-        alone = recorded.get(i) or recorded.setdefault(i, record_one(spec, out, i, rows_by[i]))
+        if i not in recorded:
+            recorded[i] = record_one(spec, out, i, rows_by[i])
+        alone = recorded[i]
         named_out.append({"case": i, "status": rows_by[i]["status"], "message": rows_by[i]["message"],
                           "command": rerun_command(spec, i), "recording": alone["recording"], "same": alone["same"]})
     for i, alone in recorded.items():
