@@ -8,6 +8,9 @@ A controller is a plain object with
   T [N m], body frame — the vehicle adapter turns it into actuator commands);
 * ``telemetry`` — a dict of extra signals from the last ``compute`` (e.g. ``"sliding"`` for the sliding
   variable S), logged by the runner and used for reaching times.  Empty when there are none.
+* optionally ``telemetry_packed`` and ``telemetry_columns`` — the same signals as one array whose last
+  axis holds them side by side (``telemetry_columns``: name → slice of it, :func:`packed_columns`), so the
+  runner logs a sample's telemetry in one copy instead of one per signal.  None until the first compute.
 
 Controllers never import mujoco: they see numbers, not the simulator.
 
@@ -24,7 +27,15 @@ import numpy as np
 from mjatt.errors import ParamError
 from mjatt.schema import Field
 
-__all__ = ["Controller", "Param", "ParamError", "DeclaredParams", "same_reference"]
+__all__ = ["Controller", "Param", "ParamError", "DeclaredParams", "packed_columns", "same_reference"]
+
+
+def packed_columns(widths: dict[str, int]) -> dict[str, slice]:
+    """name → its columns in a packed telemetry row holding the signals of ``widths`` in that order."""
+    out, start = {}, 0
+    for name, w in widths.items():
+        out[name], start = slice(start, start + w), start + w
+    return out
 
 
 @runtime_checkable

@@ -94,7 +94,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjatt import jit
-from mjatt.controllers.base import DeclaredParams, Param, ParamError, same_reference
+from mjatt.controllers.base import DeclaredParams, Param, ParamError, packed_columns, same_reference
 from mjatt import winged_cone_aero as aero
 from mjatt.hypersonic import HypersonicState
 
@@ -663,6 +663,7 @@ class _HypersonicLaw(DeclaredParams):
     TELEMETRY = {"theta_error": 3, "epsilon": 3, "ppf_upper": 3, "ppf_lower": 3, "ppf_k": 3, "ppf_violation": 3,
                  "scaling_event": 3, "ndo_outer": 3, "ndo_inner": 3, "omega_d": 3, "S2": 3, "u_demand": 3,
                  "sat_range": 3}
+    telemetry_columns = packed_columns(TELEMETRY)  # of telemetry_packed: the rows of _law_step's telemetry
 
     def __init__(self, reference=None, sample_time: float | None = None, **params):
         self._init_params(params)
@@ -710,7 +711,7 @@ class _HypersonicLaw(DeclaredParams):
         return par
 
     def reset(self) -> None:
-        self.telemetry = {}
+        self.telemetry, self.telemetry_packed = {}, None
         self._par = self._packed_params()
         self._mem = np.zeros(NMEM)
         self._mem[M_FIRST] = 1.0
@@ -724,7 +725,7 @@ class _HypersonicLaw(DeclaredParams):
                          self._par, self.nominal_model(state.airframe).packed, self._mem, cmd, tel)
         if code:
             raise self._error(code, t, tel)
-        self.telemetry = dict(zip(self.TELEMETRY, tel))
+        self.telemetry, self.telemetry_packed = dict(zip(self.TELEMETRY, tel)), tel.reshape(-1)
         return cmd
 
     def _error(self, code: int, t: float, tel: np.ndarray) -> Exception:
@@ -755,7 +756,8 @@ class LawCases:
     def __init__(self, laws: list):
         self.laws = list(laws)
         first = self.laws[0]
-        self.reference, self.TELEMETRY = first.reference, first.TELEMETRY
+        self.reference, self.TELEMETRY, self.telemetry_columns = first.reference, first.TELEMETRY, first.telemetry_columns
+        self.telemetry_packed = None
         self._par = np.array([law._par for law in self.laws])
         self._mem = np.array([law._mem for law in self.laws])
         self.running = np.ones(len(self.laws), dtype=np.bool_)
@@ -782,6 +784,7 @@ class LawCases:
                    self._par, self._nominal(state.airframe), self._mem, self.running, cmd, tel, codes)
         self.failed = {int(i): self.laws[i]._error(int(codes[i]), t, tel[i]) for i in np.flatnonzero(codes)}
         self.telemetry = dict(zip(self.TELEMETRY, tel.transpose(1, 0, 2)))
+        self.telemetry_packed = tel.reshape(n, -1)
         return cmd
 
 

@@ -664,6 +664,12 @@ def _out_columns(n: int) -> dict[str, slice]:
     return cols
 
 
+@functools.lru_cache(maxsize=None)
+def _telemetry_columns(n: int) -> dict[str, slice]:
+    """QuadLQR's telemetry within its packed row (the outputs of :func:`_lqr_rows` after the thrusts)."""
+    return {k: slice(c.start - n, c.stop - n) for k, c in _out_columns(n).items() if k != "f"}
+
+
 def _lqr_rows(pos, vel, quat, omega, ref_pos, ref_vel, yaw_d, yaw_rate_d, P, limits, out):
     """Eq 8–9 for each row i (case) of the state arrays (N, 3)/(N, 4), written once for one case and many:
     x by eq 8 (ZYX angles of eq 13, Euler rates of eq 3), e = x − x_ref, f = f_hover − K e, the rotor clip
@@ -824,6 +830,7 @@ class QuadLQR(_QuadLaw):
         return law
 
     _P = None
+    telemetry_packed = None  # until the first compute
 
     def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
         """Eq 8–9 (:func:`_lqr_rows`) for one state (arrays (3,), (4,)) or a batch's (N, 3), (N, 4)."""
@@ -841,6 +848,7 @@ class QuadLQR(_QuadLaw):
             out = out[0]
         cols = _out_columns(self.n)
         self.telemetry = {k: out[..., c] for k, c in cols.items() if k != "f"}
+        self.telemetry_packed, self.telemetry_columns = out[..., self.n:], _telemetry_columns(self.n)
         return out[..., cols["f"]]
 
 

@@ -409,6 +409,7 @@ class _Lane:
         self.max_rate = np.array([r.max_rate for r in runs])
         self.with_dist = any(r.has_dist for r in runs)
         self.telemetry: dict[str, np.ndarray] = {}
+        self._packed: np.ndarray | None = None  # (rows, N, width) of a law that packs its telemetry
 
     def loop(self, cases, stepper, steps, scenario, progress, label) -> float:
         n, t_list, times = self.runs[0].n, self.runs[0].times.tolist(), self.runs[0].times
@@ -519,7 +520,20 @@ class _Lane:
         them at this sample, before a single run logs it).  A case has telemetry signals once it logged a
         row, as alone (``alive``: the cases that log this one)."""
         any_skip = bool(skip.any())
-        for name, value in self.law.telemetry.items():
+        law = self.law
+        packed = getattr(law, "telemetry_packed", None)
+        if packed is not None and len(law.telemetry) == len(law.telemetry_columns):  # one copy (controllers.base)
+            buf = self._packed
+            if buf is None:
+                buf = self._packed = np.full((len(self.demand), *packed.shape), np.nan)
+                for i, r in enumerate(self.runs):
+                    if alive[i]:
+                        r.telemetry.update({name: buf[:, i, law.telemetry_columns[name]] for name in law.telemetry})
+            buf[k] = packed
+            if any_skip:
+                buf[k, skip] = np.nan
+            return
+        for name, value in law.telemetry.items():
             buf = self.telemetry.get(name)
             if buf is None:
                 value = np.asarray(value)

@@ -293,6 +293,7 @@ class VehicleRun:
         self.sig[self.demand_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
         self.sig[self.cmd_name] = np.zeros((rows, adapter.COMMAND_WIDTH))
         self.telemetry: dict[str, np.ndarray] = {}
+        self._packed: np.ndarray | None = None  # a law's packed telemetry rows, if it packs them
         self.derived = {k: np.zeros((rows, w)) if w > 1 else np.zeros(rows) for k, w in adapter.DERIVED.items()}
         self.max_rate = scenario.limits["max_rate"]
         self._k = 0
@@ -342,13 +343,27 @@ class VehicleRun:
         # sum is not below it are the components checked one by one
         if not sum(map(abs, cmd)) < MAX_COMMAND and not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):
             raise SimulationDiverged(t, command_text(cmd))
-        telemetry = self.ctrl.telemetry
-        if telemetry:
+        telemetry, packed = self.ctrl.telemetry, getattr(self.ctrl, "telemetry_packed", None)
+        if packed is not None and len(telemetry) == len(self.ctrl.telemetry_columns):
+            # the law's signals as one row (mjatt.controllers.base): one copy
+            if self._packed is None:
+                self._packed = self._packed_buffers(packed.shape[-1])
+            self._packed[j] = packed
+        elif telemetry:
             for name, value in telemetry.items():
                 buf = self.telemetry.get(name)
                 if buf is None:
                     buf = self.telemetry[name] = np.full((self.rows, np.size(value)), np.nan)
                 buf[j] = value
+
+    def _packed_buffers(self, width: int) -> np.ndarray:
+        """The (rows, width) buffer of a law's packed telemetry; :attr:`telemetry` gets its columns by name
+        (views), in the order of the law's ``telemetry`` dict."""
+        buf = np.full((self.rows, width), np.nan)
+        columns = self.ctrl.telemetry_columns
+        for name in self.ctrl.telemetry:
+            self.telemetry[name] = buf[:, columns[name]]
+        return buf
 
     def apply(self, data, k: int, t: float) -> None:
         """Hold sample k's command and disturbance over the coming control period."""

@@ -96,3 +96,40 @@ def test_mujoco_reset_in_the_first_period_is_a_divergence():
     reported as diverged, not as a perfect run that 'reached' the reset state."""
     r = simulate(load_scenario("satellite-pd", overrides=["controller.kp=1e7", "duration=5"]))
     assert r.status == "diverged" and "BADQACC" in r.message
+
+
+def test_packed_telemetry_logs_what_the_telemetry_dict_says():
+    """A law that packs its telemetry (``telemetry_packed``, one copy per sample) logs the same signals as
+    through its ``telemetry`` dict, bit for bit; a subclass that adds a signal after the packed row is made
+    falls back to the dict (the extra signal is logged too)."""
+    from mjatt.controllers.quadrotor import QuadLQR
+    from mjatt.runner import prepare_plant
+
+    sc = load_scenario("crazyflie-lqr-square", ["duration=0.3"])
+
+    class Unpacked(QuadLQR):
+        def compute(self, t, state):
+            u = super().compute(t, state)
+            self.telemetry_packed = None
+            return u
+
+    class Extra(QuadLQR):
+        def compute(self, t, state):
+            u = super().compute(t, state)
+            self.telemetry["thrust_sum"] = np.array([u.sum()])
+            return u
+
+    runs = {}
+    for name, cls in (("packed", QuadLQR), ("unpacked", Unpacked), ("extra", Extra)):
+        _, adapter = prepare_plant(sc)
+        law = sc.make_controller(adapter.law_model)
+        law.__class__ = cls
+        runs[name] = simulate(sc, controller=law)
+    names = {"u_demand", "sat_rotor", "state_error", "euler", "u_alloc"}
+    for run in runs.values():
+        assert run.status == "completed" and names <= set(run.signals)
+    for k in names:
+        assert runs["packed"].signals[k].tobytes() == runs["unpacked"].signals[k].tobytes(), k
+        assert runs["extra"].signals[k].tobytes() == runs["packed"].signals[k].tobytes(), k
+    np.testing.assert_array_equal(runs["extra"].signals["thrust_sum"][:, 0],
+                                  runs["packed"].signals["thrust_demand"].sum(axis=1))
