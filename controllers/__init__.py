@@ -13,8 +13,8 @@ from mjatt.controllers.base import Controller, Param, ParamError
 
 class _Registry(Mapping):
     """name → (class, description), each law's module imported when its entry is first read: a run of one
-    vehicle does not import the others' laws (the winged cone's compile numba kernels, the fractional ones
-    need scipy.signal; ~1 s of start-up together).  ``name in REGISTRY`` and iterating the names import
+    vehicle does not import the others' laws (the winged cone's laws import numba, the fractional ones
+    scipy.signal: ~2 s of start-up together, measured).  ``name in REGISTRY`` and iterating the names import
     nothing; reading an entry (``REGISTRY[name]``, ``.items()``) imports its module."""
 
     def __init__(self, entries: dict[str, tuple[str, str, str]]):
