@@ -522,13 +522,18 @@ class _Lane:
         any_skip = bool(skip.any())
         law = self.law
         packed = getattr(law, "telemetry_packed", None)
-        if packed is not None and len(law.telemetry) == len(law.telemetry_columns):  # one copy (controllers.base)
+        # one copy (controllers.base); a law that logged by name first goes on by name
+        if packed is not None and len(law.telemetry) == len(law.telemetry_columns) and (
+                self._packed is not None or not self.telemetry):
             buf = self._packed
             if buf is None:
                 buf = self._packed = np.full((len(self.demand), *packed.shape), np.nan)
+                cols = law.telemetry_columns
+                for name in law.telemetry:  # a sample the law logs by name after all writes the same rows
+                    self.telemetry[name] = buf[:, :, cols[name]]
                 for i, r in enumerate(self.runs):
                     if alive[i]:
-                        r.telemetry.update({name: buf[:, i, law.telemetry_columns[name]] for name in law.telemetry})
+                        r.telemetry.update({name: buf[:, i, cols[name]] for name in law.telemetry})
             buf[k] = packed
             if any_skip:
                 buf[k, skip] = np.nan

@@ -344,8 +344,10 @@ class VehicleRun:
         if not sum(map(abs, cmd)) < MAX_COMMAND and not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):
             raise SimulationDiverged(t, command_text(cmd))
         telemetry, packed = self.ctrl.telemetry, getattr(self.ctrl, "telemetry_packed", None)
-        if packed is not None and len(telemetry) == len(self.ctrl.telemetry_columns):
-            # the law's signals as one row (mjatt.controllers.base): one copy
+        if packed is not None and len(telemetry) == len(self.ctrl.telemetry_columns) and (
+                self._packed is not None or not self.telemetry):
+            # the law's signals as one row (mjatt.controllers.base): one copy; a law that logged by name
+            # first goes on by name
             if self._packed is None:
                 self._packed = self._packed_buffers(packed.shape[-1])
             self._packed[j] = packed

@@ -265,3 +265,40 @@ def test_cases_hold_one_model_or_per_simulation_fields_where_that_is_exact():
     stat[1].stat.meaninertia *= 2.0
     assert differing_fields(stat) is None and Stepper(stat, 1).models == "own"
     assert Stepper(same, 1, distinct=True).models == "own"
+
+
+class _FlaggingLQR:
+    """QuadLQR that logs a saturation flag ``sat_test`` by name: on (1) for samples [100, 200), off (0)
+    elsewhere, and left out for samples [WINDOW + 100, WINDOW + 200).  Alone those rows stay NaN (off); a
+    windowed batch reuses its rows, so unless the fold resets them they still hold the first window's 1s."""
+
+    def compute(self, t, state):
+        u = super().compute(t, state)
+        k = round(t * 1000.0)
+        if not batch_mod.WINDOW + 100 <= k < batch_mod.WINDOW + 200:
+            self.telemetry["sat_test"] = np.full((1,) if state.pos.ndim == 1 else (len(state.pos), 1),
+                                                 1.0 if 100 <= k < 200 else 0.0)
+        return u
+
+
+def test_a_telemetry_signal_a_law_leaves_out_is_nan_in_every_window_as_alone(monkeypatch):
+    """The fold resets each window's telemetry rows to NaN: a signal the law leaves out at a sample counts as
+    off there, in a windowed batch as alone, whether the law's other signals are packed or not."""
+    from mjatt import controllers
+    from mjatt.controllers.quadrotor import QuadLQR
+
+    cls = type("FlaggingLQR", (_FlaggingLQR, QuadLQR), {})
+    # registered for this test only (the registry's table; monkeypatch restores it)
+    monkeypatch.setitem(controllers.REGISTRY._entries, "test_flagging_lqr", (cls, "QuadLQR with a test flag"))
+    scs = [load_scenario("crazyflie-lqr-square", ["duration=1.5", "controller.name=test_flagging_lqr",
+                                                  f"initial.pos=[{0.01 * i}, 0, 1]"]) for i in range(2)]
+    alone = [simulate(sc) for sc in scs]
+    windowed, whole = simulate_batch(scs, keep_signals=False), simulate_batch(scs)
+    assert windowed[0].extra["engine"] == "batch, one law evaluation per period"
+    for a, b, c in zip(alone, windowed, whole):
+        assert np.isnan(a.signals["sat_test"][batch_mod.WINDOW + 100:batch_mod.WINDOW + 200]).all()
+        assert a.metrics["time_saturated_test"] == pytest.approx(0.1, rel=1e-9)  # 100 samples of 1 ms
+        assert b.status == a.status == "completed" and b.metrics == a.metrics
+        # the packed signals too, though the law logged them by name at some samples and packed at others
+        for name in ("sat_test", *QuadLQR.TELEMETRY, "u_demand", "sat_rotor"):
+            np.testing.assert_array_equal(c.signals[name], a.signals[name], err_msg=name)
