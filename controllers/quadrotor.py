@@ -167,19 +167,10 @@ def _euler_rows_python(q: np.ndarray, out: np.ndarray) -> None:
 
 @functools.cache
 def _euler_kernel():
-    """:func:`_euler_rows_python` compiled (once per process, cached on disk); without numba, numpy over the
-    C library's functions."""
+    """:func:`_euler_rows_python` compiled (once per process, cached on disk; the plain Python without numba)."""
     from mjatt import jit  # numba's import (~0.8 s) only where many samples are derived
 
-    return jit.njit(_euler_rows_python) if jit.AVAILABLE else _euler_rows_numpy
-
-
-def _euler_rows_numpy(q: np.ndarray, out: np.ndarray) -> None:
-    w, x, y, z = q.T
-    atan2, asin = np.frompyfunc(math.atan2, 2, 1), np.frompyfunc(math.asin, 1, 1)
-    out[:, 0] = atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    out[:, 1] = asin(np.minimum(1.0, np.maximum(-1.0, 2.0 * (w * y - x * z))))
-    out[:, 2] = atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return jit.njit(_euler_rows_python)
 
 
 def euler_zyx_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:

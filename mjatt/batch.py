@@ -67,7 +67,7 @@ from mjatt.errors import SimulationDiverged
 from mjatt.models import load_model
 from mjatt.progress import Progress
 from mjatt.runner import (_BAD, MAX_COMMAND, RunResult, VehicleRun, command_text, control_steps, notes_of,
-                          prepare_plant, warning_text)
+                          packed_telemetry, prepare_plant, warning_text)
 from mjatt.scenario import Scenario
 from mjatt.vehicles.base import FreeBodyAdapter
 
@@ -521,10 +521,8 @@ class _Lane:
         row, as alone (``alive``: the cases that log this one)."""
         any_skip = bool(skip.any())
         law = self.law
-        packed = getattr(law, "telemetry_packed", None)
-        # one copy (controllers.base); a law that logged by name first goes on by name
-        if packed is not None and len(law.telemetry) == len(law.telemetry_columns) and (
-                self._packed is not None or not self.telemetry):
+        packed = packed_telemetry(law, self._packed is not None, self.telemetry)
+        if packed is not None:  # one copy for every case
             buf = self._packed
             if buf is None:
                 buf = self._packed = np.full((len(self.demand), *packed.shape), np.nan)

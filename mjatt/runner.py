@@ -343,11 +343,9 @@ class VehicleRun:
         # sum is not below it are the components checked one by one
         if not sum(map(abs, cmd)) < MAX_COMMAND and not all(-MAX_COMMAND < c < MAX_COMMAND for c in cmd):
             raise SimulationDiverged(t, command_text(cmd))
-        telemetry, packed = self.ctrl.telemetry, getattr(self.ctrl, "telemetry_packed", None)
-        if packed is not None and len(telemetry) == len(self.ctrl.telemetry_columns) and (
-                self._packed is not None or not self.telemetry):
-            # the law's signals as one row (mjatt.controllers.base): one copy; a law that logged by name
-            # first goes on by name
+        telemetry = self.ctrl.telemetry
+        packed = packed_telemetry(self.ctrl, self._packed is not None, self.telemetry)
+        if packed is not None:  # the law's signals as one row: one copy
             if self._packed is None:
                 self._packed = self._packed_buffers(packed.shape[-1])
             self._packed[j] = packed
@@ -578,6 +576,17 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
 def vehicle_metrics(vehicle: str, times: np.ndarray, signals: dict, scenario: dict) -> dict[str, float]:
     """The metrics of ``vehicle`` (:func:`mjatt.vehicles.metrics_of`, which ``mjatt inspect`` calls too)."""
     return vehicles.metrics_of(vehicle, times, signals, scenario)
+
+
+def packed_telemetry(law, packing: bool, named: dict):
+    """The law's telemetry as one row (``telemetry_packed``, :mod:`mjatt.controllers.base`) when this sample
+    is to be logged from it, else None (log ``law.telemetry`` by name).  ``packing``: the run logs from the
+    packed row already; ``named``: the run's telemetry buffers so far.  A row is used only while the law's
+    dict holds the row's signals, and a law that logged by name first goes on by name."""
+    packed = getattr(law, "telemetry_packed", None)
+    if packed is None or len(law.telemetry) != len(law.telemetry_columns) or not (packing or not named):
+        return None
+    return packed
 
 
 def _logged(sig, derived, telemetry, refs, dist, s, rows=None) -> dict[str, np.ndarray]:

@@ -529,19 +529,28 @@ def test_euler_angles_one_sample_and_many_are_the_same_bits():
     assert quat_to_euler_zyx(q.reshape(40, 500, 4)).tobytes() == one_by_one.tobytes()
 
 
+def _euler_numpy_over_libm(q: np.ndarray) -> np.ndarray:
+    """The many-sample Euler angles as they were written before the compiled loop: numpy over the C
+    library's atan2/asin (``math``'s, elementwise), numpy's clip (NaN stays NaN)."""
+    w, x, y, z = q.T
+    atan2, asin = np.frompyfunc(math.atan2, 2, 1), np.frompyfunc(math.asin, 1, 1)
+    return np.stack([atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
+                     asin(np.minimum(1.0, np.maximum(-1.0, 2.0 * (w * y - x * z)))),
+                     atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))], axis=1).astype(float)
+
+
 def test_euler_angles_compiled_equal_numpy_over_the_c_library():
-    """The many-sample path's compiled loop equals numpy over the C library's atan2/asin (its fallback
-    without numba) bit for bit, quaternions off the unit sphere included, and NaN where it has NaN."""
-    from mjatt.controllers.quadrotor import _euler_kernel, _euler_rows_numpy
+    """The many-sample path's compiled loop equals numpy over the C library's atan2/asin (what it replaced)
+    bit for bit, quaternions off the unit sphere included, and NaN where that has NaN."""
+    from mjatt.controllers.quadrotor import quat_to_euler_zyx
 
     rng = np.random.default_rng(8)
     q = rng.normal(size=(5000, 4)) * rng.uniform(0.5, 2.0, size=(5000, 1))  # not normalised: clipped asin
     q[:7] = [[np.nan, 0, 0, 0], [1, np.nan, 0, 0], [0.5, 0.5, 0.5, 0.5], [0, 0, 0, 0],
              [np.sqrt(0.5), 0, np.sqrt(0.5), 0], [-0.0, 0, -0.0, 0], [np.inf, 0, 0, 0]]
-    compiled, reference = np.empty((5000, 3)), np.empty((5000, 3))
-    _euler_kernel()(q, compiled)
+    compiled = quat_to_euler_zyx(q)
     with np.errstate(invalid="ignore"):  # inf · 0
-        _euler_rows_numpy(q, reference)
+        reference = _euler_numpy_over_libm(q)
     nan = np.isnan(reference)
     assert nan[:2].all() and nan[6, 0] and np.array_equal(np.isnan(compiled), nan)  # (a NaN's sign bit may differ)
     assert compiled[~nan].tobytes() == reference[~nan].tobytes()

@@ -117,8 +117,7 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path | None = None, *
     run_info = {"backend": backend, "workers": n_workers, "address": address, "computed": computed, "reused": reused,
                 "wall_time": wall, "cases_per_min": 60.0 * computed / wall if computed and wall > 0 else None,
                 "engine": engine if batched else "single", "batches": len(tasks) if batched else None}
-    alone = record_alone if spec.worst["record"] else None
-    return write_summary(spec, out, rows, run_info, record, record_worst=alone, named=named, record_one=record_alone)
+    return write_summary(spec, out, rows, run_info, record, named=named, record_alone=record_alone)
 
 
 def run_case(spec: SweepSpec | str | Path, index: int, out: str | Path | None = None):

@@ -47,12 +47,12 @@ def _json_safe(x):
 
 
 def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info: dict, record: bool,
-                  record_worst=None, named: tuple[int, ...] = (), record_one=None) -> dict:
+                  named: tuple[int, ...] = (), record_alone=None) -> dict:
     """Write the results table, the plots, summary.json and summary.md from the finished rows; the summary.
 
-    ``record_worst`` / ``record_one``: ``(spec, out, case, row) -> {"recording", "same"}``, the case re-run
-    alone with a recording (:func:`mjatt.sweeps.run.record_alone`), for the worst cases (worst.record) and
-    for the ``named`` ones (record_cases)."""
+    ``record_alone``: ``(spec, out, case, row) -> {"recording", "same"}``, a case re-run alone with a
+    recording (:func:`mjatt.sweeps.run.record_alone`), for the worst cases (``worst.record``) and for the
+    ``named`` ones (record_cases)."""
     rows = [rows_by[i] for i in sorted(rows_by) if i < spec.cases]
     notes: list[str] = []
     cols, table = results_table(spec, rows)
@@ -86,8 +86,8 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
                       "metric": w_metric, "value": t.get(w_metric) if w_metric else None,
                       "seed": {"master": spec.seed, "case": i, "scenario_seed": rows_by[i]["inputs"].get("seed")},
                       "inputs": rows_by[i]["inputs"], "command": rerun_command(spec, i)})
-        if record_worst is not None:  # worst.record: the case alone, with a recording
-            alone = recorded[i] = record_worst(spec, out, i, rows_by[i])
+        if spec.worst["record"]:  # the case alone, with a recording
+            alone = recorded[i] = record_alone(spec, out, i, rows_by[i])
             worst[-1]["recording"] = alone["recording"]
     named_out = []
     for i in named:  # record_cases: each named case alone, with a recording (once, if it is a worst one too)
@@ -96,7 +96,7 @@ def write_summary(spec: SweepSpec, out: Path, rows_by: dict[int, dict], run_info
                          "to finish it")
             continue
         if i not in recorded:
-            recorded[i] = record_one(spec, out, i, rows_by[i])
+            recorded[i] = record_alone(spec, out, i, rows_by[i])
         alone = recorded[i]
         named_out.append({"case": i, "status": rows_by[i]["status"], "message": rows_by[i]["message"],
                           "command": rerun_command(spec, i), "recording": alone["recording"], "same": alone["same"]})
