@@ -62,7 +62,7 @@ import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from mjatt import interrupts
+from mjatt import interrupts, lane_checks
 from mjatt.errors import SimulationDiverged
 from mjatt.models import load_model
 from mjatt.progress import Progress
@@ -158,9 +158,12 @@ class Stepper:
         """Whether MuJoCo flagged simulation ``i``'s state or controls as bad (it then resets or drops them)."""
         return bool(self.batch.warning[i, self._bad, 1].any())
 
-    def warned(self) -> np.ndarray:
-        """(nsim,) whether MuJoCo flagged each simulation's state or controls as bad."""
-        return self.batch.warning[:, self._bad, 1].any(axis=1)
+    def gone(self, w0: int, max_rate: np.ndarray, t_min: float, alive: np.ndarray, out: np.ndarray) -> bool:
+        """out[i] for the ``alive`` simulations: a body rate qvel[i, w0:w0+3] beyond ±max_rate[i] or not
+        finite, a clock short of ``t_min`` (MuJoCo reset the data) or MuJoCo's warning that the state or
+        controls were bad; whether any (one compiled call, :func:`mjatt.lane_checks.gone_after_step`)."""
+        return lane_checks.gone_after_step(self.arrays["qvel"], w0, max_rate, self.arrays["time"], t_min,
+                                           self.batch.warning, self._bad.start, self._bad.stop, alive, out)
 
     def warning_text(self, i: int) -> str:
         return warning_text(self.batch.warning[i, :, 1])
@@ -401,7 +404,8 @@ class _Lane:
 
     def __init__(self, io, law, shared, runs, outside=None):
         self.io, self.law, self.runs = io, law, runs
-        self.outside = outside  # k -> (N,) bool: the cases outside their envelope after period k, or None
+        #: (k, alive, out) -> whether any: out = the running cases outside their envelope after period k, or None
+        self.outside = outside
         first = runs[0]
         self.demand, self.cmd = shared[first.demand_name], shared[first.cmd_name]
         self.dist = shared["disturbance"]
@@ -415,7 +419,8 @@ class _Lane:
         n, t_list, times = self.runs[0].n, self.runs[0].times.tolist(), self.runs[0].times
         half_step = 0.5 * cases[0].model.opt.timestep
         alive = np.ones(len(cases), bool)
-        omega = stepper.arrays["qvel"][:, self.runs[0].adapter.qvel_omega]  # a view (N, 3)
+        bad, gone, out = (np.zeros(len(cases), bool) for _ in range(3))  # the checks' flags, written in place
+        w0 = self.runs[0].adapter.qvel_omega.start  # the body rate: qvel[:, w0:w0 + 3]
         wall0 = time.perf_counter()
 
         def stop(mask, k, status, why) -> None:
@@ -464,13 +469,12 @@ class _Lane:
                 self.cmd[j] = u
                 if gone_now is not None:
                     self.demand[j, gone_now], self.cmd[j, gone_now] = kept
-                # as a single run: Σ|c| < bound implies every |c| < bound; only where not, each one is checked
-                bad = ~(np.abs(u).sum(axis=1) < MAX_COMMAND)
-                if bad.any():
-                    bad &= ~np.all(np.abs(u) < MAX_COMMAND, axis=1)
-                if bad.any():
+                # as a single run: a command component not finite or beyond MuJoCo's bound ends the case
+                any_bad = lane_checks.bad_commands(u, MAX_COMMAND, alive, bad)
+                if any_bad:
                     stop(bad, k, "diverged", lambda i: str(SimulationDiverged(t, command_text(self.cmd[j, i].tolist()))))
-                self._log_telemetry(j, bad if gone_now is None else bad | gone_now, alive)
+                self._log_telemetry(j, any_bad or gone_now is not None, bad if gone_now is None else bad | gone_now,
+                                    alive)
                 if k == n or not alive.any():
                     break
                 self.io.command(self.cmd[j])
@@ -484,12 +488,10 @@ class _Lane:
                     for i in failed:
                         cases[i].error = mujoco.FatalError(failed[i])
                     stop(mask, k, "error", lambda i: f"error at t = {times[k]:.3f} s: MuJoCo: {failed[i]}")
-                fast = ~(np.abs(omega).max(axis=1) <= self.max_rate)  # NaN fails every comparison
-                gone = fast | (stepper.time() < t_list[k + 1] - half_step) | stepper.warned()
-                if self.outside is not None:
-                    gone |= self._left_envelope(k, alive, cases)
-                gone &= alive
-                if gone.any():
+                any_gone = stepper.gone(w0, self.max_rate, t_list[k + 1] - half_step, alive, gone)
+                if self.outside is not None and self.outside(k, alive, out):
+                    any_gone |= self._left_envelope(k, out, gone, cases)
+                if any_gone:
                     stop(gone, k, "diverged", lambda i: str(SimulationDiverged(
                         times[k + 1], stepper.warning_text(i) or cases[i].run.diverged(cases[i].view, k)
                         or "MuJoCo reset the state")))
@@ -500,14 +502,14 @@ class _Lane:
                     bar.update(times[k + 1])
         return time.perf_counter() - wall0
 
-    def _left_envelope(self, k: int, alive: np.ndarray, cases) -> np.ndarray:
-        """(N,) the running cases outside their envelope after period ``k``: the batch's comparisons flag
-        them, each flagged case's own check (the single run's, which gives its reason) confirms it."""
-        out = self.outside(k) & alive
-        for i in np.flatnonzero(out):
-            if not cases[i].run.envelope(cases[i].view, k):
-                out[i] = False
-        return out
+    def _left_envelope(self, k: int, flagged: np.ndarray, gone: np.ndarray, cases) -> bool:
+        """Marks in ``gone`` the ``flagged`` cases (the batch's comparisons after period ``k``) whose own
+        check (the single run's, which gives the reason) confirms they left their envelope; whether any did."""
+        hit = False
+        for i in np.flatnonzero(flagged):
+            if cases[i].run.envelope(cases[i].view, k):
+                gone[i] = hit = True
+        return hit
 
     def _limit(self, u: np.ndarray) -> np.ndarray:
         limited = self.io.limit(u)
@@ -515,11 +517,10 @@ class _Lane:
             limited = np.array([r.adapter.limit(x) if s else x for r, x, s in zip(self.runs, u, self.saturate)])
         return np.where(self.saturate[:, None], limited, u)
 
-    def _log_telemetry(self, k: int, skip: np.ndarray, alive: np.ndarray) -> None:
+    def _log_telemetry(self, k: int, any_skip: bool, skip: np.ndarray, alive: np.ndarray) -> None:
         """Output row ``k`` of the law's telemetry; not for the cases ``skip`` (their command or read ended
-        them at this sample, before a single run logs it).  A case has telemetry signals once it logged a
-        row, as alone (``alive``: the cases that log this one)."""
-        any_skip = bool(skip.any())
+        them at this sample, before a single run logs it; ``any_skip``: whether there are any).  A case has
+        telemetry signals once it logged a row, as alone (``alive``: the cases that log this one)."""
         law = self.law
         packed = packed_telemetry(law, self._packed is not None, self.telemetry)
         if packed is not None:  # one copy for every case

@@ -40,6 +40,7 @@ import contextlib
 import copy
 import os
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -410,7 +411,7 @@ class VehicleRun:
         s, rows = slice(self.base, upto), slice(0, m)
         self._derive({name: v[s] for name, v in self.refs.items()}, rows)
         logged = _logged(self.sig, self.derived, self.telemetry, self.refs, self.dist, s, rows)
-        self.stream.update(self.times[s], {k: np.ascontiguousarray(v) for k, v in logged.items()})
+        self.stream.update(self.times[s], ContiguousOnRead(logged))
         for buf in self.telemetry.values():  # a row a law leaves out stays NaN, as in a whole run's buffer
             buf[rows] = np.nan
         self.base = upto
@@ -424,6 +425,30 @@ class VehicleRun:
         signals = self.finish(slice(0, done))
         metrics = vehicle_metrics(self.scenario.vehicle, t_out, signals, self.scenario.raw) if done >= 2 else {}
         return RunResult(self.scenario, t_out, signals, metrics, status, message, None, wall)
+
+
+class ContiguousOnRead(Mapping):
+    """A window's logged signals as the metrics read them: each one made contiguous (a whole run's
+    arithmetic, to the last bit) when it is first read.  A batch's buffers hold a window of every case, so a
+    case's signals are strided columns there, and its vehicle's metrics read a few of its ~20 signals."""
+
+    def __init__(self, logged: dict[str, np.ndarray]):
+        self._logged, self._read = logged, {}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        arr = self._read.get(name)
+        if arr is None:
+            arr = self._read[name] = np.ascontiguousarray(self._logged[name])
+        return arr
+
+    def __iter__(self):
+        return iter(self._logged)
+
+    def __len__(self) -> int:
+        return len(self._logged)
+
+    def __contains__(self, name) -> bool:
+        return name in self._logged
 
 
 @dataclass

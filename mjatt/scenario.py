@@ -171,7 +171,23 @@ def load_scenario(name_or_path: str | Path, overrides: list[str] | tuple[str, ..
                   controller: str | None = None) -> Scenario:
     """Load a shipped scenario by name or a TOML file by path, apply CLI-style overrides
     (``"controller.kp=[1, 2, 3]"``; ``controller`` replaces the law and its parameters), validate."""
-    data, path = _read_table(name_or_path, chain=())
+    return _from_table(*_read_table(name_or_path, chain=()), overrides, controller)
+
+
+class ScenarioFile:
+    """A scenario file read once (its table with the ``extends`` chain merged in) for many scenarios of it,
+    each with its own overrides: a sweep's cases (reading the file, its chain and the shipped folders again
+    for each case took ~7 ms of a case's ~9 ms of set-up)."""
+
+    def __init__(self, name_or_path: str | Path):
+        self.table, self.path = _read_table(name_or_path, chain=())
+
+    def scenario(self, overrides: list[str] | tuple[str, ...] = (), controller: str | None = None) -> Scenario:
+        """:func:`load_scenario` of the file with ``overrides`` (and ``controller``)."""
+        return _from_table(copy.deepcopy(self.table), self.path, overrides, controller)
+
+
+def _from_table(data: dict, path: Path, overrides, controller) -> Scenario:
     if controller is not None:
         data["controller"] = {"name": controller}
     for item in overrides:

@@ -100,6 +100,21 @@ def test_spec_file_relative_base_and_unquoted_dotted_keys(tmp_path):
         sw.load_sweep(tmp_path / "bad.toml")
 
 
+def test_a_cases_scenario_is_what_load_scenario_builds_from_the_base_and_its_overrides(tmp_path):
+    """The spec reads the base file's table once and builds each case from a copy of it: every case equals
+    load_scenario of the base with the case's overrides (a file with an extends chain and a law override,
+    cases in any order), and no case's overrides leak into the table the next case starts from."""
+    (tmp_path / "mine.toml").write_text('extends = "satellite-pd"\nduration = 5.0\n[controller]\nkd = [3.0, 3.0, 3.0]\n')
+    data = json.loads(json.dumps(BASE))
+    data.update(base=str(tmp_path / "mine.toml"), cases=6, overrides=["duration=4", "controller.kp=[9, 9, 9]"])
+    spec = sw.sweep_from_dict(data, source="t.toml")
+    for i in (3, 0, 5, 0):
+        alone = load_scenario(spec.base_ref, overrides=spec.all_overrides(spec.case(i)))
+        assert spec.scenario(i).raw == alone.raw, f"case {i}"
+    assert spec.scenario(1).raw != spec.scenario(2).raw  # the cases differ (their dispersions), each as alone
+    assert spec.scenario(0).raw["controller"]["kd"] == [3.0, 3.0, 3.0]
+
+
 def test_shipped_example_sweep_validates_and_ray_missing_is_bad_input(monkeypatch, tmp_path):
     spec = sw.load_sweep(Path(__file__).resolve().parent.parent / "examples" / "sweep-satellite-pd.toml")
     assert spec.cases == 200 and spec.scenario(0).duration == 50.0

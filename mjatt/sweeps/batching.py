@@ -29,7 +29,7 @@ import os
 import time
 
 from mjatt import provenance
-from mjatt.scenario import load_scenario
+from mjatt.scenario import ScenarioFile, load_scenario
 from mjatt.sweeps.worker import _clean_metrics, _run_case, one_line
 
 #: how a sweep's cases step: together in batches of the batched engine, or each alone
@@ -76,9 +76,12 @@ def make_batches(spec, tasks: list[dict], workers: int | None) -> list[dict]:
         return []
     groups: dict = {}
     if _varies_batch_key(spec):
+        files: dict[str, ScenarioFile] = {}
         for t in tasks:
             try:
-                key = batch_key(load_scenario(t["base"], overrides=t["overrides"]))
+                if t["base"] not in files:
+                    files[t["base"]] = ScenarioFile(t["base"])
+                key = batch_key(files[t["base"]].scenario(t["overrides"]))
             except Exception:  # noqa: BLE001  (the case fails alone, with its own error, in the worker)
                 key = ("alone", t["case"])
             groups.setdefault(key, []).append(t)
@@ -120,9 +123,12 @@ def _run_batch(tasks: list[dict]) -> list[dict]:
     stamp = provenance.fingerprint(provenance.environment())
     results: dict[int, dict] = {}
     ready = []
+    files: dict[str, ScenarioFile] = {}  # each base file read once for the batch's cases
     for t in tasks:
         try:
-            ready.append((t, load_scenario(t["base"], overrides=t["overrides"])))
+            if t["base"] not in files:
+                files[t["base"]] = ScenarioFile(t["base"])
+            ready.append((t, files[t["base"]].scenario(t["overrides"])))
         except Exception:  # noqa: BLE001  (its own error, as alone)
             results[t["case"]] = _run_case(t)
     try:

@@ -38,12 +38,14 @@ def write_plots(spec: SweepSpec, out: Path, table: list[dict], metrics: list[str
         for ax, m in zip(axes, shown):
             vals = np.array([t[m] for t in done], float)
             fin = vals[np.isfinite(vals)]
-            ax.hist(fin, bins=min(30, max(5, int(np.sqrt(fin.size)) + 1)), color="tab:blue", alpha=0.8)
+            counts, edges = np.histogram(fin, bins=min(30, max(5, int(np.sqrt(fin.size)) + 1)))
+            ax.stairs(counts, edges, fill=True, color="tab:blue", alpha=0.8)  # one artist (hist: one per bin)
             for thr in thresholds.get(m, []):
                 ax.axvline(thr, color="tab:red", ls="--", lw=1, label="criterion")
             nn = vals.size - fin.size
             ax.set_title(m + (f"  ({nn} not finite)" if nn else ""), fontsize=9)
             ax.set_ylabel("cases")
+            ax.locator_params(axis="x", nbins=5)  # a metric's long tick labels would run together
             ax.grid(alpha=0.3)
         paths.append(_save(fig, axes[len(shown):], f"metric histograms, {len(done)} completed cases of {len(table)}",
                            pdir / "metrics_hist.png"))
@@ -72,11 +74,22 @@ def write_plots(spec: SweepSpec, out: Path, table: list[dict], metrics: list[str
     return paths, ""
 
 
+#: a panel's size and the figure's margins and gaps [inches]: the layout is fixed (matplotlib's constrained
+#: layout took about half of a sweep's 3-4 s of plotting, at the end of every sweep)
+PANEL, MARGIN, GAP = (4.2, 3.0), {"left": 0.6, "right": 0.15, "bottom": 0.35, "top": 0.65}, (0.6, 0.55)
+
+
 def _grid(Figure, n: int):
     """A figure of ``n`` panels, at most three a row, and its axes (flat)."""
     ncol = min(3, n)
     nrow = math.ceil(n / ncol)
-    fig = Figure(figsize=(4.2 * ncol, 3.0 * nrow), layout="constrained")
+    width, height = PANEL[0] * ncol, PANEL[1] * nrow
+    fig = Figure(figsize=(width, height))
+    ax_w = (width - MARGIN["left"] - MARGIN["right"] - GAP[0] * (ncol - 1)) / ncol
+    ax_h = (height - MARGIN["bottom"] - MARGIN["top"] - GAP[1] * (nrow - 1)) / nrow
+    fig.subplots_adjust(left=MARGIN["left"] / width, right=1 - MARGIN["right"] / width,
+                        bottom=MARGIN["bottom"] / height, top=1 - MARGIN["top"] / height,
+                        wspace=GAP[0] / ax_w, hspace=GAP[1] / ax_h)
     return fig, np.atleast_1d(fig.subplots(nrow, ncol)).ravel()
 
 
@@ -84,6 +97,6 @@ def _save(fig, unused, title: str, path: Path) -> Path:
     """Hide the ``unused`` panels, title the figure and write it to ``path``."""
     for ax in unused:
         ax.set_visible(False)
-    fig.suptitle(title)
+    fig.suptitle(title, y=1 - 0.25 / fig.get_figheight())
     fig.savefig(path, dpi=90)
     return path

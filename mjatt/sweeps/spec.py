@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from mjatt.errors import ParamError, ScenarioError
-from mjatt.scenario import load_scenario
+from mjatt.scenario import ScenarioFile, load_scenario
 from mjatt.schema import Field, plain, suggest, toml_value
 from mjatt.sweeps.backends import BACKENDS
 from mjatt.sweeps.batching import ENGINES
@@ -83,6 +83,7 @@ class SweepSpec:
     description: str = ""
     #: path → sha256 of the files the cases read (base scenario chain, model); part of the hash
     files: dict = field(default_factory=dict)
+    _file: ScenarioFile | None = field(default=None, repr=False, compare=False)  # base_ref, once read
 
     @property
     def hash(self) -> str:
@@ -104,8 +105,12 @@ class SweepSpec:
         return list(self.overrides) + list(case.overrides)
 
     def scenario(self, index: int):
-        """The validated scenario of case ``index`` (what a worker runs)."""
-        return load_scenario(self.base_ref, overrides=self.all_overrides(self.case(index)))
+        """The validated scenario of case ``index`` (what a worker runs): the base file's table (read once
+        per process: ~7 ms a case, its file lookups and TOML, for what is the same table) with the case's
+        overrides, as :func:`mjatt.scenario.load_scenario` would build it."""
+        if self._file is None:
+            self._file = ScenarioFile(self.base_ref)
+        return self._file.scenario(self.all_overrides(self.case(index)))
 
 
 def load_sweep(path: str | Path) -> SweepSpec:

@@ -14,6 +14,7 @@ read and command.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -66,23 +67,45 @@ class RotorBatch:
         self.ctrl[:, self.dist] = moment
 
     def envelope(self, limits: list[dict], refs: list[dict]):
-        """``outside(k)`` → (N,) bool: the cases whose vehicle left its envelope after period ``k``, by the
-        comparisons of :meth:`CrazyflieAdapter.envelope` (the batch then takes each flagged case's
-        reason from its own check); None when the cases' reference positions differ."""
+        """``outside(k, alive, out)`` → whether any: out[i] = running case i's vehicle left its envelope after
+        period ``k``, by the comparisons of :meth:`CrazyflieAdapter.envelope` (the batch then takes each
+        flagged case's reason from its own check), one compiled call (:func:`_outside_rows`); None when the
+        cases' reference positions differ."""
         ref = refs[0]["ref_pos"]
         if any(r["ref_pos"] is not ref and not np.array_equal(r["ref_pos"], ref) for r in refs[1:]):
             return None
         bound = np.array([x["max_position_error"] for x in limits], float)
         bound2, floor = bound * bound, np.array([x["floor"] for x in limits], float)
         min_cos = np.array([math.cos(x["max_tilt"]) for x in limits])
-        qpos, pos, quat = self.qpos, self.pos, self.quat
+        kernel = _outside_kernel()
+        qpos, p0, q0 = self.qpos, self.pos.start, self.quat.start
 
-        def outside(k: int) -> np.ndarray:
-            p, q = qpos[:, pos], qpos[:, quat]
-            d = p - ref[k]
-            e2 = d[:, 0] ** 2 + d[:, 1] ** 2 + d[:, 2] ** 2
-            qw, qx, qy, qz = q.T
-            cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
-            return ~((e2 <= bound2) & (p[:, 2] >= floor) & (cos_tilt >= min_cos))
+        def outside(k: int, alive: np.ndarray, out: np.ndarray) -> bool:
+            return kernel(qpos, p0, q0, ref[k], bound2, floor, min_cos, alive, out)
 
         return outside
+
+
+def _outside_rows(qpos, p0, q0, ref, bound2, floor, min_cos, alive, out):
+    """out[i] for the ``alive`` rows: the CoM (qpos[i, p0:p0+3], at the body origin on this path) is farther
+    than sqrt(bound2[i]) from ``ref`` or below floor[i], or the tilt's cosine is below min_cos[i] (NaN
+    included); whether any is.  The arithmetic of the numpy form it replaced, in its order."""
+    hit = False
+    for i in range(qpos.shape[0]):
+        o = False
+        if alive[i]:
+            dx, dy, dz = qpos[i, p0] - ref[0], qpos[i, p0 + 1] - ref[1], qpos[i, p0 + 2] - ref[2]
+            e2 = dx * dx + dy * dy + dz * dz
+            qw, qx, qy, qz = qpos[i, q0], qpos[i, q0 + 1], qpos[i, q0 + 2], qpos[i, q0 + 3]
+            cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
+            o = not (e2 <= bound2[i] and qpos[i, p0 + 2] >= floor[i] and cos_tilt >= min_cos[i])
+        out[i] = o
+        hit |= o
+    return hit
+
+
+@functools.cache
+def _outside_kernel():
+    from mjatt import jit
+
+    return jit.njit(_outside_rows)

@@ -62,9 +62,9 @@ class QuadMetrics(MetricStream):
         f, U = signals["thrust_cmd"], signals["wrench_cmd"]
         self.thrust.add(t, (f ** 2).sum(axis=1))
         self.torque.add(t, (U[:, 1:] ** 2).sum(axis=1))
-        for name, arr in signals.items():
+        for name in signals:  # (by name: a batch's window makes only the signals read contiguous)
             if name.startswith("sat_"):
-                on = np.any(np.nan_to_num(np.atleast_2d(arr.T).T) != 0, axis=1)
+                on = np.any(np.nan_to_num(np.atleast_2d(signals[name].T).T) != 0, axis=1)
                 self.saturated.setdefault(name[4:], HeldTime()).add(t, on)
 
     def result(self) -> dict[str, float]:
