@@ -65,7 +65,7 @@ from threadpoolctl import threadpool_limits
 from mjatt import interrupts, lane_checks
 from mjatt.errors import SimulationDiverged
 from mjatt.models import load_model
-from mjatt.progress import Progress
+from mjatt.progress import Progress, slow_start, watch_start
 from mjatt.runner import (_BAD, MAX_COMMAND, RunResult, VehicleRun, command_text, control_steps, notes_of,
                           packed_telemetry, prepare_plant, warning_text)
 from mjatt.scenario import Scenario
@@ -290,6 +290,32 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
     keys = {batch_key(s) for s in scenarios}
     if len(keys) > 1:
         raise BatchError(f"the cases differ in vehicle, model, sample count or rate: {sorted(map(str, keys))[:2]}")
+    with slow_start():  # where numba compiles a vehicle's kernels on their first use (then says so)
+        cases, stepper, lane, steps, window = _set_up(scenarios, nthread, keep_signals)
+    loop = lane.loop if lane is not None else _loop
+    with _physics_session([c.run.adapter for c in cases]):
+        wall = loop(cases, stepper, steps, scenarios[0], progress, label)
+    results = []
+    for c in cases:
+        run = c.run
+        if window is None:  # each case's signals made contiguous: its metrics then do a single run's arithmetic
+            run.sig = {k: np.ascontiguousarray(v) for k, v in run.sig.items()}
+            run.dist = np.ascontiguousarray(run.dist)
+            run.telemetry = {k: np.ascontiguousarray(v) for k, v in run.telemetry.items()}
+        r = run.result(c.done, c.status, c.message, wall / len(cases))
+        if not keep_signals:  # a sweep keeps the metrics: each case's samples go as soon as they are measured
+            r.signals, r.times = {}, r.times[-1:].copy()
+            c.run = None
+        r.extra["notes"] = notes_of(run.adapter, run.ctrl)
+        r.extra["engine"] = "batch, one law evaluation per period" if lane is not None else "batch, law per case"
+        if c.error is not None:
+            r.extra["error"] = c.error
+        results.append(r)
+    return results
+
+
+def _set_up(scenarios: list[Scenario], nthread: int, keep_signals: bool):
+    """The batch of ``scenarios``: (cases, stepper, lane or None, physics steps per period, output window)."""
     base_models: dict[str, mujoco.MjModel] = {}
     plants = []
     for sc in scenarios:
@@ -324,27 +350,7 @@ def simulate_batch(scenarios: list[Scenario], nthread: int = 1, progress: bool |
     shared = _share_buffers(cases)
     for c in cases:
         _bind(c)  # the adapter's views of its buffers follow them into the shared arrays
-    lane = _Lane.of(cases, stepper, shared)
-    loop = lane.loop if lane is not None else _loop
-    with _physics_session([c.run.adapter for c in cases]):
-        wall = loop(cases, stepper, steps, scenarios[0], progress, label)
-    results = []
-    for c in cases:
-        run = c.run
-        if window is None:  # each case's signals made contiguous: its metrics then do a single run's arithmetic
-            run.sig = {k: np.ascontiguousarray(v) for k, v in run.sig.items()}
-            run.dist = np.ascontiguousarray(run.dist)
-            run.telemetry = {k: np.ascontiguousarray(v) for k, v in run.telemetry.items()}
-        r = run.result(c.done, c.status, c.message, wall / len(cases))
-        if not keep_signals:  # a sweep keeps the metrics: each case's samples go as soon as they are measured
-            r.signals, r.times = {}, r.times[-1:].copy()
-            c.run = None
-        r.extra["notes"] = notes_of(run.adapter, run.ctrl)
-        r.extra["engine"] = "batch, one law evaluation per period" if lane is not None else "batch, law per case"
-        if c.error is not None:
-            r.extra["error"] = c.error
-        results.append(r)
-    return results
+    return cases, stepper, _Lane.of(cases, stepper, shared), steps, window
 
 
 def _bind(c: _Case) -> None:
@@ -435,7 +441,7 @@ class _Lane:
             self.law.running = alive
         left = getattr(self.io, "left", None)  # the cases a read finds outside the vehicle's envelope
 
-        with _stepping(cases, scenario, progress, label) as bar:
+        with _stepping(cases, scenario, progress, label) as (bar, first):
             rows, base = len(self.demand), 0
             for k in range(n + 1):
                 t = t_list[k]
@@ -456,6 +462,8 @@ class _Lane:
                         cases[i].error = e
                     stop(alive, k - 1, "error", lambda i, e=e: f"error at t = {times[k]:.3f} s: {e!r}")
                     break
+                if k == 0:
+                    first.cancel()
                 failed = getattr(self.law, "failed", None)
                 if failed:  # a law over the case axis that names the cases it failed for: those end, as alone
                     mask = np.zeros(len(cases), bool)
@@ -565,7 +573,7 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
     running = list(cases)
     rows, base = v0.rows, 0
     wall0 = time.perf_counter()
-    with _stepping(cases, scenario, progress, label) as bar:
+    with _stepping(cases, scenario, progress, label) as (bar, first):
         for k in range(n + 1):
             t = t_list[k]
             base, _ = _window_row(cases, k, base, rows)
@@ -578,6 +586,8 @@ def _loop(cases: list[_Case], stepper: Stepper, steps: int, scenario: Scenario, 
                     c.status, c.done, c.error = "error", k, e
                     c.message = f"error at t = {times[k]:.3f} s: {e!r}"
             running = [c for c in running if c.done is None]
+            if k == 0:
+                first.cancel()
             if k == n:
                 break
             for c in running:
@@ -633,15 +643,19 @@ def streaming_window(scenario: Scenario) -> int | None:
 
 @contextlib.contextmanager
 def _stepping(cases: list[_Case], scenario: Scenario, progress, label):
-    """Around a batch's loop: its progress bar (yielded), Ctrl-C between periods, one BLAS thread (the
-    laws make tiny BLAS calls, see mjatt.runner.run_loop); afterwards every case still running ran to
-    its last sample."""
+    """Around a batch's loop: its progress bar and the first period's :func:`mjatt.progress.watch_start`
+    (yielded), Ctrl-C between periods, one BLAS thread (the laws make tiny BLAS calls, see
+    mjatt.runner.run_loop); afterwards every case still running ran to its last sample."""
     bar = Progress(scenario.duration, label=label or f"{scenario.name} ×{len(cases)}", enabled=progress)
+    # the first period is where numba compiles the laws' kernels on their first use: the loop cancels this
+    # watch after it, its end at the latest
+    first = watch_start()
     blas = threadpool_limits(limits=1, user_api="blas")
     try:
         with interrupts.handled(), np.errstate(all="ignore"):  # a diverging case's NaN is its own
-            yield bar
+            yield bar, first
     finally:
+        first.cancel()
         blas.restore_original_limits()
         bar.close()
     for c in cases:

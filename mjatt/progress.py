@@ -8,20 +8,59 @@
   *not* a terminal (a pipe, a log file, CI): one plain line every ``every`` seconds, with the elapsed
   time and the latest :func:`status` (which run is going, how far).  A bar drawn with ``\\r`` is
   unreadable in a log; a command silent for minutes looks hung.
+* :func:`watch_start` / :func:`slow_start` — a run's set-up and first sample are where numba compiles a
+  vehicle's kernels on their first use after an install or an update (~10 s for the Crazyflie's law, ~30 s
+  for the winged cone); when they take longer than :data:`SLOW_START` seconds with numba loaded, one line
+  on stderr says so (once per process) instead of a silent pause.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
 import threading
 import time
 
-__all__ = ["CountProgress", "Heartbeat", "Progress", "status"]
+__all__ = ["CountProgress", "Heartbeat", "Progress", "slow_start", "status", "watch_start"]
 
 #: what the work is doing now, for the heartbeat line (set by :func:`status`; a str, replaced whole)
 _status = ""
+
+
+#: seconds a run's start may take before :func:`watch_start` says numba is compiling
+SLOW_START = 3.0
+#: what it says (once per process)
+COMPILING = ("mjatt: numba is compiling this vehicle's kernels (their first use since this install or update; "
+             "they are cached, later runs start at once) ...")
+_compiling_said = threading.Event()
+
+
+def watch_start(after: float = SLOW_START) -> threading.Timer:
+    """Watch a run's start (its set-up, its first sample): if it still runs after ``after`` seconds and numba
+    is loaded (so compiling is what takes the time), :data:`COMPILING` goes to stderr, once per process.
+    ``cancel()`` the returned timer when the step is done (a warm cache loads in well under a second)."""
+    def say() -> None:
+        if "numba" in sys.modules and not _compiling_said.is_set():
+            _compiling_said.set()
+            print(COMPILING, file=sys.stderr, flush=True)
+
+    timer = threading.Timer(after, say)
+    timer.daemon = True
+    if not _compiling_said.is_set():
+        timer.start()
+    return timer
+
+
+@contextlib.contextmanager
+def slow_start(after: float = SLOW_START):
+    """:func:`watch_start` around a block."""
+    timer = watch_start(after)
+    try:
+        yield
+    finally:
+        timer.cancel()
 
 
 def status(text: str) -> None:

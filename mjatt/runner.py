@@ -52,7 +52,7 @@ from mjatt import interrupts, vehicles
 from mjatt.disturbances import sample_all, split
 from mjatt.errors import ModelError, RecordingWriteError, ScenarioError, SimulationDiverged
 from mjatt.models import load_model, model_source
-from mjatt.progress import Progress
+from mjatt.progress import Progress, slow_start, watch_start
 from mjatt.controllers.trajectories import Tabulated
 from mjatt.references import reference_signals
 from mjatt.scenario import Scenario
@@ -212,11 +212,12 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
     ``"diverged"`` and ``message`` names the simulation time.  Ctrl-C, or an exception raised by the
     controller, closes the recording cleanly (status ``"interrupted"`` / ``"error"``) and re-raises.
     """
-    m, adapter = prepare_plant(scenario, model)
-    steps = control_steps(scenario, m)
-    ctrl = controller if controller is not None else scenario.make_controller(getattr(adapter, "law_model", None))
-    d = mujoco.MjData(m)
-    vehicle = VehicleRun(scenario, adapter, ctrl, d)
+    with slow_start():  # where numba compiles a vehicle's kernels on their first use (then says so)
+        m, adapter = prepare_plant(scenario, model)
+        steps = control_steps(scenario, m)
+        ctrl = controller if controller is not None else scenario.make_controller(getattr(adapter, "law_model", None))
+        d = mujoco.MjData(m)
+        vehicle = VehicleRun(scenario, adapter, ctrl, d)
     recorder = None
     with interrupts.handled():  # SIGINT/SIGTERM: close the file whole, then raise Interrupted
         if out is not None:
@@ -545,6 +546,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
             sessions.enter_context(v.adapter.session(m, d))
         wall0 = time.perf_counter()
         k = 0
+        first = watch_start()  # the first sample is where numba compiles the laws' kernels on first use
         try:
             t_list = times.tolist()  # Python floats: the same values, cheaper arithmetic in the laws
             d_qpos, mj_step = d.qpos, mujoco.mj_step  # (d.qpos builds a new array object per access)
@@ -552,6 +554,9 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 t = t_list[k]
                 for v in vehicles:
                     v.sample(d, k, t)
+                if first is not None:
+                    first.cancel()
+                    first = None
                 qpos[k] = d_qpos
                 if k == n:
                     break
@@ -592,6 +597,8 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
             raise
         finally:
             blas.restore_original_limits()
+            if first is not None:
+                first.cancel()
         wall = time.perf_counter() - wall0
     flush(done, last=True)
     bar.close()

@@ -97,3 +97,38 @@ def test_crosscheck_and_compare_beat_on_a_pipe(monkeypatch, capsys, tmp_path):
     err = capsys.readouterr().err.splitlines()
     beats = [line for line in err if line.startswith("mjatt compare hinf: ")]
     assert len(beats) >= 3 and all(b.endswith("s elapsed — working") for b in beats), err
+
+
+def test_a_first_run_says_numba_is_compiling_and_a_warm_one_says_nothing(mjatt_cmd, tmp_path):
+    """numba compiles a vehicle's kernels on their first use (an empty cache: NUMBA_CACHE_DIR); that pause
+    is no longer silent.  The next run loads them from the cache and says nothing of it."""
+    from mjatt.progress import COMPILING
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    said = []
+    for i in range(2):
+        p = subprocess.run([*mjatt_cmd, "run", "crazyflie-lqr-square", "--set", "duration=0.05",
+                            "--out", str(tmp_path / f"run{i}.rrd")],
+                           capture_output=True, text=True, env=env, timeout=600)
+        assert p.returncode == 0, p.stderr[-2000:]
+        said.append(p.stderr.count(COMPILING))
+    assert said == [1, 0], said
+
+
+def test_a_slow_start_is_named_once_and_a_quick_one_not_at_all(capsys, monkeypatch):
+    import threading
+
+    import numba  # noqa: F401  (the line names numba's compiling: it is said only with numba loaded)
+
+    from mjatt import progress
+
+    monkeypatch.setattr(progress, "_compiling_said", threading.Event())  # as in a fresh process
+    with progress.slow_start(after=5.0):
+        pass
+    assert capsys.readouterr().err == ""
+    with progress.slow_start(after=0.05):
+        time.sleep(0.3)
+    assert capsys.readouterr().err == progress.COMPILING + "\n"
+    with progress.slow_start(after=0.05):
+        time.sleep(0.3)
+    assert capsys.readouterr().err == ""  # once per process
