@@ -95,7 +95,7 @@ from mjatt.multirotor import MultirotorModel, QuadrotorState
 __all__ = [
     "QuadrotorState", "QuadLQR", "QuadPD", "QuadSMC", "OpenLoopThrust", "VecParam", "ANGLE_MAX", "LQR_Q", "LQR_R",
     "LQR_R_THRUST", "mixer_matrix", "mix", "unmix", "eq11_matrix", "allocate", "inertia_matrix",
-    "quat_to_euler_zyx", "euler_zyx_to_quat", "euler_rates", "rotation_zyx", "wrap_angle", "state_vector",
+    "euler_zyx", "quat_to_euler_zyx", "euler_zyx_to_quat", "euler_rates", "rotation_zyx", "wrap_angle", "state_vector",
     "hover_linearisation", "lqr_gain", "collective_range", "moment_authority",
 ]
 
@@ -131,19 +131,29 @@ def wrap_angle(a):
     return (np.asarray(a, float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def quat_to_euler_zyx(q) -> np.ndarray:
-    """(φ, θ, ψ) [rad] of a w-first body → world quaternion, R = R_z(ψ) R_y(θ) R_x(φ) (eq 13).
+def euler_zyx(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Eq 13: (φ, θ, ψ) [rad] of the w-first body → world quaternion (w, x, y, z), R = R_z(ψ) R_y(θ) R_x(φ).
 
-    Works on (..., 4) arrays.  θ ∈ [−π/2, π/2] (asin, argument clipped); φ, ψ ∈ (−π, π].  One sample
-    and many give the same bits: both take atan2/asin from the C library (numpy's own vectorised
-    arctan2 may differ in the last bit), so the angles a law saw are the angles a recording derives.
-    """
+    The one definition of the angles: for one sample, many (:func:`quat_to_euler_zyx`), the state of eq 8
+    (:func:`state_vector`) and the compiled LQR (:func:`_lqr_rows`), which all call this.  θ ∈ [−π/2, π/2]
+    (asin of its argument clipped to [−1, 1]; a NaN stays NaN); φ, ψ ∈ (−π, π].  atan2 and asin are the C
+    library's in Python and compiled alike (numba calls the same functions; numpy's vectorised arctan2 may
+    differ in the last bit), so the angles a law saw are the angles a recording derives, to the bit."""
+    s = 2.0 * (w * y - x * z)
+    if s > 1.0:
+        s = 1.0
+    elif s < -1.0:
+        s = -1.0
+    return (math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)), math.asin(s),
+            math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+
+
+def quat_to_euler_zyx(q) -> np.ndarray:
+    """(φ, θ, ψ) [rad] of w-first quaternions (..., 4) by :func:`euler_zyx` (eq 13): one sample in Python
+    floats, many in one compiled loop."""
     q = np.asarray(q, float)
-    if q.ndim == 1:  # one sample: scalar arithmetic on Python floats (the same IEEE operations), ~10x faster
-        w, x, y, z = q.tolist()
-        return np.array([math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
-                         math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z)))),
-                         math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))])
+    if q.ndim == 1:
+        return np.array(euler_zyx(*q.tolist()))
     rows = np.ascontiguousarray(q.reshape(-1, 4))
     out = np.empty((rows.shape[0], 3))
     _euler_kernel()(rows, out)
@@ -151,18 +161,21 @@ def quat_to_euler_zyx(q) -> np.ndarray:
 
 
 def _euler_rows_python(q: np.ndarray, out: np.ndarray) -> None:
-    """Row i of ``out`` = (φ, θ, ψ) of quaternion row i of ``q``: the one-sample arithmetic, with the C
-    library's atan2/asin (numba compiles math.atan2/asin to the same calls), a NaN kept as NaN."""
+    """Row i of ``out`` = :func:`euler_zyx` of quaternion row i of ``q``."""
     for i in range(q.shape[0]):
-        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
-        s = 2.0 * (w * y - x * z)
-        if s > 1.0:
-            s = 1.0
-        elif s < -1.0:
-            s = -1.0
-        out[i, 0] = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-        out[i, 1] = math.asin(s)
-        out[i, 2] = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        out[i, 0], out[i, 1], out[i, 2] = euler_zyx(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+
+
+@functools.cache
+def _compilable() -> bool:
+    """Whether numba is there; if so :func:`euler_zyx` is registered for compiled callers (it stays a plain
+    Python function for the others)."""
+    try:
+        from numba.extending import register_jitable
+    except ImportError:  # pragma: no cover - numba is a dependency
+        return False
+    register_jitable(euler_zyx)
+    return True
 
 
 @functools.cache
@@ -170,6 +183,7 @@ def _euler_kernel():
     """:func:`_euler_rows_python` compiled (once per process, cached on disk; the plain Python without numba)."""
     from mjatt import jit  # numba's import (~0.8 s) only where many samples are derived
 
+    _compilable()
     return jit.njit(_euler_rows_python)
 
 
@@ -207,10 +221,7 @@ def state_vector(state: QuadrotorState) -> np.ndarray:
 def _state_list(state: QuadrotorState) -> list[float]:
     """:func:`state_vector` as Python floats: the arithmetic of :func:`quat_to_euler_zyx` and
     :func:`euler_rates`, operation for operation (so the same values), without the small arrays."""
-    w, x, y, z = state.quat.tolist()
-    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    theta = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
-    psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    phi, theta, psi = euler_zyx(*state.quat.tolist())
     p, q, r = state.omega.tolist()
     sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
     tt = math.tan(theta)
@@ -674,10 +685,7 @@ def _lqr_rows(pos, vel, quat, omega, ref_pos, ref_vel, yaw_d, yaw_rate_d, P, lim
     F, FD, SAT, E, EUL, U = 0, n, 2 * n, 3 * n, 3 * n + 12, 3 * n + 15
     for i in range(pos.shape[0]):
         c = i if P.shape[0] > 1 else 0
-        w, x, y, z = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
-        phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))              # eq 13
-        theta = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
-        psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        phi, theta, psi = euler_zyx(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3])     # eq 13
         p, q, r = omega[i, 0], omega[i, 1], omega[i, 2]
         sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
         tt = math.tan(theta)
@@ -721,10 +729,10 @@ def _lqr_kernel():
     not its first sample in a timed loop, pays for it."""
     global _LQR_KERNEL
     if _LQR_KERNEL is None:
-        try:
-            import numba
-        except ImportError:  # pragma: no cover - numba is a dependency
+        if not _compilable():  # pragma: no cover - numba is a dependency
             return _lqr_rows
+        import numba
+
         kernel = numba.njit(cache=True, nogil=True)(_lqr_rows)
         state, P, out = np.zeros((1, 3)), np.zeros((1, 4, 19)), np.zeros((1, 31))
         quat = np.array([[1.0, 0.0, 0.0, 0.0]])

@@ -554,3 +554,27 @@ def test_euler_angles_compiled_equal_numpy_over_the_c_library():
     nan = np.isnan(reference)
     assert nan[:2].all() and nan[6, 0] and np.array_equal(np.isnan(compiled), nan)  # (a NaN's sign bit may differ)
     assert compiled[~nan].tobytes() == reference[~nan].tobytes()
+
+
+def test_every_path_to_the_euler_angles_is_the_one_definition():
+    """Eq 13 is written once (controllers.quadrotor.euler_zyx): one sample, many samples, the state of eq 8
+    and the compiled LQR's angles give the same bits, for quaternions off the unit sphere (clipped asin) and
+    NaN (kept as NaN on every path; one sample used to turn it into θ = −π/2)."""
+    from mjatt.controllers.quadrotor import _lqr_kernel, _out_columns, quat_to_euler_zyx, state_vector
+    from mjatt.multirotor import QuadrotorState
+
+    rng = np.random.default_rng(9)
+    q = rng.normal(size=(300, 4)) * rng.uniform(0.5, 2.0, size=(300, 1))
+    q[:4] = [[np.nan, 0, 0, 0], [1, 0, np.nan, 0], [2.0, 0, 1.0, 0], [2.0, 0, -1.0, 0]]
+    many = quat_to_euler_zyx(q)
+    one = np.array([quat_to_euler_zyx(x) for x in q])
+    zeros = np.zeros(3)
+    state = np.array([state_vector(QuadrotorState(0.0, zeros, zeros, x, zeros))[6:9] for x in q])
+    out = np.empty((len(q), 3 * 4 + 19))
+    _lqr_kernel()(np.zeros((len(q), 3)), np.zeros((len(q), 3)), q, np.zeros((len(q), 3)), zeros, zeros, 0.0, 0.0,
+                  np.zeros((1, 4, 19)), True, out)
+    lqr = out[:, _out_columns(4)["euler"]]
+    assert np.isnan(many[:2, 1]).all() and abs(many[2, 1]) == abs(many[3, 1]) == np.pi / 2
+    for name, other in (("one sample", one), ("state of eq 8", state), ("compiled LQR", lqr)):
+        assert np.array_equal(np.isnan(other), np.isnan(many)), name
+        assert other[~np.isnan(many)].tobytes() == many[~np.isnan(many)].tobytes(), name
