@@ -61,7 +61,7 @@ import numpy as np
 
 from mjatt.controllers.base import DeclaredParams, Param
 from mjatt.controllers.fractional import GrunwaldLetnikov
-from mjatt.rotations import attitude_error, error_kinematics
+from mjatt.rotations import attitude_error, error_kinematics_times
 from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = ["PDSMC", "PDSMCPowerRate", "PDBetaSMC", "PDBetaSMCPowerRate", "THESIS_INERTIA", "switch"]
@@ -70,9 +70,13 @@ __all__ = ["PDSMC", "PDSMCPowerRate", "PDBetaSMC", "PDBetaSMCPowerRate", "THESIS
 THESIS_INERTIA = (50.0, 75.0, 100.0)
 
 
-def switch(s: np.ndarray, phi: float) -> np.ndarray:
-    """sgn(S) for φ = 0, else the boundary-layer sat(S/φ) of eq 28 (component-wise)."""
-    return np.sign(s) if phi == 0.0 else np.clip(s / phi, -1.0, 1.0)
+def switch(s: np.ndarray, phi) -> np.ndarray:
+    """sgn(S) for φ = 0, else the boundary-layer sat(S/φ) of eq 28 (component-wise); ``phi`` may be a
+    batch's (N, 1) column, one φ per case."""
+    if np.ndim(phi) == 0:
+        return np.sign(s) if phi == 0.0 else np.clip(s / phi, -1.0, 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):  # the φ = 0 rows take sgn(S)
+        return np.where(phi == 0.0, np.sign(s), np.clip(s / phi, -1.0, 1.0))
 
 
 class _SlidingMode(DeclaredParams):
@@ -112,17 +116,18 @@ class _SlidingMode(DeclaredParams):
         self._k += 1
 
     def compute(self, t: float, state: AttitudeState) -> np.ndarray:
+        """One state (arrays (3,), (4,)) or, for the integer-order laws (``CASE_AXIS``), a batch's (N, ...)."""
         self._check_sampling(t)
         q_r, w_r = self.reference(t)
         q_er = attitude_error(state.quat, q_r)
-        q_e = q_er[1:]
+        q_e = q_er[..., 1:]
         w_e = w_r - state.omega
         J = self.inertia
         gyro = np.cross(state.omega, J * state.omega + state.h_w)
         rate = self._d_beta.update(w_e) if self.FRACTIONAL else w_e
         s = 2.0 * self.kp * q_e + self.kd * rate  # eq 21 / eq 31
         self.telemetry = {"sliding": s}
-        q_term = (J * self.kp / self.kd) * (error_kinematics(q_er) @ w_e)
+        q_term = (J * self.kp / self.kd) * error_kinematics_times(q_er, w_e)  # J K_D⁻¹ K_P Q_e ω_e
         inner = q_term + self._reaching(s)
         return gyro + (self._i_beta.update(inner) if self.FRACTIONAL else inner)
 
@@ -145,6 +150,7 @@ class PDSMC(_SlidingMode):
     T = ω×(Jω+h_w) + J K_D⁻¹ K_P Q_e ω_e + K sw(S); sw = sgn (φ = 0) or sat(S/φ) (eq 28).
     Defaults: thesis Table 2 (K_P = 2.3997, K_D = 12.452, K = 0.72167)."""
 
+    CASE_AXIS = True  # a batch evaluates its cases' laws once per period (DeclaredParams.stack)
     PARAMS = {
         "kp": Param("vec3", 2.3997, "K_P of S (Table 2)", low=0.0),
         "kd": Param("vec3", 12.452, "K_D of S (Table 2)", low=0.0, strict_low=True),
@@ -162,6 +168,7 @@ class PDSMCPowerRate(_SlidingMode):
     T = ω×(Jω+h_w) + J K_D⁻¹ (K_P Q_e ω_e + K_m |S|^α sgn S).
     Defaults: Table 2 (K_P = 2.5338, K_D = 10.3046, K_m = 0.21542), α = 0.5."""
 
+    CASE_AXIS = True  # a batch evaluates its cases' laws once per period, when they share α (see stack)
     PARAMS = {
         "kp": Param("vec3", 2.5338, "K_P of S (Table 2)", low=0.0),
         "kd": Param("vec3", 10.3046, "K_D of S (Table 2)", low=0.0, strict_low=True),
@@ -172,6 +179,14 @@ class PDSMCPowerRate(_SlidingMode):
 
     def _reaching(self, s):
         return (self.inertia / self.kd) * self.km * np.abs(s) ** self.alpha * np.sign(s)
+
+    @classmethod
+    def stack(cls, laws: list):
+        """:meth:`DeclaredParams.stack`, for cases of one α only: numpy raises to one scalar power by its
+        own kernels (α = 0.5: a square root), to a column of powers by pow(), whose last bit may differ."""
+        if any(x.alpha != laws[0].alpha for x in laws[1:]):
+            return None
+        return super().stack(laws)
 
 
 class PDBetaSMC(_SlidingMode):

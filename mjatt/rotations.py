@@ -141,6 +141,15 @@ def error_kinematics(q_er: np.ndarray) -> np.ndarray:
     return np.array([[w, z, -y], [-z, w, x], [y, -x, w]])
 
 
+def error_kinematics_times(q_er: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``Q_e v`` (:func:`error_kinematics` times a vector), written out on (..., 4) and (..., 3) arrays:
+    row by row the same operations for one sample and for a batch's case axis (a matrix product may take
+    another summation order, or fused multiply-adds, for one shape than for another)."""
+    w, x, y, z = (q_er[..., i] for i in range(4))
+    a, b, c = (v[..., i] for i in range(3))
+    return np.stack((w * a + z * b - y * c, -z * a + w * b + x * c, y * a - x * b + w * c), axis=-1)
+
+
 def error_angle(q_er: np.ndarray) -> np.ndarray:
     """Rotation angle [rad] of an error quaternion, in [0, π]: ``2 atan2(|q_e|, |w|)``.
 

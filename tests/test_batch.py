@@ -59,12 +59,20 @@ def _cases(vehicle: str, name: str) -> list:
     scs = [load_scenario(name, overrides=base + [f"seed={7 + i}",
                                                  f"initial.{key}={(omega0 + 0.02 * i * np.array([1.0, -1.0, 0.5])).tolist()}"])
            for i in range(3)]
-    alone = simulate(scs[1], progress=False)
-    rate = np.abs(alone.signals[key]).max(axis=1)
+    over = base + ["seed=7"]
+    rate = _rate(load_scenario(name, overrides=over), key)
+    if not rate[1:].max() > rate[1]:  # the rate only falls from its start (the law damps it): from rest it rises
+        over.append(f"initial.{key}=[0.0, 0.0, 0.0]")
+        rate = _rate(load_scenario(name, overrides=over), key)
     k = int(np.argmax(rate > 0.5 * (rate[0] + rate.max()))) or 1
     limit = float(rate[:k + 1].max()) * (1 - 1e-6)
-    scs.insert(1, load_scenario(name, overrides=base + ["seed=7", f"limits.max_rate={limit!r}"]))
+    scs.insert(1, load_scenario(name, overrides=over + [f"limits.max_rate={limit!r}"]))
     return scs
+
+
+def _rate(scenario, key: str) -> np.ndarray:
+    """The largest body-rate component at each sample of ``scenario`` run alone."""
+    return np.abs(simulate(scenario, progress=False).signals[key]).max(axis=1)
 
 
 def _same(a, b) -> list[str]:
