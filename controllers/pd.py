@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from mjatt.controllers.base import DeclaredParams, Param
-from mjatt.rotations import attitude_error
+from mjatt.rotations import attitude_error_parts, components
 from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = ["QuaternionPD", "THESIS_KP", "THESIS_KD"]
@@ -48,5 +48,9 @@ class QuaternionPD(DeclaredParams):
 
     def compute(self, t: float, state: AttitudeState) -> np.ndarray:
         q_r, w_r = self.reference(t)
-        q_e = attitude_error(state.quat, q_r)[..., 1:]  # eq 16, short way
-        return 2.0 * self.kp * q_e + self.kd * (w_r - state.omega)
+        _, *q_e = attitude_error_parts(state.quat, q_r)  # eq 16, short way: q_e its vector part
+        kp, kd, w_r, w_s = components(self.kp), components(self.kd), components(w_r), components(state.omega)
+        # eq 18 per axis, on components: Python floats for one sample, columns over a batch's case axis
+        # (the same IEEE operations as on 3-arrays, a few times faster for one sample)
+        torque = [2.0 * kp[i] * q_e[i] + kd[i] * (w_r[i] - w_s[i]) for i in range(3)]
+        return np.array(torque) if type(w_s) is list else np.stack(torque, axis=-1)

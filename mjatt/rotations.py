@@ -23,6 +23,8 @@ import numpy as np
 
 __all__ = [
     "attitude_error",
+    "attitude_error_parts",
+    "components",
     "error_angle",
     "error_kinematics",
     "from_axis_angle",
@@ -104,29 +106,48 @@ def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return to_matrix(q) @ np.asarray(v, dtype=float)
 
 
+def _inverse_times(s, r) -> tuple:
+    """``q_s⁻¹ ⊗ q_r`` for unit ``q_s`` (its conjugate) on components: ``s``, ``r`` are (w, x, y, z) as
+    Python floats (one sample) or arrays (columns of many) alike: the one formula of eq 16, the same IEEE
+    operations in either form."""
+    sw, sx, sy, sz = s
+    rw, rx, ry, rz = r
+    return (sw * rw + sx * rx + sy * ry + sz * rz,
+            sw * rx - sx * rw - sy * rz + sz * ry,
+            sw * ry + sx * rz - sy * rw - sz * rx,
+            sw * rz - sx * ry + sy * rx - sz * rw)
+
+
 def attitude_error(q_s: np.ndarray, q_r: np.ndarray) -> np.ndarray:
     """Error quaternion of thesis eq 16, ``q_er = q_s⁻¹ ⊗ q_r``, made short-way (``w ≥ 0``).
 
     ``q_s`` is the measured attitude, ``q_r`` the reference; both w-first.  Works on (..., 4) arrays.
-    The vector part ``q_er[..., 1:]`` is the thesis's ``q_e``.
+    The vector part ``q_er[..., 1:]`` is the thesis's ``q_e``.  (``qmul(qconj(q_s), q_r)`` gives the same bits.)
     """
-    if np.ndim(q_s) == 1 and np.ndim(q_r) == 1:  # one sample: scalar arithmetic on Python floats, ~10x faster
-        sw, sx, sy, sz = q_s.tolist() if isinstance(q_s, np.ndarray) else q_s
-        rw, rx, ry, rz = q_r.tolist() if isinstance(q_r, np.ndarray) else q_r
-        e = np.array((sw * rw + sx * rx + sy * ry + sz * rz,
-                      sw * rx - sx * rw - sy * rz + sz * ry,
-                      sw * ry + sx * rz - sy * rw - sz * rx,
-                      sw * rz - sx * ry + sy * rx - sz * rw))
-        return -e if e[0] < 0.0 else e
-    # many samples or cases: the same arithmetic on columns (qmul(qconj(q_s), q_r) gives the same bits)
+    if np.ndim(q_s) == 1 and np.ndim(q_r) == 1:
+        return np.array(attitude_error_parts(q_s, q_r))
     s, r = np.asarray(q_s, dtype=float), np.asarray(q_r, dtype=float)
-    sw, sx, sy, sz = s[..., 0], s[..., 1], s[..., 2], s[..., 3]
-    rw, rx, ry, rz = r[..., 0], r[..., 1], r[..., 2], r[..., 3]
-    e = np.stack((sw * rw + sx * rx + sy * ry + sz * rz,
-                  sw * rx - sx * rw - sy * rz + sz * ry,
-                  sw * ry + sx * rz - sy * rw - sz * rx,
-                  sw * rz - sx * ry + sy * rx - sz * rw), axis=-1)
+    e = np.stack(_inverse_times((s[..., i] for i in range(4)), (r[..., i] for i in range(4))), axis=-1)
     return np.negative(e, out=e, where=e[..., :1] < 0.0)
+
+
+def attitude_error_parts(q_s, q_r) -> tuple:
+    """(w, x, y, z) of :func:`attitude_error`: Python floats for one sample (scalar arithmetic, ~5x faster
+    than on 4-arrays: the hot path of the satellite's laws), else the columns of the (..., 4) result."""
+    s, r = components(q_s), components(q_r)
+    if type(s) is list and type(r) is list:
+        e = _inverse_times(s, r)
+        return (-e[0], -e[1], -e[2], -e[3]) if e[0] < 0.0 else e
+    e = attitude_error(q_s, q_r)
+    return e[..., 0], e[..., 1], e[..., 2], e[..., 3]
+
+
+def components(a) -> list | np.ndarray:
+    """The components of a vector for arithmetic written on components (as :func:`_inverse_times`):
+    Python floats of one (n,) vector, the columns of (..., n) rows (``a[..., i]``, views)."""
+    if type(a) is not np.ndarray:
+        a = np.asarray(a, dtype=float)
+    return a.tolist() if a.ndim == 1 else np.moveaxis(a, -1, 0)
 
 
 def error_kinematics(q_er: np.ndarray) -> np.ndarray:

@@ -187,6 +187,22 @@ class ScenarioFile:
         return _from_table(copy.deepcopy(self.table), self.path, overrides, controller)
 
 
+class ScenarioFiles:
+    """Scenarios of several files, each file read once (:class:`ScenarioFile`): a sweep worker's cases."""
+
+    def __init__(self):
+        self._files: dict[str, ScenarioFile] = {}
+
+    def scenario(self, name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = (),
+                 controller: str | None = None) -> Scenario:
+        """:func:`load_scenario` of ``name_or_path`` with ``overrides`` (and ``controller``)."""
+        key = str(name_or_path)
+        file = self._files.get(key)
+        if file is None:
+            file = self._files[key] = ScenarioFile(name_or_path)
+        return file.scenario(overrides, controller)
+
+
 def _from_table(data: dict, path: Path, overrides, controller) -> Scenario:
     if controller is not None:
         data["controller"] = {"name": controller}

@@ -102,11 +102,16 @@ def _sigint_default() -> None:
 
 
 def _wait_for_samples(out, timeout=60.0):
-    """Until the run has written its first chunks (the file grows past its header)."""
+    """Until the run has written its first chunks (the file grows past its header).  Before the run
+    starts, the CLI creates the path to prove it writable and removes it again, so the file may vanish
+    between two looks: one stat, and a missing file is "not yet"."""
     t0 = time.time()
     while time.time() - t0 < timeout:
-        if out.exists() and out.stat().st_size > 200_000:
-            return
+        try:
+            if out.stat().st_size > 200_000:
+                return
+        except FileNotFoundError:
+            pass
         time.sleep(0.05)
     raise AssertionError("the run wrote nothing")
 

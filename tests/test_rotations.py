@@ -221,3 +221,43 @@ def test_rotations_does_not_import_mujoco():
     """The controllers' quaternion module stays simulator-free (module contract)."""
     code = "import sys, mjatt.rotations; sys.exit('mujoco' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_attitude_error_parts_are_the_error_in_either_form():
+    """One sample (Python floats) and many (columns) give the bits of attitude_error, the short-way flip,
+    a reference shared by every row, and a NaN kept, included."""
+    rng = np.random.default_rng(11)
+    Q_s = rot.normalize(rng.normal(size=(16, 4)))
+    Q_s[3] = np.nan
+    q_r = rot.normalize(rng.normal(size=4))
+    E = rot.attitude_error(Q_s, q_r)
+    assert (E[~np.isnan(E[:, 0]), 0] >= 0).all() and (rot.qmul(rot.qconj(Q_s[:3]), q_r)[:, 0] < 0).any()
+    cols = rot.attitude_error_parts(Q_s, q_r)
+    np.testing.assert_array_equal(np.stack(cols, axis=-1), E)
+    for q, e in zip(Q_s, E):
+        one = rot.attitude_error_parts(q, q_r)
+        assert all(type(c) is float for c in one)
+        np.testing.assert_array_equal(np.array(one), e)
+        np.testing.assert_array_equal(rot.attitude_error(tuple(q), q_r), e)
+
+
+def test_pd_law_on_components_is_eq_18_on_arrays():
+    """The thesis PD (written on components) gives, for one sample and over a case axis with per-case
+    gains, the bits of eq 18 written on 3-arrays, 2 K_P q_e + K_D ω_e."""
+    from mjatt.controllers.pd import QuaternionPD
+    from mjatt.spacecraft import AttitudeState, ConstantAttitude
+
+    rng = np.random.default_rng(5)
+    ref = ConstantAttitude(tuple(rot.normalize(rng.normal(size=4))), (0.01, -0.02, 0.03))
+    laws = [QuaternionPD(ref, kp=rng.uniform(1, 50, 3), kd=rng.uniform(1, 200, 3)) for _ in range(6)]
+    Q, W = rot.normalize(rng.normal(size=(6, 4))), rng.normal(size=(6, 3))
+    Q[2, 0] = -abs(Q[2, 0])
+    W[4, 1] = np.nan
+    expected = []
+    for law, q, w in zip(laws, Q, W):
+        q_r, w_r = law.reference(0.0)
+        want = 2.0 * law.kp * rot.attitude_error(q, q_r)[1:] + law.kd * (w_r - w)
+        np.testing.assert_array_equal(law.compute(0.0, AttitudeState(0.0, q, w, np.zeros(3))), want)
+        expected.append(want)
+    stacked = QuaternionPD.stack(laws)
+    np.testing.assert_array_equal(stacked.compute(0.0, AttitudeState(0.0, Q, W, np.zeros((6, 3)))), np.array(expected))

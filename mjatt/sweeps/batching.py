@@ -29,7 +29,7 @@ import os
 import time
 
 from mjatt import provenance
-from mjatt.scenario import ScenarioFile, load_scenario
+from mjatt.scenario import ScenarioFiles
 from mjatt.sweeps.worker import _clean_metrics, _run_case, one_line
 
 #: how a sweep's cases step: together in batches of the batched engine, or each alone
@@ -75,19 +75,17 @@ def make_batches(spec, tasks: list[dict], workers: int | None) -> list[dict]:
     if not tasks:
         return []
     groups: dict = {}
+    files = ScenarioFiles()
     if _varies_batch_key(spec):
-        files: dict[str, ScenarioFile] = {}
         for t in tasks:
             try:
-                if t["base"] not in files:
-                    files[t["base"]] = ScenarioFile(t["base"])
-                key = batch_key(files[t["base"]].scenario(t["overrides"]))
+                key = batch_key(files.scenario(t["base"], t["overrides"]))
             except Exception:  # noqa: BLE001  (the case fails alone, with its own error, in the worker)
                 key = ("alone", t["case"])
             groups.setdefault(key, []).append(t)
     else:
         groups[None] = list(tasks)
-    first = load_scenario(tasks[0]["base"], overrides=tasks[0]["overrides"])
+    first = files.scenario(tasks[0]["base"], tasks[0]["overrides"])
     model, adapter = prepare_plant(first)
     w = max(1, workers or 1)
     budget = batch_memory() // w  # one batch per worker at a time
@@ -123,12 +121,10 @@ def _run_batch(tasks: list[dict]) -> list[dict]:
     stamp = provenance.fingerprint(provenance.environment())
     results: dict[int, dict] = {}
     ready = []
-    files: dict[str, ScenarioFile] = {}  # each base file read once for the batch's cases
+    files = ScenarioFiles()  # each base file read once for the batch's cases
     for t in tasks:
         try:
-            if t["base"] not in files:
-                files[t["base"]] = ScenarioFile(t["base"])
-            ready.append((t, files[t["base"]].scenario(t["overrides"])))
+            ready.append((t, files.scenario(t["base"], t["overrides"])))
         except Exception:  # noqa: BLE001  (its own error, as alone)
             results[t["case"]] = _run_case(t)
     try:
