@@ -1,6 +1,8 @@
 """Crazyflie 2.0 trajectory-tracking laws of paper 001 (LQR eq 7–9 and 22–24, PD eq 10–14, SMC eq 15–21).
 
-Pure numpy/scipy; never imports mujoco.  Every law is called as ``compute(t, state) -> f`` with
+numpy/scipy, each law's per-sample arithmetic a row kernel compiled by numba (:func:`_cascade_rows` for PD
+and SMC, :func:`_lqr_rows` for LQR: one case or a batch's cases, row by row); never imports mujoco.  Every
+law is called as ``compute(t, state) -> f`` with
 ``state`` a :class:`QuadrotorState` and returns the four **commanded rotor thrusts** f_d (4,) [N]
 (rotor order of eq 4; the MJCF's ``rotor1..rotor4`` ctrl).  The reference is a trajectory object of
 :mod:`controllers.trajectories` (``ref(t)`` → position, velocity, acceleration, yaw and its rates).
@@ -175,6 +177,7 @@ def _compilable() -> bool:
     except ImportError:  # pragma: no cover - numba is a dependency
         return False
     register_jitable(euler_zyx)
+    register_jitable(_clip_flag)
     return True
 
 
@@ -445,46 +448,18 @@ class _QuadLaw(DeclaredParams):
     def reset(self) -> None:
         self.telemetry = {}
 
-    def _allocate(self, U: np.ndarray):
-        """U → actuator controls: eq 11 on the eq 4 mixer (:func:`allocate` with the inverse mixer
-        precomputed: same arithmetic, per-call fast path), else the bounded pseudo-inverse of the model's B.
-        Returns (f, Ω or None, flags)."""
-        if not self.eq4:
-            f = self._Mpinv @ U
-            if not self.limits:
-                return f, None, np.zeros(self.n)
-            lo, hi = self.f_range[:, 0], self.f_range[:, 1]
-            flags = np.where(f < lo, -1.0, np.where(f > hi, 1.0, 0.0))
-            return np.minimum(np.maximum(f, lo), hi), None, flags
-        if self._Minv is None:
-            self._Minv = np.linalg.inv(self._M)
-        w2 = (self._Minv @ U) / self.kf
-        if not self.limits:
-            return self.kf * w2, np.sqrt(np.maximum(w2, 0.0)), np.zeros(4)
-        lo2, hi2 = self.omega_min * self.omega_min, self.omega_max * self.omega_max
-        flags = _flags(w2, lo2, hi2)
-        w2 = np.minimum(np.maximum(w2, lo2), hi2)
-        return self.kf * w2, np.sqrt(w2), flags
-
-    _Minv = None
-
-    def _inertia_times(self, a: np.ndarray) -> np.ndarray:
-        """I a: the diagonal product of the paper (bit for bit) unless the inertia has products."""
-        return self.inertia_tensor @ a if self.full_inertia else self.inertia * a
-
-
-def _flags(x, lo, hi) -> np.ndarray:
-    """−1 below lo, +1 above hi, else 0 (component-wise)."""
-    if isinstance(x, float):
-        return np.array([-1.0 if x < lo else (1.0 if x > hi else 0.0)])
-    return np.array([-1.0 if v < lo else (1.0 if v > hi else 0.0) for v in x.tolist()])
+    _Minv = None  # eq 11's M⁻¹, once (the cascade's allocation)
 
 
 class _Cascade(_QuadLaw):
-    """Position loop → eq 12–14 → attitude loop → U → eq 11 (shared by PD and SMC)."""
+    """Position loop → eq 12–14 → attitude loop → U → eq 11 (shared by PD and SMC), for one state or a
+    batch's cases: :func:`_cascade_rows`, compiled, row by row (so a case gives the same bits alone as in
+    a batch).  Each law's own equations are its two row functions (``_position_z`` and ``_torques``)."""
 
     TELEMETRY = {"euler": 3, "euler_des": 3, "accel_des": 3, "u_demand": 4, "u_cmd": 4, "u_alloc": 4,
                  "rotor_speed": 4, "sat_angle": 2, "sat_u1": 1, "sat_torque": 3, "sat_rotor": 4}
+    CASE_AXIS = True  # compute() takes one state or a batch's (N, ...) states (see stack)
+    SMC = False
 
     def _resolve_vehicle(self, vehicle) -> None:
         super()._resolve_vehicle(vehicle)
@@ -495,6 +470,7 @@ class _Cascade(_QuadLaw):
         if not self.eq4:  # the model's N actuators; no rotor speeds without K_F
             self.TELEMETRY = {k: (self.n if k == "sat_rotor" else w) for k, w in type(self).TELEMETRY.items()
                               if k != "rotor_speed"}
+        _cascade_kernel()  # compiled (or loaded from numba's cache) now, not inside a run's loop
 
     def _check(self) -> None:
         super()._check()
@@ -503,77 +479,87 @@ class _Cascade(_QuadLaw):
 
     def reset(self) -> None:
         super().reset()
-        self._prev_t = None
-        self._prev_ang = None
-        self._prev_rate = None
-        self._rate_d = np.zeros(2)
-        self._acc_d = np.zeros(2)
+        self._P = self._stacked  # a single law's row is built from its parameters at its first sample
+        self._memory = None  # (N, MEMORY) per case: the desired angles' differences (see _cascade_rows)
 
-    def _desired_angles(self, a: np.ndarray, psi: float):
-        """Eq 12–14 with R = R_z(ψ): F = m R_z(ψ)ᵀ (a + g e₃); returns (φ_d, θ_d) clipped, F, flags."""
-        c, s = math.cos(psi), math.sin(psi)
-        ax, ay, az = a
-        F = self.mass * np.array([c * ax + s * ay, -s * ax + c * ay, az + self.gravity])
-        ang = np.array([-math.atan2(F[1], F[2]), math.atan2(F[0], F[2])])
-        flags = np.zeros(2)
-        if self.limits:
-            am = self.angle_max
-            flags = _flags(ang, -am, am)
-            ang = np.minimum(np.maximum(ang, -am), am)
-        return ang, F, flags
+    _stacked = None  # the rows of a law stacked over a case axis (stack)
 
-    def _desired_derivatives(self, t: float, ang: np.ndarray):
-        """Backward differences of the clipped (φ_d, θ_d): rates after 2 calls, accelerations after 3."""
-        if self.desired_derivatives == "none":
-            return np.zeros(2), np.zeros(2)
-        if self._prev_t is not None and t > self._prev_t:
-            dt = t - self._prev_t
-            rate = (ang - self._prev_ang) / dt
-            self._acc_d = (rate - self._prev_rate) / dt if self._prev_rate is not None else np.zeros(2)
-            self._rate_d = rate
-            self._prev_rate = rate
-        if self._prev_t is None or t > self._prev_t:
-            self._prev_t, self._prev_ang = t, ang.copy()
-        return self._rate_d, self._acc_d
+    def _row_params(self) -> np.ndarray:
+        """P (1, W) of :func:`_cascade_rows`: this law's gains, vehicle constants, clips and allocation."""
+        n = self.n
+        P = np.zeros((1, C_ALLOC + 10 * n))
+        p = P[0]
+        if self.SMC:
+            p[C_KP:C_KP + 2], p[C_KD:C_KD + 2] = self.kp_pos, self.kd_pos
+            p[C_GAIN1:C_GAIN1 + 3], p[C_GAIN2:C_GAIN2 + 3] = self.k_att, self.lam_att
+            p[C_EPS:C_EPS + 3], p[C_KZ], p[C_LAMZ], p[C_EPSZ] = self.eps_att, self.k_z, self.lam_z, self.eps_z
+            p[C_TILT] = 1.0                                                               # eq 18: m(g + …)/(cφ cθ)
+        else:
+            p[C_KP:C_KP + 3], p[C_KD:C_KD + 3] = self.kp_pos, self.kd_pos
+            p[C_GAIN1:C_GAIN1 + 3], p[C_GAIN2:C_GAIN2 + 3] = self.kp_att, self.kd_att
+            p[C_TILT] = 1.0 if self.tilt_compensation else 0.0
+        p[C_MASS], p[C_G] = self.mass, self.gravity
+        p[C_I:C_I + 3], p[C_IT:C_IT + 9] = self.inertia, np.asarray(self.inertia_tensor, float).ravel()
+        p[C_ANGLE], p[C_U1:C_U1 + 2], p[C_TMAX] = self.angle_max, self.u1_range, self.torque_max
+        if self.eq4:  # eq 11: Ω² = M⁻¹ U / K_F, clipped to [Ω_min², Ω_max²]
+            if self._Minv is None:
+                self._Minv = np.linalg.inv(self._M)
+            p[C_KF], p[C_W2:C_W2 + 2] = self.kf, (self.omega_min * self.omega_min, self.omega_max * self.omega_max)
+            p[C_ALLOC:C_ALLOC + 4 * n] = self._Minv.ravel()
+        else:  # the bounded pseudo-inverse of the model's B, clipped to the actuators' range
+            p[C_ALLOC:C_ALLOC + 4 * n] = self._Mpinv.ravel()
+        p[C_ALLOC + 4 * n:C_ALLOC + 8 * n] = np.asarray(self._M, float).ravel()
+        p[C_ALLOC + 8 * n:] = self.f_range.ravel()
+        return P
+
+    def _flags(self) -> int:
+        """The switches every row of a batch shares (:func:`_cascade_rows`' ``flags``)."""
+        return ((F_SMC if self.SMC else 0) | (F_LIMITS if self.limits else 0) | (F_FEEDFORWARD if self.feedforward else 0)
+                | (F_DERIVATIVES if self.desired_derivatives != "none" else 0) | (F_EQ4 if self.eq4 else 0)
+                | (F_FULL_INERTIA if self.full_inertia else 0))
+
+    @classmethod
+    def stack(cls, laws: list) -> "_Cascade | None":
+        """One law over the case axis of ``laws`` (see :meth:`DeclaredParams.stack`): their parameter rows
+        P, one when equal, else (N, W); None when their references, actuator counts or switches (limits,
+        feedforward, desired derivatives, eq 4 or the model's allocation, full inertia) differ."""
+        import copy
+
+        first = laws[0]
+        if (any(type(x) is not cls for x in laws) or not same_reference(laws)
+                or any(x.n != first.n or x._flags() != first._flags() for x in laws)):
+            return None
+        law = copy.copy(first)
+        rows = [x._row_params() for x in laws]
+        law._stacked = rows[0] if all(np.array_equal(r, rows[0]) for r in rows[1:]) else np.concatenate(rows)
+        law.reset()
+        return law
+
+    telemetry_packed = None  # until the first compute
 
     def compute(self, t: float, state: QuadrotorState) -> np.ndarray:
+        """Eq 10–21 (:func:`_cascade_rows`) for one state (arrays (3,), (4,)) or a batch's (N, 3), (N, 4)."""
         ref = self.reference(t)
-        eul = quat_to_euler_zyx(state.quat)
-        eul_rate = euler_rates(eul, state.omega)
-        a = self._position_accel(ref, state)
-        ang_d, F, sat_angle = self._desired_angles(a, float(eul[2]))
-        rate_d2, acc_d2 = self._desired_derivatives(t, ang_d)
-        eul_d = np.array([ang_d[0], ang_d[1], ref.yaw])
-        e = eul_d - eul
-        e[2] = wrap_angle(float(e[2]))
-        e_dot = np.array([rate_d2[0], rate_d2[1], ref.yaw_rate]) - eul_rate
-        acc_d = np.array([acc_d2[0], acc_d2[1], ref.yaw_acc])
-        U = np.empty(4)
-        U[0] = self._thrust(F, eul, ref, state)
-        U[1:] = self._torques(e, e_dot, acc_d, eul_rate)
-        U_cmd = U.copy()
-        sat_u1, sat_tq = np.zeros(1), np.zeros(3)
-        if self.limits:
-            lo, hi, tm = float(self.u1_range[0]), float(self.u1_range[1]), self.torque_max
-            sat_u1 = _flags(float(U[0]), lo, hi)
-            sat_tq = _flags(U[1:], -tm, tm)
-            U_cmd[0] = min(max(U[0], lo), hi)
-            U_cmd[1:] = np.minimum(np.maximum(U[1:], -tm), tm)
-        f, omega, sat_rotor = self._allocate(U_cmd)
-        self.telemetry = {"euler": eul, "euler_des": eul_d, "accel_des": a, "u_demand": U, "u_cmd": U_cmd,
-                          "u_alloc": self._M @ f, "rotor_speed": omega, "sat_angle": sat_angle,
-                          "sat_u1": sat_u1, "sat_torque": sat_tq, "sat_rotor": sat_rotor}
-        if omega is None:
-            del self.telemetry["rotor_speed"]
-        self._extra_telemetry()
-        return f
-
-    def _pd_xy(self, ref, state, kp, kd) -> np.ndarray:
-        a = kp * (ref.pos[:2] - state.pos[:2]) + kd * (ref.vel[:2] - state.vel[:2])
-        return a + ref.acc[:2] if self.feedforward else a
-
-    def _extra_telemetry(self) -> None:
-        pass
+        if self._P is None:
+            self._P = self._row_params()
+        one = state.pos.ndim == 1
+        if one:
+            pos, vel, quat, omega = state.pos[None], state.vel[None], state.quat[None], state.omega[None]
+        else:
+            pos, vel, quat, omega = state.pos, state.vel, state.quat, state.omega
+        if self._memory is None:
+            self._memory = np.zeros((pos.shape[0], MEMORY))
+            self._memory[:, M_PREV_T] = np.nan  # no sample yet
+        cols = _cascade_columns(self.n, self.eq4, self.SMC)
+        out = np.empty((pos.shape[0], next(reversed(cols.values())).stop))
+        _cascade_kernel()(pos, vel, quat, omega, ref.pos, ref.vel, ref.acc, float(ref.yaw), float(ref.yaw_rate),
+                          float(ref.yaw_acc), float(t), self._P, self._flags(), self._memory, out)
+        if one:
+            out = out[0]
+        self.telemetry = {k: out[..., c] for k, c in cols.items() if k != "f"}
+        self.telemetry_packed = out[..., self.n:]
+        self.telemetry_columns = _cascade_telemetry_columns(self.n, self.eq4, self.SMC)
+        return out[..., cols["f"]]
 
 
 class QuadPD(_Cascade):
@@ -588,25 +574,12 @@ class QuadPD(_Cascade):
         **_VEHICLE, **_CASCADE_LIMITS,
     }
 
-    def _position_accel(self, ref, state) -> np.ndarray:
-        a = np.empty(3)
-        a[:2] = self._pd_xy(ref, state, self.kp_pos[:2], self.kd_pos[:2])
-        a[2] = self.kp_pos[2] * (ref.pos[2] - state.pos[2]) + self.kd_pos[2] * (ref.vel[2] - state.vel[2])
-        if self.feedforward:
-            a[2] += ref.acc[2]
-        return a
-
-    def _thrust(self, F, eul, ref, state) -> float:
-        return F[2] / (math.cos(eul[0]) * math.cos(eul[1])) if self.tilt_compensation else F[2]
-
-    def _torques(self, e, e_dot, acc_d, eul_rate) -> np.ndarray:
-        return self._inertia_times(self.kp_att * e + self.kd_att * e_dot)
-
 
 class QuadSMC(_Cascade):
     """Sliding mode, eq 15–21 (Table IV; eq 21 with I_z), position x, y by the Table III PD."""
 
     TELEMETRY = {**_Cascade.TELEMETRY, "sliding": 4}
+    SMC = True
     PARAMS = {
         "k_z": Param("float", 4.0, "switching gain k_z [m/s²] (Table IV)", low=0.0),
         "lam_z": Param("float", 4.0, "λ_z [1/s] (Table IV)", low=0.0),
@@ -620,36 +593,201 @@ class QuadSMC(_Cascade):
         **_VEHICLE, **_CASCADE_LIMITS,
     }
 
-    def reset(self) -> None:
-        super().reset()
-        self._s = np.zeros(4)
 
-    def _position_accel(self, ref, state) -> np.ndarray:
-        a = np.empty(3)
-        a[:2] = self._pd_xy(ref, state, self.kp_pos, self.kd_pos)
-        e_z = ref.pos[2] - state.pos[2]
-        e_z_dot = ref.vel[2] - state.vel[2]
-        s_z = e_z_dot + self.lam_z * e_z                                          # eq 15
-        self._s[0] = s_z
-        a[2] = ref.acc[2] + self.lam_z * e_z_dot + self.k_z * s_z / (abs(s_z) + self.eps_z)  # eq 17–18
-        return a
+# ---- the cascade's row kernel (PD eq 10–14, SMC eq 15–21, eq 11 or the model's B) ---------------------------
+#: columns of a row of :func:`_cascade_rows`' parameters P (C_ALLOC on: the allocation inverse A (n, 4),
+#: the mixer M (4, n) and the actuators' range (n, 2), row-major)
+(C_KP, C_KD, C_GAIN1, C_GAIN2, C_EPS, C_KZ, C_LAMZ, C_EPSZ, C_TILT, C_MASS, C_G, C_I, C_IT, C_ANGLE, C_U1, C_TMAX,
+ C_KF, C_W2, C_ALLOC) = 0, 3, 6, 9, 12, 15, 16, 17, 18, 19, 20, 21, 24, 33, 34, 36, 37, 38, 40
+#: the switches of a batch (bits of ``flags``)
+F_SMC, F_LIMITS, F_FEEDFORWARD, F_DERIVATIVES, F_EQ4, F_FULL_INERTIA = 1, 2, 4, 8, 16, 32
+#: a case's memory: the previous sample's time (NaN: none yet) and clipped (φ_d, θ_d), whether a previous
+#: rate exists, that rate, and the rates and accelerations of φ_d, θ_d in use
+M_PREV_T, M_PREV_ANG, M_HAS_RATE, M_PREV_RATE, M_RATE_D, M_ACC_D, MEMORY = 0, 1, 3, 4, 6, 8, 10
 
-    def _thrust(self, F, eul, ref, state) -> float:
-        return F[2] / (math.cos(eul[0]) * math.cos(eul[1]))                      # eq 18: m(g + …)/(cφ cθ)
 
-    def _torques(self, e, e_dot, acc_d, eul_rate) -> np.ndarray:
-        s = e_dot + self.lam_att * e                                              # eq 15
-        self._s[1:] = s
-        ix, iy, iz = self.inertia
-        dphi, dth, dpsi = eul_rate
-        if self.full_inertia:  # eq 2 with the full tensor: U = I ω̇ + ω × I ω (the printed terms for diagonal I)
-            gyro = -np.cross(eul_rate, self.inertia_tensor @ eul_rate)
+@functools.lru_cache(maxsize=None)
+def _cascade_columns(n: int, eq4: bool, smc: bool) -> dict[str, slice]:
+    """Where each output of :func:`_cascade_rows` lies in a row of ``out`` (n actuators); the order of the
+    laws' telemetry, rotor speeds only with eq 11, the sliding variables only for the SMC."""
+    widths = {"f": n, "euler": 3, "euler_des": 3, "accel_des": 3, "u_demand": 4, "u_cmd": 4, "u_alloc": 4,
+              **({"rotor_speed": 4} if eq4 else {}), "sat_angle": 2, "sat_u1": 1, "sat_torque": 3, "sat_rotor": n,
+              **({"sliding": 4} if smc else {})}
+    cols, start = {}, 0
+    for name, w in widths.items():
+        cols[name], start = slice(start, start + w), start + w
+    return cols
+
+
+@functools.lru_cache(maxsize=None)
+def _cascade_telemetry_columns(n: int, eq4: bool, smc: bool) -> dict[str, slice]:
+    return {k: slice(c.start - n, c.stop - n) for k, c in _cascade_columns(n, eq4, smc).items() if k != "f"}
+
+
+def _clip_flag(x, lo, hi):
+    """(x clipped to [lo, hi], −1 / +1 / 0 for the lower / upper clip / none); a NaN stays NaN, flags 0."""
+    if x < lo:
+        return lo, -1.0
+    if x > hi:
+        return hi, 1.0
+    return x, 0.0
+
+
+def _cascade_rows(pos, vel, quat, omega, ref_pos, ref_vel, ref_acc, yaw_d, yaw_rate_d, yaw_acc_d, t, P, flags,
+                  memory, out):
+    """The PD (eq 10–14) or SMC (eq 15–21) cascade for each row i (case) of the state arrays: rotor thrusts
+    f and telemetry into ``out[i]`` (:func:`_cascade_columns`), the desired angles' differences in
+    ``memory[i]`` (``M_*``).  ``P`` (C, W): the law's row (C = 1, every row) or row i's own (C = N).
+    Scalar arithmetic in the order of the equations, one row alone the same bits as in a batch; compiled by
+    numba (:func:`_cascade_kernel`)."""
+    smc, limits, ff = flags & F_SMC != 0, flags & F_LIMITS != 0, flags & F_FEEDFORWARD != 0
+    derivatives, eq4, full = flags & F_DERIVATIVES != 0, flags & F_EQ4 != 0, flags & F_FULL_INERTIA != 0
+    n = (P.shape[1] - C_ALLOC) // 10
+    A, MX, FR = C_ALLOC, C_ALLOC + 4 * n, C_ALLOC + 8 * n
+    EUL, EULD, ACC, UD, UC, UA = n, n + 3, n + 6, n + 9, n + 13, n + 17
+    RS = n + 21
+    SA = RS + 4 if eq4 else RS
+    SU1, ST, SR = SA + 2, SA + 3, SA + 6
+    SL = SR + n
+    for i in range(pos.shape[0]):
+        p = P[i if P.shape[0] > 1 else 0]
+        o, mem = out[i], memory[i]
+        phi, theta, psi = euler_zyx(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3])     # eq 13
+        wp, wq, wr = omega[i, 0], omega[i, 1], omega[i, 2]
+        sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
+        tt = math.tan(theta)
+        dphi, dth, dpsi = wp + sf * tt * wq + cf * tt * wr, cf * wq - sf * wr, (sf * wq + cf * wr) / ct   # eq 3
+        # position loop: a_p (eq 10; the SMC's z by eq 15-18)
+        ax = p[C_KP] * (ref_pos[0] - pos[i, 0]) + p[C_KD] * (ref_vel[0] - vel[i, 0])
+        ay = p[C_KP + 1] * (ref_pos[1] - pos[i, 1]) + p[C_KD + 1] * (ref_vel[1] - vel[i, 1])
+        if ff:
+            ax, ay = ax + ref_acc[0], ay + ref_acc[1]
+        s_z = 0.0
+        if smc:
+            e_z, e_z_dot = ref_pos[2] - pos[i, 2], ref_vel[2] - vel[i, 2]
+            s_z = e_z_dot + p[C_LAMZ] * e_z                                                           # eq 15
+            az = ref_acc[2] + p[C_LAMZ] * e_z_dot + p[C_KZ] * s_z / (abs(s_z) + p[C_EPSZ])         # eq 17-18
         else:
-            gyro = np.array([(iy - iz) * dth * dpsi, (iz - ix) * dphi * dpsi, (ix - iy) * dphi * dth])
-        return self._inertia_times(acc_d + self.lam_att * e_dot + self.k_att * s / (np.abs(s) + self.eps_att)) - gyro
+            az = p[C_KP + 2] * (ref_pos[2] - pos[i, 2]) + p[C_KD + 2] * (ref_vel[2] - vel[i, 2])
+            if ff:
+                az += ref_acc[2]
+        # eq 12-14 with R = R_z(ψ): F = m R_z(ψ)ᵀ (a + g e₃), the desired angles clipped
+        c, s = math.cos(psi), math.sin(psi)
+        mass = p[C_MASS]
+        fx, fy, fz = mass * (c * ax + s * ay), mass * (-s * ax + c * ay), mass * (az + p[C_G])
+        ang0, ang1 = -math.atan2(fy, fz), math.atan2(fx, fz)
+        o[SA] = o[SA + 1] = 0.0
+        if limits:
+            am = p[C_ANGLE]
+            ang0, o[SA] = _clip_flag(ang0, -am, am)
+            ang1, o[SA + 1] = _clip_flag(ang1, -am, am)
+        # rates (and accelerations) of φ_d, θ_d: backward differences over the sample spacing
+        rate0 = rate1 = acc0 = acc1 = 0.0
+        if derivatives:
+            prev_t = mem[M_PREV_T]
+            if prev_t == prev_t and t > prev_t:  # a previous sample (not NaN), earlier
+                dt = t - prev_t
+                r0, r1 = (ang0 - mem[M_PREV_ANG]) / dt, (ang1 - mem[M_PREV_ANG + 1]) / dt
+                if mem[M_HAS_RATE] != 0.0:
+                    mem[M_ACC_D], mem[M_ACC_D + 1] = (r0 - mem[M_PREV_RATE]) / dt, (r1 - mem[M_PREV_RATE + 1]) / dt
+                else:
+                    mem[M_ACC_D], mem[M_ACC_D + 1] = 0.0, 0.0
+                mem[M_RATE_D], mem[M_RATE_D + 1] = r0, r1
+                mem[M_PREV_RATE], mem[M_PREV_RATE + 1], mem[M_HAS_RATE] = r0, r1, 1.0
+            if not prev_t == prev_t or t > prev_t:
+                mem[M_PREV_T], mem[M_PREV_ANG], mem[M_PREV_ANG + 1] = t, ang0, ang1
+            rate0, rate1, acc0, acc1 = mem[M_RATE_D], mem[M_RATE_D + 1], mem[M_ACC_D], mem[M_ACC_D + 1]
+        # attitude errors e_Θ = Θ_d − Θ (ψ wrapped), ė_Θ = Θ̇_d − Θ̇
+        e0, e1, e2 = ang0 - phi, ang1 - theta, yaw_d - psi
+        e2 = (e2 + math.pi) % (2.0 * math.pi) - math.pi
+        ed0, ed1, ed2 = rate0 - dphi, rate1 - dth, yaw_rate_d - dpsi
+        o[EUL], o[EUL + 1], o[EUL + 2] = phi, theta, psi
+        o[EULD], o[EULD + 1], o[EULD + 2] = ang0, ang1, yaw_d
+        o[ACC], o[ACC + 1], o[ACC + 2] = ax, ay, az
+        # U1: F_z, or F_z / (cφ cθ) (PD's tilt compensation; the SMC's eq 18)
+        o[UD] = fz / (math.cos(phi) * math.cos(theta)) if p[C_TILT] != 0.0 else fz
+        if smc:  # eq 15, 19-21: I (Θ̈_d + λ ė + k s/(|s| + ε)) − the gyroscopic products (eq 21 with I_z)
+            s0, s1, s2 = ed0 + p[C_GAIN2] * e0, ed1 + p[C_GAIN2 + 1] * e1, ed2 + p[C_GAIN2 + 2] * e2
+            v0 = acc0 + p[C_GAIN2] * ed0 + p[C_GAIN1] * s0 / (abs(s0) + p[C_EPS])
+            v1 = acc1 + p[C_GAIN2 + 1] * ed1 + p[C_GAIN1 + 1] * s1 / (abs(s1) + p[C_EPS + 1])
+            v2 = yaw_acc_d + p[C_GAIN2 + 2] * ed2 + p[C_GAIN1 + 2] * s2 / (abs(s2) + p[C_EPS + 2])
+            o[SL], o[SL + 1], o[SL + 2], o[SL + 3] = s_z, s0, s1, s2
+        else:  # eq 10 on the angles: I (K_P e_Θ + K_D ė_Θ)
+            v0 = p[C_GAIN1] * e0 + p[C_GAIN2] * ed0
+            v1 = p[C_GAIN1 + 1] * e1 + p[C_GAIN2 + 1] * ed1
+            v2 = p[C_GAIN1 + 2] * e2 + p[C_GAIN2 + 2] * ed2
+        ix, iy, iz = p[C_I], p[C_I + 1], p[C_I + 2]
+        if full:  # the inertia tensor: I v, and for the SMC eq 2's ω × I ω with the Euler rates
+            it = C_IT
+            t0 = p[it] * v0 + p[it + 1] * v1 + p[it + 2] * v2
+            t1 = p[it + 3] * v0 + p[it + 4] * v1 + p[it + 5] * v2
+            t2 = p[it + 6] * v0 + p[it + 7] * v1 + p[it + 8] * v2
+            if smc:
+                h0 = p[it] * dphi + p[it + 1] * dth + p[it + 2] * dpsi
+                h1 = p[it + 3] * dphi + p[it + 4] * dth + p[it + 5] * dpsi
+                h2 = p[it + 6] * dphi + p[it + 7] * dth + p[it + 8] * dpsi
+                t0, t1, t2 = t0 + (dth * h2 - dpsi * h1), t1 + (dpsi * h0 - dphi * h2), t2 + (dphi * h1 - dth * h0)
+        else:
+            t0, t1, t2 = ix * v0, iy * v1, iz * v2
+            if smc:
+                t0, t1, t2 = (t0 - (iy - iz) * dth * dpsi, t1 - (iz - ix) * dphi * dpsi, t2 - (ix - iy) * dphi * dth)
+        o[UD + 1], o[UD + 2], o[UD + 3] = t0, t1, t2
+        # Table II's clips of U1 and the torques
+        for b in range(4):
+            o[UC + b] = o[UD + b]
+        o[SU1] = o[ST] = o[ST + 1] = o[ST + 2] = 0.0
+        if limits:
+            tm = p[C_TMAX]
+            o[UC], o[SU1] = _clip_flag(o[UD], p[C_U1], p[C_U1 + 1])
+            for b in range(3):
+                o[UC + 1 + b], o[ST + b] = _clip_flag(o[UD + 1 + b], -tm, tm)
+        # allocation: eq 11 (Ω² = M⁻¹ U / K_F, clipped; f = K_F Ω²) or f = B⁺ U within the actuators' range
+        for a in range(n):
+            x = 0.0
+            for b in range(4):
+                x += p[A + 4 * a + b] * o[UC + b]
+            o[SR + a] = 0.0
+            if eq4:
+                kf = p[C_KF]
+                w2 = x / kf
+                if limits:
+                    w2, o[SR + a] = _clip_flag(w2, p[C_W2], p[C_W2 + 1])
+                    o[RS + a] = math.sqrt(w2)
+                else:
+                    o[RS + a] = math.sqrt(w2 if not w2 < 0.0 else 0.0)
+                o[a] = kf * w2
+            else:
+                if limits:
+                    x, o[SR + a] = _clip_flag(x, p[FR + 2 * a], p[FR + 2 * a + 1])
+                o[a] = x
+        for b in range(4):                                                                # eq 4: U = M f
+            x = 0.0
+            for a in range(n):
+                x += p[MX + n * b + a] * o[a]
+            o[UA + b] = x
 
-    def _extra_telemetry(self) -> None:
-        self.telemetry["sliding"] = self._s.copy()
+
+_CASCADE_KERNEL = None
+
+
+def _cascade_kernel():
+    """:func:`_cascade_rows` compiled once per process (cached on disk by numba; plain Python without
+    numba), for the argument types the runs pass, at a law's construction (not in a timed loop)."""
+    global _CASCADE_KERNEL
+    if _CASCADE_KERNEL is None:
+        if not _compilable():  # pragma: no cover - numba is a dependency
+            return _cascade_rows
+        import numba
+
+        kernel = numba.njit(cache=True, nogil=True)(_cascade_rows)
+        state, quat = np.zeros((1, 3)), np.array([[1.0, 0.0, 0.0, 0.0]])
+        P, memory, out = np.ones((1, C_ALLOC + 40)), np.zeros((1, MEMORY)), np.zeros((1, 48))
+        ref = np.zeros(3)
+        for writable in (True, False):  # a trajectory's own arrays; a run's read-only table rows
+            ref.setflags(write=writable)
+            kernel(state, state, quat, state, ref, ref, ref, 0.0, 0.0, 0.0, 0.0, P, 0, memory, out)
+        _CASCADE_KERNEL = kernel
+    return _CASCADE_KERNEL
 
 
 #: columns of :func:`_lqr_rows`' per-row parameters P[c, a] (actuator a) and outputs out[i]

@@ -578,3 +578,57 @@ def test_every_path_to_the_euler_angles_is_the_one_definition():
     for name, other in (("one sample", one), ("state of eq 8", state), ("compiled LQR", lqr)):
         assert np.array_equal(np.isnan(other), np.isnan(many)), name
         assert other[~np.isnan(many)].tobytes() == many[~np.isnan(many)].tobytes(), name
+
+
+@pytest.mark.parametrize("smc", [False, True], ids=["pd", "smc"])
+def test_cascade_kernel_compiled_is_its_python_to_the_bit(smc):
+    """The PD and SMC cascades are one row kernel (controllers.quadrotor._cascade_rows): compiled by numba it
+    gives the bits of its own plain Python (what runs without numba; NaN where it is NaN) — outputs and the
+    desired angles' memory over successive samples — for every switch (limits, feed-forward, desired derivatives, eq 11 or
+    the model's allocation, full inertia), per-case rows, clipped and NaN states."""
+    from mjatt.multirotor import MultirotorModel
+
+    cls = _q.QuadSMC if smc else _q.QuadPD
+    six = MultirotorModel(mass=0.05, inertia=np.diag([2e-5, 2.2e-5, 4e-5]), gravity=9.81,
+                          allocation=np.array([[1.0] * 6, [0.03, -0.03, 0.02, -0.02, 0.0, 0.01],
+                                               [0.0, 0.01, 0.03, -0.03, 0.02, -0.02], [0.01, -0.01] * 3]),
+                          ctrl_range=np.array([[0.0, 0.2]] * 6), published=None)
+    rng = np.random.default_rng(3)
+    for vehicle in (PAPER, six):
+        for limits, ff, derivatives, products in ((True, False, "difference", None), (False, True, "none", None),
+                                                  (True, True, "difference", [1e-6, 7e-7, 1.8e-6])):
+            extra = {"tilt_compensation": True} if not smc and ff else {}
+            laws = [cls(Square(side=1.0, start=0.0, leg_time=0.02), vehicle=vehicle, limits=limits, feedforward=ff,
+                        desired_derivatives=derivatives, inertia_products=products, angle_max=0.5 - 0.1 * i, **extra)
+                    for i in range(3)]
+            P = cls.stack(laws)._stacked
+            flags, n = laws[0]._flags(), laws[0].n
+            width = next(reversed(_q._cascade_columns(n, laws[0].eq4, smc).values())).stop
+            memory = {k: np.zeros((8, _q.MEMORY)) for k in ("compiled", "python")}
+            for m in memory.values():
+                m[:, _q.M_PREV_T] = np.nan
+            for t in (0.0, 0.01, 0.02, 0.02, 0.03):
+                pos, vel, omega = rng.normal(size=(8, 3)), rng.normal(size=(8, 3)), rng.normal(size=(8, 3))
+                quat = rot.normalize(rng.normal(size=(8, 4)))
+                pos[5, 1], quat[6, 2] = np.nan, np.nan
+                pos[7] = [30.0, -30.0, 40.0]  # far: every clip
+                ref = laws[0].reference(t)
+                out = {k: np.zeros((8, width)) for k in memory}
+                for k, fn in (("compiled", _q._cascade_kernel()), ("python", _q._cascade_rows)):
+                    fn(pos, vel, quat, omega, ref.pos, ref.vel, ref.acc, float(ref.yaw), float(ref.yaw_rate),
+                       float(ref.yaw_acc), t, P[[0, 1, 2, 0, 1, 2, 0, 1]], flags, memory[k], out[k])
+                for what in (out, memory):  # (a NaN's sign bit may differ)
+                    nan = np.isnan(what["python"])
+                    assert np.array_equal(np.isnan(what["compiled"]), nan) and nan[5:7].any(axis=1).all()
+                    assert what["compiled"][~nan].tobytes() == what["python"][~nan].tobytes(), (vehicle is PAPER, limits, t)
+            assert limits is False or out["compiled"][7, n + 21:].any()  # the far row clipped
+
+
+def test_cascade_laws_stack_only_with_the_same_switches():
+    """Cases with other gains share one evaluation (a row each); other switches (here limits) cannot."""
+    a, b = QuadPD(Hover()), QuadPD(Hover(), kp_att=[12.0, 11.0, 11.0])
+    both = _q.QuadPD.stack([a, b])
+    assert both is not None and both._stacked.shape[0] == 2
+    assert _q.QuadPD.stack([a, a])._stacked.shape[0] == 1
+    assert _q.QuadPD.stack([a, QuadPD(Hover(), limits=False)]) is None
+    assert _q.QuadPD.stack([a, QuadSMC(Hover())]) is None

@@ -491,7 +491,8 @@ def test_a_worker_killed_mid_sweep_loses_no_case(tmp_path):
     workers = multiprocessing.active_children()
     assert workers, "no worker process to kill"
     os.kill(workers[0].pid, signal.SIGKILL)
-    th.join(120)
+    th.join(600)  # the suspects re-run one by one in fresh workers: ~12 s alone, 2 min seen under the suite's load
+    assert not th.is_alive(), "the sweep did not end after its worker was killed"
     s = result["s"]
     assert s["status_counts"] == {"completed": 4, "diverged": 0, "error": 0}  # in-flight cases were re-run
     assert s["results_digest"] == sw.run_sweep(spec, tmp_path / "serial", backend="serial")["results_digest"]
