@@ -176,8 +176,8 @@ def _compilable() -> bool:
         from numba.extending import register_jitable
     except ImportError:  # pragma: no cover - numba is a dependency
         return False
-    register_jitable(euler_zyx)
-    register_jitable(_clip_flag)
+    for fn in (euler_zyx, _clip_flag, _lqr_rows, _cascade_rows):  # compiled callers: the laws, their loops
+        register_jitable(fn)
     return True
 
 

@@ -26,7 +26,7 @@ try:
 except ImportError:  # pragma: no cover - exercised only in an environment without numba
     numba = None
 
-__all__ = ["AVAILABLE", "njit", "compile_from_source", "aero_functions", "drop_stale"]
+__all__ = ["AVAILABLE", "njit", "compile_from_source", "aero_functions", "drop_stale", "call_c2"]
 
 AVAILABLE = numba is not None
 
@@ -96,3 +96,21 @@ def drop_stale(owner: str | Path, *dependencies: str | Path) -> None:
         stamp.write_text(digest)
     except OSError:
         pass
+
+
+if AVAILABLE:
+    from llvmlite import ir as _ir
+    from numba import types as _nt
+    from numba.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def call_c2(typingctx, fn, a, b):
+        """``((void (*)(void *, void *)) fn)(a, b)`` from compiled code: a C function by its address, the
+        address an argument (a kernel cached on disk holds none of this process's addresses; ctypes
+        functions would be baked in).  For MuJoCo's ``mj_step(m, d)`` (:mod:`mjatt.mjc`)."""
+        def codegen(context, builder, signature, args):
+            word = _ir.IntType(64)
+            ptr = builder.inttoptr(args[0], _ir.FunctionType(_ir.VoidType(), [word, word]).as_pointer())
+            builder.call(ptr, [args[1], args[2]])
+            return context.get_dummy_value()
+        return _nt.void(_nt.int64, _nt.int64, _nt.int64), codegen

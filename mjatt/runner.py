@@ -550,15 +550,20 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
         try:
             t_list = times.tolist()  # Python floats: the same values, cheaper arithmetic in the laws
             d_qpos, mj_step = d.qpos, mujoco.mj_step  # (d.qpos builds a new array object per access)
+            periods = None
             for k in range(rows):
                 t = t_list[k]
                 for v in vehicles:
                     v.sample(d, k, t)
+                qpos[k] = d_qpos
+                if k == n:
+                    break
+                if k == 0:  # sample 0 taken (the law's buffers made): from period 0 on compiled, where offered
+                    periods = compiled_periods(vehicles, m, d, steps, qpos, bad_warnings)  # (compiled in the watch)
                 if first is not None:
                     first.cancel()
                     first = None
-                qpos[k] = d_qpos
-                if k == n:
+                if periods is not None:
                     break
                 for v in vehicles:  # zero-order hold over one control period, stepped in C
                     v.apply(d, k, t)
@@ -575,6 +580,17 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 if (k + 1) % chunk == 0:
                     flush(k + 1)
                     bar.update(times[k + 1])
+            while periods is not None and k < n:  # whole chunks of periods in one compiled call each
+                v = vehicles[0]
+                k, stop = periods(k, min(n, (k // chunk + 1) * chunk))
+                if stop == STOP_COMMAND:  # as VehicleRun.sample raises at sample k
+                    raise SimulationDiverged(times[k], command_text(v.cmd[k].tolist()))
+                if stop == STOP_CHECK:  # as this loop's checks after period k
+                    raise SimulationDiverged(times[k + 1], warning_text(d.warning.number) or v.diverged(d, k)
+                                             or "MuJoCo reset the state")
+                if k % chunk == 0:
+                    flush(k)
+                    bar.update(times[k])
         except SimulationDiverged as e:
             status, message, done = "diverged", str(e), k + 1
         except RecordingWriteError:  # the disk is full: nothing more can be written; let the file go
@@ -603,6 +619,25 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
     flush(done, last=True)
     bar.close()
     return status, message, done, wall
+
+
+#: whether a run's control periods may run compiled where its vehicle offers that (``compiled_periods`` of
+#: its adapter, e.g. :mod:`mjatt.vehicles.crazyflie.compiled_loop`); the same bits as the Python loop
+#: (tests/test_compiled_loop.py switches it off to compare)
+COMPILED_PERIODS = True
+#: why a compiled call of periods stopped early: a sample's command beyond the bound, or the checks after
+#: a period (the body rate, the envelope, the clock, MuJoCo's warnings)
+STOP_COMMAND, STOP_CHECK = 1, 2
+
+
+def compiled_periods(vehicles: list, m, d, steps: int, qpos: np.ndarray, bad_warnings: np.ndarray):
+    """``(k0, k1) -> (k, stop)`` running periods k0 .. k1 − 1 of a run's one vehicle compiled (0: up to k1;
+    else :data:`STOP_COMMAND` at sample k or :data:`STOP_CHECK` after period k), or None where its adapter
+    offers no such path for this run."""
+    if not COMPILED_PERIODS or len(vehicles) != 1:
+        return None
+    make = getattr(vehicles[0].adapter, "compiled_periods", None)
+    return make(vehicles[0], m, d, steps, qpos, bad_warnings) if make is not None else None
 
 
 def vehicle_metrics(vehicle: str, times: np.ndarray, signals: dict, scenario: dict) -> dict[str, float]:

@@ -278,6 +278,13 @@ class CrazyflieAdapter(FreeBodyAdapter):
         else:
             data.ctrl[self.rotor_act] = thrust
 
+    def compiled_periods(self, run, m, d, steps: int, qpos, bad_warnings):
+        """A run's control periods in one compiled loop (:mod:`mjatt.vehicles.crazyflie.compiled_loop`), or
+        None where that does not cover the run (see :func:`mjatt.runner.compiled_periods`)."""
+        from mjatt.vehicles.crazyflie.compiled_loop import periods
+
+        return periods(run, m, d, steps, qpos, bad_warnings)
+
     def batch_io(self, adapters, arrays, buffers):
         """Read/limit/command/envelope of a batch of these vehicles at once (:mod:`mjatt.batch`), or None
         where the vehicle has no single-run fast path (the batch then reads and commands each case alone)."""
@@ -312,7 +319,8 @@ class CrazyflieAdapter(FreeBodyAdapter):
             if off_origin:
                 x, y, z = (np.array([x, y, z]) + _rotation([qw, qx, qy, qz]) @ self.com).tolist()
             rx, ry, rz = ref[k].tolist()
-            e2 = (x - rx) ** 2 + (y - ry) ** 2 + (z - rz) ** 2
+            dx, dy, dz = x - rx, y - ry, z - rz
+            e2 = dx * dx + dy * dy + dz * dz
             cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
             if e2 <= bound * bound and z >= floor and cos_tilt >= min_cos:
                 return ""

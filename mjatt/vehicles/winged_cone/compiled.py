@@ -64,7 +64,7 @@ import math
 import mujoco
 import numpy as np
 
-from mjatt import jit
+from mjatt import jit, mjc
 from mjatt.errors import CallbackError
 from mjatt.vehicles.winged_cone import aero
 from mjatt.vehicles.winged_cone.callback import WingedConeAero, install, install_many, installed_callback, remove, \
@@ -437,46 +437,9 @@ def flight_state(quat, v_world, omega_flu) -> tuple:
                                     float(v[2]), float(w[0]), float(w[1]), float(w[2]))
 
 
-# ---- d->time: the one field that is not a numpy array -------------------------------------------------------
-_time_offset: list[int] = []
-
-
-def _find_time_offset(d: mujoco.MjData) -> int:
-    """Byte offset of ``time`` in the mjData struct, found by writing two distinct probe values to
-    ``d.time`` and looking for the aligned double that follows both (searched in growing prefixes of the
-    struct, so nothing beyond it is read once found); cached per process, checked at every bind."""
-    old = d.time
-    probes = (1.2345678901234567e-301, -7.654321098765432e-299)
-    try:
-        size = 4096
-        while size <= (1 << 22):
-            hits = None
-            for pv in probes:
-                d.time = pv
-                raw = np.frombuffer(ctypes.string_at(d._address, size), dtype=np.float64)
-                found = set(np.flatnonzero(raw == pv).tolist())
-                hits = found if hits is None else hits & found
-            if len(hits) == 1:
-                return 8 * hits.pop()
-            size *= 2
-    finally:
-        d.time = old
-    raise CallbackError("could not locate mjData.time in memory for the compiled winged-cone callback")
-
-
-def _time_address(d: mujoco.MjData) -> int:
-    if not _time_offset:
-        _time_offset.append(_find_time_offset(d))
-    addr = d._address + _time_offset[0]
-    old = d.time
-    try:  # the cached offset still holds for this data (same library, same layout)
-        for pv in (old + 0.5, old):
-            d.time = pv
-            if ctypes.c_double.from_address(addr).value != pv:
-                raise CallbackError("mjData.time is not where the compiled winged-cone callback expects it")
-    finally:
-        d.time = old
-    return addr
+# ---- d->time: the one field that is not a numpy array (found once per process: mjatt.mjc) ---------------
+_time_offset = mjc._time_offset
+_time_address = mjc.time_address
 
 
 # ---- batch mode: the pointer fields' offsets in mjData, the published table, the session ----------------------
