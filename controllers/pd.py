@@ -20,7 +20,7 @@ from mjatt.controllers.base import DeclaredParams, Param
 from mjatt.rotations import attitude_error_parts, components
 from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
-__all__ = ["QuaternionPD", "THESIS_KP", "THESIS_KD"]
+__all__ = ["QuaternionPD", "THESIS_KP", "THESIS_KD", "eq18"]
 
 #: Thesis PD gains (frequency-domain design, slide "PD Controller"), per axis x, y, z.
 THESIS_KP = (16.6086, 20.9914, 43.3096)
@@ -49,8 +49,15 @@ class QuaternionPD(DeclaredParams):
     def compute(self, t: float, state: AttitudeState) -> np.ndarray:
         q_r, w_r = self.reference(t)
         _, *q_e = attitude_error_parts(state.quat, q_r)  # eq 16, short way: q_e its vector part
-        kp, kd, w_r, w_s = components(self.kp), components(self.kd), components(w_r), components(state.omega)
-        # eq 18 per axis, on components: Python floats for one sample, columns over a batch's case axis
-        # (the same IEEE operations as on 3-arrays, a few times faster for one sample)
-        torque = [2.0 * kp[i] * q_e[i] + kd[i] * (w_r[i] - w_s[i]) for i in range(3)]
+        w_s = components(state.omega)
+        torque = eq18(components(self.kp), components(self.kd), q_e, components(w_r), w_s)
         return np.array(torque) if type(w_s) is list else np.stack(torque, axis=-1)
+
+
+def eq18(kp, kd, q_e, w_r, w_s) -> tuple:
+    """Eq 18 per axis, ``T_i = 2 K_P,i q_e,i + K_D,i (ω_r,i − ω_s,i)``, on components: Python floats for one
+    sample, columns over a batch's case axis, and compiled (the satellite's compiled loop of periods) —
+    the same IEEE operations in every form (on 3-arrays too)."""
+    return (2.0 * kp[0] * q_e[0] + kd[0] * (w_r[0] - w_s[0]),
+            2.0 * kp[1] * q_e[1] + kd[1] * (w_r[1] - w_s[1]),
+            2.0 * kp[2] * q_e[2] + kd[2] * (w_r[2] - w_s[2]))

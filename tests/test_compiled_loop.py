@@ -86,3 +86,49 @@ def test_the_time_view_is_mujocos_clock():
     for _ in range(3):
         mujoco.mj_step(m, d)
         assert t[0] == d.time > 0
+
+
+# ---- the satellite: the thesis's triad under the quaternion PD (eq 18) ----------------------------------------
+SATELLITE_PD = [n for n in gp.scenario_names() if gp.vehicle_of_scenario(n) == "satellite"
+                and load_scenario(n).controller["name"] == "pd"]
+
+
+@pytest.fixture
+def satellite_always(monkeypatch):
+    """The satellite's path even for short runs in a process without numba loaded (it is taken for long ones)."""
+    from mjatt.vehicles.satellite import compiled_loop
+
+    monkeypatch.setattr(compiled_loop, "MIN_SAMPLES", 0)
+
+
+@pytest.mark.parametrize("name", SATELLITE_PD)
+def test_every_satellite_pd_scenario_is_the_same_bits_compiled(name, monkeypatch, satellite_always):
+    fast, slow = _both(monkeypatch, load_scenario(name, overrides=["duration=20", "control_rate=1000"]))
+    assert fast.status == "completed" and _same(fast, slow) == []
+
+
+@pytest.mark.parametrize("over,status", [
+    (["initial.omega=[0.0, 0.0, 0.0]", "limits.max_rate=0.02"], "diverged"),   # the body rate, mid-slew
+    (["controller.kd=[1e6, 1e6, 1e6]", "limits.max_rate=1e15"], "diverged"),    # unstable: MuJoCo's bad-state warning
+], ids=["rate", "mujoco-warning"])
+def test_a_satellite_run_ends_compiled_as_in_python(over, status, monkeypatch, satellite_always):
+    sc = load_scenario("satellite-pd-saturation", overrides=["duration=5", "saturation=false", *over])
+    fast, slow = _both(monkeypatch, sc)
+    assert fast.status == status and _same(fast, slow) == [], (fast.message, slow.message)
+    assert 1 < len(fast.times) < sc.n_samples + 1, fast.message
+
+
+def test_a_short_satellite_run_without_numba_stays_in_python():
+    """Loading numba costs a satellite run ~1 s: a short run in a fresh process neither takes the compiled
+    path nor imports numba (a long one does)."""
+    code = ("import sys; from mjatt import runner; from mjatt.scenario import load_scenario; "
+            "f = runner.compiled_periods; taken = []; "
+            "runner.compiled_periods = lambda *a: taken.append(f(*a)) or taken[-1]; "
+            "runner.simulate(load_scenario('satellite-pd', overrides=['duration=%s', 'control_rate=1000']), progress=False); "
+            "print(taken[0] is not None, 'numba' in sys.modules)")
+    import subprocess
+    import sys
+
+    short = subprocess.run([sys.executable, "-c", code % "5"], capture_output=True, text=True, check=True)
+    long = subprocess.run([sys.executable, "-c", code % "60"], capture_output=True, text=True, check=True)
+    assert short.stdout.split() == ["False", "False"] and long.stdout.split() == ["True", "True"], (short, long)

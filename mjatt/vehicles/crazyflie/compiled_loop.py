@@ -28,12 +28,10 @@ import math
 
 import numpy as np
 
-from mjatt import jit
 from mjatt.controllers.quadrotor import _cascade_rows, _lqr_rows
+from mjatt.period_kernels import step_and_check, take_command
 
 __all__ = ["periods"]
-
-call_c2 = jit.call_c2 if jit.AVAILABLE else None
 
 
 def _periods(k0, k1, steps, step_fn, m, d, times, half_step, p, q, v, w, act, ctrl, dist, qpos_all, time_now, warnings,
@@ -49,10 +47,7 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, p, q, v, w, act, ct
         if has_dist:
             for a in range(3):
                 dist[a] = dist_table[k, a]
-        for _ in range(steps):
-            call_c2(step_fn, m, d)                               # MuJoCo's mj_step(m, d)
-        # the runner's checks after a period (VehicleRun.diverged, then the clock and the warnings)
-        if not (abs(w[0]) <= max_rate and abs(w[1]) <= max_rate and abs(w[2]) <= max_rate):
+        if not step_and_check(k, steps, step_fn, m, d, w, max_rate, time_now, times, half_step, warnings):
             return k, 2
         if envelope:  # CrazyflieAdapter.envelope's comparisons, at sample k's reference
             dx, dy, dz = p[0] - ref_pos[k, 0], p[1] - ref_pos[k, 1], p[2] - ref_pos[k, 2]
@@ -60,11 +55,6 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, p, q, v, w, act, ct
             qw, qx, qy, qz = q[0], q[1], q[2], q[3]
             cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
             if not (e2 <= bound * bound and p[2] >= floor and cos_tilt >= min_cos):
-                return k, 2
-        if time_now[0] < times[k + 1] - half_step:
-            return k, 2
-        for i in range(warnings.shape[0]):
-            if warnings[i] != 0:
                 return k, 2
         # sample j = k + 1: the state into the buffers (the adapter's read), the law, the command
         j = k + 1
@@ -81,19 +71,7 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, p, q, v, w, act, ct
         else:
             _lqr_rows(bp[s], bv[s], bq[s], bw[s], ref_pos[j], ref_vel[j], ref_yaw[j], ref_yaw_rate[j], P_lqr,
                       flags != 0, out)
-        bad = False
-        for a in range(n_act):
-            f = out[0, a]
-            demand[j, a] = f
-            if saturate:  # the adapter's limit: np.minimum(np.maximum(f, lo), hi)
-                if f < lo[a]:
-                    f = lo[a]
-                if f > hi[a]:
-                    f = hi[a]
-            cmd[j, a] = f
-            if not -max_command < f < max_command:
-                bad = True
-        if bad:
+        if not take_command(j, out[0], demand, cmd, saturate, lo, hi, max_command):
             return j, 1
         for c in range(n_tel):
             packed[j, c] = out[0, n_act + c]
@@ -109,12 +87,13 @@ def _kernel():
     """:func:`_periods` compiled once per process (numba's cache on disk), or None without numba or
     MuJoCo's C library."""
     if not _KERNEL:
-        from mjatt import jit, mjc
+        from mjatt import jit, mjc, period_kernels
         from mjatt.controllers import quadrotor
 
         kernel = None
-        if jit.AVAILABLE and mjc.mj_step_address() is not None and quadrotor._compilable():
-            jit.drop_stale(__file__, quadrotor.__file__)  # it compiles the laws' row kernels in: their changes count
+        if mjc.mj_step_address() is not None and period_kernels.register() and quadrotor._compilable():
+            # it compiles the laws' row kernels and the common steps in: their changes count
+            jit.drop_stale(__file__, quadrotor.__file__, period_kernels.__file__)
             kernel = jit.njit(_periods)
         _KERNEL.append(kernel)
     return _KERNEL[0]

@@ -590,6 +590,13 @@ class SatelliteAdapter(FreeBodyAdapter):
         else:
             np.negative(body_torque, out=fast[4])  # = wheel_command(T), written in place
 
+    def compiled_periods(self, run, m, d, steps: int, qpos, bad_warnings):
+        """A run's control periods in one compiled loop (:mod:`mjatt.vehicles.satellite.compiled_loop`), or
+        None where that does not cover the run (see :func:`mjatt.runner.compiled_periods`)."""
+        from mjatt.vehicles.satellite.compiled_loop import periods
+
+        return periods(run, m, d, steps, qpos, bad_warnings)
+
     def batch_io(self, adapters, arrays, buffers):
         """Read/limit/command of a batch of these spacecraft at once (:mod:`mjatt.batch`), or None where
         this wheel array has no such path (the batch then reads and commands each case alone)."""
