@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import functools
 
-__all__ = ["register", "step_and_check", "take_command"]
+__all__ = ["compiled", "copy_row", "register", "step_and_check", "take_command"]
 
 #: mjatt.jit.call_c2 once :func:`register` ran (importing this module does not import numba: a satellite
 #: run that stays in Python never loads it)
@@ -51,6 +51,34 @@ def take_command(j, u, demand, cmd, saturate, lo, hi, max_command):
     return ok
 
 
+def copy_row(dst, j, src):
+    """``dst[j, :] = src`` (e.g. the recorded qpos of sample j)."""
+    for i in range(src.shape[0]):
+        dst[j, i] = src[i]
+
+
+_COMPILED: dict = {}
+
+
+def compiled(periods, owner: str, dependencies: tuple = (), jitable: tuple = ()):
+    """A vehicle's loop of periods ``periods`` compiled once per process (numba's cache on disk, dropped
+    when ``owner``, the files of ``dependencies`` or this one change), with the plain functions
+    ``jitable`` made callable from it; None without numba or MuJoCo's C library."""
+    if periods not in _COMPILED:
+        from mjatt import jit, mjc
+
+        kernel = None
+        if mjc.mj_step_address() is not None and register():
+            from numba.extending import register_jitable
+
+            for fn in jitable:
+                register_jitable(fn)
+            jit.drop_stale(owner, *dependencies, __file__)
+            kernel = jit.njit(periods)
+        _COMPILED[periods] = kernel
+    return _COMPILED[periods]
+
+
 @functools.cache
 def register() -> bool:
     """Make these callable from compiled code (numba); whether numba is there."""
@@ -62,6 +90,6 @@ def register() -> bool:
     from numba.extending import register_jitable
 
     call_c2 = jit.call_c2
-    register_jitable(step_and_check)
-    register_jitable(take_command)
+    for fn in (step_and_check, take_command, copy_row):
+        register_jitable(fn)
     return True

@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from mjatt.controllers.quadrotor import _cascade_rows, _lqr_rows
-from mjatt.period_kernels import step_and_check, take_command
+from mjatt.period_kernels import copy_row, step_and_check, take_command
 
 __all__ = ["periods"]
 
@@ -75,28 +75,17 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, p, q, v, w, act, ct
             return j, 1
         for c in range(n_tel):
             packed[j, c] = out[0, n_act + c]
-        for i in range(qpos_all.shape[0]):
-            qpos_rec[j, i] = qpos_all[i]
+        copy_row(qpos_rec, j, qpos_all)
     return k1, 0
 
 
-_KERNEL: list = []
-
-
 def _kernel():
-    """:func:`_periods` compiled once per process (numba's cache on disk), or None without numba or
-    MuJoCo's C library."""
-    if not _KERNEL:
-        from mjatt import jit, mjc, period_kernels
-        from mjatt.controllers import quadrotor
+    """:func:`_periods` compiled (:func:`mjatt.period_kernels.compiled`; the laws' row kernels compiled in),
+    or None."""
+    from mjatt import period_kernels
+    from mjatt.controllers import quadrotor
 
-        kernel = None
-        if mjc.mj_step_address() is not None and period_kernels.register() and quadrotor._compilable():
-            # it compiles the laws' row kernels and the common steps in: their changes count
-            jit.drop_stale(__file__, quadrotor.__file__, period_kernels.__file__)
-            kernel = jit.njit(_periods)
-        _KERNEL.append(kernel)
-    return _KERNEL[0]
+    return period_kernels.compiled(_periods, __file__, (quadrotor.__file__,)) if quadrotor._compilable() else None
 
 
 def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarray):

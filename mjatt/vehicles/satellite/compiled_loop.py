@@ -22,7 +22,7 @@ import sys
 import numpy as np
 
 from mjatt.controllers.pd import eq18
-from mjatt.period_kernels import step_and_check, take_command
+from mjatt.period_kernels import copy_row, step_and_check, take_command
 from mjatt.rotations import _inverse_times
 
 __all__ = ["MIN_SAMPLES", "periods"]
@@ -57,31 +57,16 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, q, w, wheel, act, c
         out[0], out[1], out[2] = eq18(kp, kd, q_e, w_r, bw[j])
         if not take_command(j, out, demand, cmd, saturate, lo, hi, max_command):
             return j, 1
-        for i in range(qpos_all.shape[0]):
-            qpos_rec[j, i] = qpos_all[i]
+        copy_row(qpos_rec, j, qpos_all)
     return k1, 0
 
 
-_KERNEL: list = []
-
-
 def _kernel():
-    """:func:`_periods` compiled once per process (numba's cache on disk), or None without numba or
-    MuJoCo's C library."""
-    if not _KERNEL:
-        from mjatt import jit, mjc, period_kernels, rotations
-        from mjatt.controllers import pd
+    """:func:`_periods` compiled (:func:`mjatt.period_kernels.compiled`), or None."""
+    from mjatt import period_kernels, rotations
+    from mjatt.controllers import pd
 
-        kernel = None
-        if mjc.mj_step_address() is not None and period_kernels.register():
-            from numba.extending import register_jitable
-
-            register_jitable(_inverse_times)
-            register_jitable(eq18)
-            jit.drop_stale(__file__, rotations.__file__, pd.__file__, period_kernels.__file__)
-            kernel = jit.njit(_periods)
-        _KERNEL.append(kernel)
-    return _KERNEL[0]
+    return period_kernels.compiled(_periods, __file__, (rotations.__file__, pd.__file__), (_inverse_times, eq18))
 
 
 def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarray):
