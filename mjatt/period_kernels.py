@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import functools
 
-__all__ = ["compiled", "copy_row", "register", "step_and_check", "take_command"]
+__all__ = ["bind", "compiled", "copy_row", "register", "step_and_check", "take_command"]
 
 #: mjatt.jit.call_c2 once :func:`register` ran (importing this module does not import numba: a satellite
 #: run that stays in Python never loads it)
@@ -77,6 +77,24 @@ def compiled(periods, owner: str, dependencies: tuple = (), jitable: tuple = ())
             kernel = jit.njit(periods)
         _COMPILED[periods] = kernel
     return _COMPILED[periods]
+
+
+def bind(kernel, m, d, steps: int, times, bad_warnings, *vehicle_args):
+    """``(k0, k1) -> (k, stop)``: ``kernel`` (a vehicle's compiled loop, whose arguments after k0, k1 are
+    steps, mj_step's address, the model's and data's, the sample times, half a timestep, d.qpos, d->time,
+    the bad-warning counts, then its own ``vehicle_args``) bound to this run; compiled (or loaded from
+    numba's cache) now, by a call that runs no period."""
+    from mjatt import mjc
+
+    args = (steps, mjc.mj_step_address(), m._address, d._address, times, 0.5 * m.opt.timestep, d.qpos,
+            mjc.time_view(d), bad_warnings, *vehicle_args)
+    kernel(0, 0, *args)
+
+    def run_periods(k0: int, k1: int) -> tuple[int, int]:
+        return kernel(k0, k1, *args)
+
+    run_periods.keep = (d, m)  # the time view and the addresses are valid while these live
+    return run_periods
 
 
 @functools.cache

@@ -25,6 +25,7 @@ __all__ = [
     "attitude_error",
     "attitude_error_parts",
     "components",
+    "short_way",
     "error_angle",
     "error_kinematics",
     "from_axis_angle",
@@ -136,10 +137,16 @@ def attitude_error_parts(q_s, q_r) -> tuple:
     than on 4-arrays: the hot path of the satellite's laws), else the columns of the (..., 4) result."""
     s, r = components(q_s), components(q_r)
     if type(s) is list and type(r) is list:
-        e = _inverse_times(s, r)
-        return (-e[0], -e[1], -e[2], -e[3]) if e[0] < 0.0 else e
+        return short_way(_inverse_times(s, r))
     e = attitude_error(q_s, q_r)
     return e[..., 0], e[..., 1], e[..., 2], e[..., 3]
+
+
+def short_way(e: tuple) -> tuple:
+    """The error quaternion ``e`` (w, x, y, z as floats) with a non-negative scalar part: −e where w < 0
+    (a NaN w keeps e).  One sample's form of :func:`attitude_error`'s flip, compiled where compiled code
+    calls it."""
+    return (-e[0], -e[1], -e[2], -e[3]) if e[0] < 0.0 else e
 
 
 def components(a) -> list | np.ndarray:

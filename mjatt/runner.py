@@ -580,8 +580,8 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 if (k + 1) % chunk == 0:
                     flush(k + 1)
                     bar.update(times[k + 1])
+            v = vehicles[0]
             while periods is not None and k < n:  # whole chunks of periods in one compiled call each
-                v = vehicles[0]
                 k, stop = periods(k, min(n, (k // chunk + 1) * chunk))
                 if stop == STOP_COMMAND:  # as VehicleRun.sample raises at sample k
                     raise SimulationDiverged(times[k], command_text(v.cmd[k].tolist()))

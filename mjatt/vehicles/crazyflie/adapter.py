@@ -28,6 +28,7 @@ from mjatt.controllers.quadrotor import quat_to_euler_zyx
 from mjatt.errors import ModelError
 from mjatt.multirotor import QuadrotorState, hover_controls
 from mjatt.vehicles.base import FreeBodyAdapter
+from mjatt.vehicles.crazyflie.envelope import envelope_measures, outside_envelope
 from mjatt.vehicles.crazyflie.geometry import law_model, multirotor_from_model
 
 __all__ = ["CrazyflieAdapter", "ROTORS"]
@@ -319,11 +320,9 @@ class CrazyflieAdapter(FreeBodyAdapter):
             if off_origin:
                 x, y, z = (np.array([x, y, z]) + _rotation([qw, qx, qy, qz]) @ self.com).tolist()
             rx, ry, rz = ref[k].tolist()
-            dx, dy, dz = x - rx, y - ry, z - rz
-            e2 = dx * dx + dy * dy + dz * dz
-            cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
-            if e2 <= bound * bound and z >= floor and cos_tilt >= min_cos:
+            if not outside_envelope(x, y, z, qw, qx, qy, qz, rx, ry, rz, bound * bound, floor, min_cos):
                 return ""
+            e2, cos_tilt = envelope_measures(x, y, z, qw, qx, qy, qz, rx, ry, rz)
             if not e2 <= bound * bound:
                 return (f"position error {math.sqrt(e2):.3g} m exceeds limits.max_position_error = {bound:g} m "
                         f"(CoM at z = {z:.3g} m)")

@@ -20,6 +20,8 @@ import math
 import numpy as np
 
 from mjatt.multirotor import QuadrotorState
+from mjatt.vehicles.crazyflie import envelope
+from mjatt.vehicles.crazyflie.envelope import envelope_measures, outside_envelope
 from mjatt.vehicles.base import batch_columns as _columns
 
 __all__ = ["RotorBatch"]
@@ -89,16 +91,14 @@ class RotorBatch:
 def _outside_rows(qpos, p0, q0, ref, bound2, floor, min_cos, alive, out):
     """out[i] for the ``alive`` rows: the CoM (qpos[i, p0:p0+3], at the body origin on this path) is farther
     than sqrt(bound2[i]) from ``ref`` or below floor[i], or the tilt's cosine is below min_cos[i] (NaN
-    included); whether any is.  The arithmetic of the numpy form it replaced, in its order."""
+    included); whether any is (:func:`~mjatt.vehicles.crazyflie.envelope.outside_envelope` per row)."""
     hit = False
     for i in range(qpos.shape[0]):
         o = False
         if alive[i]:
-            dx, dy, dz = qpos[i, p0] - ref[0], qpos[i, p0 + 1] - ref[1], qpos[i, p0 + 2] - ref[2]
-            e2 = dx * dx + dy * dy + dz * dz
-            qw, qx, qy, qz = qpos[i, q0], qpos[i, q0 + 1], qpos[i, q0 + 2], qpos[i, q0 + 3]
-            cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
-            o = not (e2 <= bound2[i] and qpos[i, p0 + 2] >= floor[i] and cos_tilt >= min_cos[i])
+            o = outside_envelope(qpos[i, p0], qpos[i, p0 + 1], qpos[i, p0 + 2], qpos[i, q0], qpos[i, q0 + 1],
+                                 qpos[i, q0 + 2], qpos[i, q0 + 3], ref[0], ref[1], ref[2], bound2[i], floor[i],
+                                 min_cos[i])
         out[i] = o
         hit |= o
     return hit
@@ -108,4 +108,10 @@ def _outside_rows(qpos, p0, q0, ref, bound2, floor, min_cos, alive, out):
 def _outside_kernel():
     from mjatt import jit
 
+    if jit.AVAILABLE:
+        from numba.extending import register_jitable
+
+        register_jitable(envelope_measures)
+        register_jitable(outside_envelope)
+        jit.drop_stale(__file__, envelope.__file__)  # it compiles outside_envelope in
     return jit.njit(_outside_rows)

@@ -30,11 +30,12 @@ import numpy as np
 
 from mjatt.controllers.quadrotor import _cascade_rows, _lqr_rows
 from mjatt.period_kernels import copy_row, step_and_check, take_command
+from mjatt.vehicles.crazyflie.envelope import envelope_measures, outside_envelope
 
 __all__ = ["periods"]
 
 
-def _periods(k0, k1, steps, step_fn, m, d, times, half_step, p, q, v, w, act, ctrl, dist, qpos_all, time_now, warnings,
+def _periods(k0, k1, steps, step_fn, m, d, times, half_step, qpos_all, time_now, warnings, p, q, v, w, act, ctrl, dist,
              bp, bv, bq, bw, ba, demand, cmd, packed, qpos_rec, dist_table, has_dist, saturate, lo, hi, max_command,
              max_rate, envelope, bound, floor, min_cos, ref_pos, ref_vel, ref_acc, ref_yaw, ref_yaw_rate,
              ref_yaw_acc, cascade, P_lqr, P_cascade, flags, memory, out):
@@ -49,13 +50,9 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, p, q, v, w, act, ct
                 dist[a] = dist_table[k, a]
         if not step_and_check(k, steps, step_fn, m, d, w, max_rate, time_now, times, half_step, warnings):
             return k, 2
-        if envelope:  # CrazyflieAdapter.envelope's comparisons, at sample k's reference
-            dx, dy, dz = p[0] - ref_pos[k, 0], p[1] - ref_pos[k, 1], p[2] - ref_pos[k, 2]
-            e2 = dx * dx + dy * dy + dz * dz
-            qw, qx, qy, qz = q[0], q[1], q[2], q[3]
-            cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
-            if not (e2 <= bound * bound and p[2] >= floor and cos_tilt >= min_cos):
-                return k, 2
+        if envelope and outside_envelope(p[0], p[1], p[2], q[0], q[1], q[2], q[3], ref_pos[k, 0], ref_pos[k, 1],
+                                         ref_pos[k, 2], bound * bound, floor, min_cos):  # at sample k's reference
+            return k, 2
         # sample j = k + 1: the state into the buffers (the adapter's read), the law, the command
         j = k + 1
         for i in range(3):
@@ -85,13 +82,16 @@ def _kernel():
     from mjatt import period_kernels
     from mjatt.controllers import quadrotor
 
-    return period_kernels.compiled(_periods, __file__, (quadrotor.__file__,)) if quadrotor._compilable() else None
+    from mjatt.vehicles.crazyflie import envelope
+
+    return (period_kernels.compiled(_periods, __file__, (quadrotor.__file__, envelope.__file__),
+                                    (envelope_measures, outside_envelope)) if quadrotor._compilable() else None)
 
 
 def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarray):
     """For :func:`mjatt.runner.compiled_periods`: ``(k0, k1) -> (k, stop)`` running ``run``'s periods k0 ..
     k1 − 1 compiled (sample k0 taken), or None where this path does not cover the run."""
-    from mjatt import mjc, runner
+    from mjatt import period_kernels, runner
     from mjatt.controllers.quadrotor import MEMORY, QuadLQR, _Cascade
     from mjatt.controllers.trajectories import Tabulated
 
@@ -99,30 +99,23 @@ def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarra
     fast = getattr(a, "_fast", None)
     kernel = _kernel() if fast is not None else None
     if (kernel is None or a._data is not d or run.state_dist or run.stream is not None or run._packed is None
+            # the laws themselves, not a user's subclass (which may compute otherwise)
             or type(law) not in (QuadLQR, *_Cascade.__subclasses__()) or not isinstance(law.reference, Tabulated)
             or law.reference._t is not run.times or law._P is None):
         return None
     refs, limits = run.refs, run.scenario.limits
     cascade = isinstance(law, _Cascade)
     p, q, v, w, act, ctrl, dist, bp, bv, bq, bw, ba = fast
-    time_now = mjc.time_view(d)
     lo, hi = (np.ascontiguousarray(a.thrust_range[:, i], float) for i in (0, 1))
     P_lqr = np.zeros((1, 1, 19)) if cascade else law._P
     P_cascade = law._P if cascade else np.zeros((1, 1))
     flags = law._flags() if cascade else int(bool(law.limits))
     memory = law._memory if cascade else np.zeros((1, MEMORY))
     out = np.empty((1, run.demand.shape[1] + run._packed.shape[1]))
-    args = (steps, mjc.mj_step_address(), m._address, d._address, run.times, 0.5 * m.opt.timestep, p, q, v, w, act,
-            ctrl, dist, d.qpos, time_now, bad_warnings, bp, bv, bq, bw, ba, run.demand, run.cmd, run._packed, qpos_rec,
-            run.dist, bool(run.has_dist), bool(run.saturate), lo, hi, runner.MAX_COMMAND, float(run.max_rate),
-            run.envelope is not None, float(limits["max_position_error"]), float(limits["floor"]),
-            math.cos(limits["max_tilt"]), refs["ref_pos"], refs["ref_vel"], refs["ref_acc"], refs["ref_yaw"],
-            refs["ref_yaw_rate"], refs["ref_yaw_acc"], cascade, P_lqr, P_cascade, flags, memory, out)
-
-    kernel(0, 0, *args)  # compiled (or loaded from numba's cache) now: no period runs
-
-    def run_periods(k0: int, k1: int) -> tuple[int, int]:
-        return kernel(k0, k1, *args)
-
-    run_periods.keep = (d, m)  # time_now and the addresses are valid while these live
-    return run_periods
+    return period_kernels.bind(kernel, m, d, steps, run.times, bad_warnings, p, q, v, w, act, ctrl, dist, bp, bv, bq,
+                               bw, ba, run.demand, run.cmd, run._packed, qpos_rec, run.dist, bool(run.has_dist),
+                               bool(run.saturate), lo, hi, runner.MAX_COMMAND, float(run.max_rate),
+                               run.envelope is not None, float(limits["max_position_error"]), float(limits["floor"]),
+                               math.cos(limits["max_tilt"]), refs["ref_pos"], refs["ref_vel"], refs["ref_acc"],
+                               refs["ref_yaw"], refs["ref_yaw_rate"], refs["ref_yaw_acc"], cascade, P_lqr, P_cascade,
+                               flags, memory, out)

@@ -23,7 +23,7 @@ import numpy as np
 
 from mjatt.controllers.pd import eq18
 from mjatt.period_kernels import copy_row, step_and_check, take_command
-from mjatt.rotations import _inverse_times
+from mjatt.rotations import _inverse_times, short_way
 
 __all__ = ["MIN_SAMPLES", "periods"]
 
@@ -31,8 +31,8 @@ __all__ = ["MIN_SAMPLES", "periods"]
 MIN_SAMPLES = 50_000
 
 
-def _periods(k0, k1, steps, step_fn, m, d, times, half_step, q, w, wheel, act, ctrl_w, ctrl_d, qpos_all, time_now,
-             warnings, bq, bw, bh, bs, ba, demand, cmd, qpos_rec, dist_table, has_dist, saturate, lo, hi,
+def _periods(k0, k1, steps, step_fn, m, d, times, half_step, qpos_all, time_now, warnings, q, w, wheel, act, ctrl_w,
+             ctrl_d, bq, bw, bh, bs, ba, demand, cmd, qpos_rec, dist_table, has_dist, saturate, lo, hi,
              max_command, max_rate, spin, q_r, w_r, kp, kd, out):
     """Periods k0 .. k1 − 1 (sample k0 taken): (k1, 0), (k, 2) when the checks after period k failed, or
     (k, 1) when sample k's command is beyond the bound."""
@@ -52,9 +52,8 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, q, w, wheel, act, c
             bh[j, i] = spin[i] * (w[i] + wheel[i])               # h_w,i = I_s (ω·a_i + Ω_i)
             bs[j, i] = wheel[i]
             ba[j, i] = -act[i]                                   # T_c = −ḣ_w
-        e = _inverse_times((bq[j, 0], bq[j, 1], bq[j, 2], bq[j, 3]), (q_r[0], q_r[1], q_r[2], q_r[3]))
-        q_e = (-e[1], -e[2], -e[3]) if e[0] < 0.0 else (e[1], e[2], e[3])   # short way
-        out[0], out[1], out[2] = eq18(kp, kd, q_e, w_r, bw[j])
+        e = short_way(_inverse_times((bq[j, 0], bq[j, 1], bq[j, 2], bq[j, 3]), (q_r[0], q_r[1], q_r[2], q_r[3])))
+        out[0], out[1], out[2] = eq18(kp, kd, (e[1], e[2], e[3]), w_r, bw[j])
         if not take_command(j, out, demand, cmd, saturate, lo, hi, max_command):
             return j, 1
         copy_row(qpos_rec, j, qpos_all)
@@ -66,13 +65,13 @@ def _kernel():
     from mjatt import period_kernels, rotations
     from mjatt.controllers import pd
 
-    return period_kernels.compiled(_periods, __file__, (rotations.__file__, pd.__file__), (_inverse_times, eq18))
+    return period_kernels.compiled(_periods, __file__, (rotations.__file__, pd.__file__), (_inverse_times, short_way, eq18))
 
 
 def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarray):
     """For :func:`mjatt.runner.compiled_periods`: ``(k0, k1) -> (k, stop)`` running ``run``'s periods k0 ..
     k1 − 1 compiled (sample k0 taken), or None where this path does not cover the run (or would not pay)."""
-    from mjatt import mjc, runner
+    from mjatt import period_kernels, runner
     from mjatt.controllers.pd import QuaternionPD
     from mjatt.spacecraft import ConstantAttitude
 
@@ -89,15 +88,8 @@ def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarra
     q, w, wheel, act, ctrl_w, ctrl_d, bq, bw, bh, bs, ba = fast
     q_r, w_r = (np.ascontiguousarray(x, float) for x in law.reference(0.0))
     lo, hi = (np.ascontiguousarray(-a.torque_limit[:, i], float) for i in (1, 0))  # T ∈ [−hi, −lo] (clip rule)
-    args = (steps, mjc.mj_step_address(), m._address, d._address, run.times, 0.5 * m.opt.timestep, q, w, wheel,
-            act, ctrl_w, ctrl_d, d.qpos, mjc.time_view(d), bad_warnings, bq, bw, bh, bs, ba, run.demand, run.cmd,
-            qpos_rec, run.dist, bool(run.has_dist), bool(run.saturate), lo, hi, runner.MAX_COMMAND,
-            float(run.max_rate), np.ascontiguousarray(a.spin_inertia, float), q_r, w_r,
-            np.ascontiguousarray(law.kp, float), np.ascontiguousarray(law.kd, float), np.empty(3))
-    kernel(0, 0, *args)  # compiled (or loaded from numba's cache) now: no period runs
-
-    def run_periods(k0: int, k1: int) -> tuple[int, int]:
-        return kernel(k0, k1, *args)
-
-    run_periods.keep = (d, m)  # the time view and the addresses are valid while these live
-    return run_periods
+    return period_kernels.bind(kernel, m, d, steps, run.times, bad_warnings, q, w, wheel, act, ctrl_w, ctrl_d, bq, bw,
+                               bh, bs, ba, run.demand, run.cmd, qpos_rec, run.dist, bool(run.has_dist),
+                               bool(run.saturate), lo, hi, runner.MAX_COMMAND, float(run.max_rate),
+                               np.ascontiguousarray(a.spin_inertia, float), q_r, w_r,
+                               np.ascontiguousarray(law.kp, float), np.ascontiguousarray(law.kd, float), np.empty(3))
