@@ -122,21 +122,29 @@ class AttitudeCommand:
         if not self.t_ramp > 0:
             raise ValueError(f"t_ramp = {self.t_ramp!r}: expected a number > 0")
 
-    def attitude(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(θ_d, θ̇_d) at ``t``: two (3,) arrays [rad], [rad/s]."""
+    def alpha(self, t: float) -> tuple[float, float]:
+        """(α_d, α̇_d) at ``t`` [rad], [rad/s]: the ramp."""
         tau = min(max((t - self.t_start) / self.t_ramp, 0.0), 1.0)
         s = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
         ds = 30.0 * tau * tau * (1.0 - tau) ** 2 / self.t_ramp if 0.0 < tau < 1.0 else 0.0
         da = self.alpha_end - self.alpha_start
-        return (np.array([self.alpha_start + da * s, self.beta, self.mu]), np.array([da * ds, 0.0, 0.0]))
+        return self.alpha_start + da * s, da * ds
+
+    def attitude(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(θ_d, θ̇_d) at ``t``: two (3,) arrays [rad], [rad/s]."""
+        a, a_dot = self.alpha(t)
+        return np.array([a, self.beta, self.mu]), np.array([a_dot, 0.0, 0.0])
 
     __call__ = attitude
 
     def sample(self, times) -> dict[str, np.ndarray]:
-        """{"attitude": (N, 3), "attitude_rate": (N, 3)} (logged as ref_attitude, ref_attitude_rate)."""
-        rows = [self.attitude(float(t)) for t in np.asarray(times, float)]
-        return {"attitude": np.array([r[0] for r in rows]).reshape(-1, 3),
-                "attitude_rate": np.array([r[1] for r in rows]).reshape(-1, 3)}
+        """{"attitude": (N, 3), "attitude_rate": (N, 3)} (logged as ref_attitude, ref_attitude_rate): the
+        values of :meth:`attitude` at each time, to the bit."""
+        ramp = np.array([self.alpha(t) for t in np.asarray(times, float).tolist()]).reshape(-1, 2)
+        n = ramp.shape[0]
+        attitude, rate = np.empty((n, 3)), np.zeros((n, 3))
+        attitude[:, 0], attitude[:, 1], attitude[:, 2], rate[:, 0] = ramp[:, 0], self.beta, self.mu, ramp[:, 1]
+        return {"attitude": attitude, "attitude_rate": rate}
 
 
 # ---- compiled arithmetic ------------------------------------------------------------------------------------

@@ -588,6 +588,9 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                 if stop == STOP_CHECK:  # as this loop's checks after period k
                     raise SimulationDiverged(times[k + 1], warning_text(d.warning.number) or v.diverged(d, k)
                                              or "MuJoCo reset the state")
+                if stop == STOP_SAMPLE:  # taken in Python, which raises what this loop raises at sample k
+                    v.sample(d, k, t_list[k])
+                    raise RuntimeError(f"the compiled loop stopped at sample {k}, which Python takes without fault")
                 if k % chunk == 0:
                     flush(k)
                     bar.update(times[k])
@@ -625,15 +628,16 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
 #: its adapter, e.g. :mod:`mjatt.vehicles.crazyflie.compiled_loop`); the same bits as the Python loop
 #: (tests/test_compiled_loop.py switches it off to compare)
 COMPILED_PERIODS = True
-#: why a compiled call of periods stopped early: a sample's command beyond the bound, or the checks after
-#: a period (the body rate, the envelope, the clock, MuJoCo's warnings)
-STOP_COMMAND, STOP_CHECK = 1, 2
+#: why a compiled call of periods stopped early: a sample's command beyond the bound, the checks after a
+#: period (the body rate, the envelope, the clock, MuJoCo's warnings), or a sample the compiled loop does
+#: not take (e.g. the law fails there): the runner takes it in Python, which raises the loop's exception
+STOP_COMMAND, STOP_CHECK, STOP_SAMPLE = 1, 2, 3
 
 
 def compiled_periods(vehicles: list, m, d, steps: int, qpos: np.ndarray, bad_warnings: np.ndarray):
     """``(k0, k1) -> (k, stop)`` running periods k0 .. k1 − 1 of a run's one vehicle compiled (0: up to k1;
-    else :data:`STOP_COMMAND` at sample k or :data:`STOP_CHECK` after period k), or None where its adapter
-    offers no such path for this run."""
+    else :data:`STOP_COMMAND` or :data:`STOP_SAMPLE` at sample k, :data:`STOP_CHECK` after period k), or None
+    where its adapter offers no such path for this run."""
     if not COMPILED_PERIODS or len(vehicles) != 1:
         return None
     make = getattr(vehicles[0].adapter, "compiled_periods", None)

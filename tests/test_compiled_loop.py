@@ -1,4 +1,4 @@
-"""The Crazyflie's control periods compiled (mjatt.vehicles.crazyflie.compiled_loop) against the runner's
+"""Each vehicle's control periods compiled (mjatt.vehicles.*.compiled_loop) against the runner's
 Python loop: every shipped Crazyflie scenario, each way of stopping, disturbances, saturation, chunked
 recordings — the same status, message, metrics and bits."""
 
@@ -18,8 +18,8 @@ from test_batch import _same
 CRAZYFLIE = [n for n in gp.scenario_names() if gp.vehicle_of_scenario(n) == "crazyflie"]
 
 
-def _both(monkeypatch, scenario, **kw):
-    """(compiled, Python loop) results of ``scenario``; the compiled path must have been taken."""
+def _spy(monkeypatch) -> list:
+    """Whether each run from now on was offered the compiled periods (a list that grows by one per run)."""
     taken = []
     make = runner.compiled_periods
 
@@ -29,12 +29,33 @@ def _both(monkeypatch, scenario, **kw):
         return f
 
     monkeypatch.setattr(runner, "compiled_periods", spy)
+    return taken
+
+
+def _same_recordings(fast, slow) -> bool:
+    """Both recordings intact, with the same run information and signals."""
+    a, b = read_recording(fast), read_recording(slow)
+    return (a.integrity == b.integrity == "intact" and a.run_info == b.run_info and a.signals.keys() == b.signals.keys()
+            and all(np.array_equal(a.signals[k], b.signals[k], equal_nan=True) for k in a.signals))
+
+
+def _both(monkeypatch, scenario, **kw):
+    """(compiled, Python loop) results of ``scenario``; the compiled path must have been taken."""
+    taken = _spy(monkeypatch)
     fast = simulate(scenario, progress=False, **{k: v[0] for k, v in kw.items()})
     assert taken == [True], "the compiled periods were not used"
     monkeypatch.setattr(runner, "COMPILED_PERIODS", False)
     slow = simulate(scenario, progress=False, **{k: v[1] for k, v in kw.items()})
     monkeypatch.setattr(runner, "COMPILED_PERIODS", True)
     return fast, slow
+
+
+def _ends_alike(monkeypatch, sc, status: str) -> None:
+    """``sc`` ends with ``status`` (a divergence mid-run) compiled, and the same as in the Python loop."""
+    fast, slow = _both(monkeypatch, sc)
+    assert fast.status == status and _same(fast, slow) == [], (fast.message, slow.message)
+    if status == "diverged":
+        assert 1 < len(fast.times) < sc.n_samples + 1, fast.message
 
 
 @pytest.mark.parametrize("name", CRAZYFLIE)
@@ -53,30 +74,21 @@ def test_every_crazyflie_scenario_is_the_same_bits_compiled(name, monkeypatch):
     (["control_rate=500.0"], "completed"),                 # 2 physics steps per period
 ], ids=["rate", "position", "floor", "tilt", "command", "unlimited", "500hz"])
 def test_each_way_a_compiled_run_ends_is_the_python_loops(over, status, monkeypatch):
-    sc = load_scenario("crazyflie-pd-square-noise", overrides=["duration=3", *over])
-    fast, slow = _both(monkeypatch, sc)
-    assert fast.status == status and _same(fast, slow) == [], (fast.message, slow.message)
-    if status == "diverged":
-        assert 1 < len(fast.times) < sc.n_samples + 1, fast.message
+    _ends_alike(monkeypatch, load_scenario("crazyflie-pd-square-noise", overrides=["duration=3", *over]), status)
 
 
 def test_a_chunked_recording_is_the_same_compiled(tmp_path, monkeypatch):
     sc = load_scenario("crazyflie-smc-square-noise", overrides=["duration=2", "recording.chunk=7"])
     fast, slow = _both(monkeypatch, sc, out=(tmp_path / "fast.rrd", tmp_path / "slow.rrd"))
-    assert _same(fast, slow) == []
-    a, b = read_recording(tmp_path / "fast.rrd"), read_recording(tmp_path / "slow.rrd")
-    assert a.integrity == b.integrity == "intact" and a.signals.keys() == b.signals.keys()
-    assert all(np.array_equal(a.signals[k], b.signals[k], equal_nan=True) for k in a.signals)
+    assert _same(fast, slow) == [] and _same_recordings(tmp_path / "fast.rrd", tmp_path / "slow.rrd")
 
 
 def test_what_the_compiled_path_does_not_cover_runs_in_python(monkeypatch):
     """The open-loop law has no row kernel, a scene flies several vehicles: the Python loop, unchanged."""
-    taken = []
-    make = runner.compiled_periods
-    monkeypatch.setattr(runner, "compiled_periods", lambda *a: taken.append(make(*a)) or taken[-1])
+    taken = _spy(monkeypatch)
     simulate(load_scenario("crazyflie-lqr-hover", overrides=["duration=0.5", "controller.name='quad_open_loop'"]),
              progress=False)
-    assert taken == [None]
+    assert taken == [False]
 
 
 def test_the_time_view_is_mujocos_clock():
@@ -112,10 +124,8 @@ def test_every_satellite_pd_scenario_is_the_same_bits_compiled(name, monkeypatch
     (["controller.kd=[1e6, 1e6, 1e6]", "limits.max_rate=1e15"], "diverged"),    # unstable: MuJoCo's bad-state warning
 ], ids=["rate", "mujoco-warning"])
 def test_a_satellite_run_ends_compiled_as_in_python(over, status, monkeypatch, satellite_always):
-    sc = load_scenario("satellite-pd-saturation", overrides=["duration=5", "saturation=false", *over])
-    fast, slow = _both(monkeypatch, sc)
-    assert fast.status == status and _same(fast, slow) == [], (fast.message, slow.message)
-    assert 1 < len(fast.times) < sc.n_samples + 1, fast.message
+    _ends_alike(monkeypatch, load_scenario("satellite-pd-saturation", overrides=["duration=5", "saturation=false", *over]),
+                status)
 
 
 def test_a_short_satellite_run_without_numba_stays_in_python():
@@ -132,3 +142,61 @@ def test_a_short_satellite_run_without_numba_stays_in_python():
     short = subprocess.run([sys.executable, "-c", code % "5"], capture_output=True, text=True, check=True)
     long = subprocess.run([sys.executable, "-c", code % "60"], capture_output=True, text=True, check=True)
     assert short.stdout.split() == ["False", "False"] and long.stdout.split() == ["True", "True"], (short, long)
+
+
+# ---- the winged cone: paper 004's four laws (controllers.hypersonic._law_step) --------------------------------
+WINGED_CONE = [n for n in gp.scenario_names() if gp.vehicle_of_scenario(n) == "winged_cone"]
+
+
+@pytest.mark.parametrize("name", WINGED_CONE)
+def test_every_winged_cone_scenario_is_the_same_bits_compiled(name, monkeypatch):
+    """Into the uncertainty window (20–30 s) of the cases that have one."""
+    fast, slow = _both(monkeypatch, load_scenario(name, overrides=["duration=21"]))
+    assert fast.status == slow.status and _same(fast, slow) == [], (fast.message, slow.message)
+
+
+@pytest.mark.parametrize("over,status", [
+    (["limits.max_rate=0.005"], "diverged"),                                      # the body rate
+    (["initial.rates=[1.5, 0.0, 0.0]", "limits.max_rate=100.0", "saturation=false",
+      "controller.c2=[1e-3, 1e-3, 1e-3]"], "diverged"),                           # the flight envelope at a read
+    (["controller.lam=1000.0", "controller.psi2=0.001"], "diverged"),             # k overflows: a NaN command
+    (["saturation=false"], "completed"),
+    (["control_rate=500.0"], "completed"),                                        # 2 physics steps per period
+], ids=["rate", "envelope", "nan-command", "unlimited", "500hz"])
+def test_each_way_a_compiled_winged_cone_run_ends_is_the_python_loops(over, status, monkeypatch):
+    _ends_alike(monkeypatch, load_scenario("hypersonic-ippdsc-small-platform", overrides=["duration=3", *over]), status)
+
+
+def test_a_law_failing_mid_run_compiled_raises_as_in_python(tmp_path, monkeypatch):
+    """The PPF expansion cannot cover the error (h → 0: no growth) at sample 4: the compiled loop hands the
+    sample back and the runner's Python sample raises; the same exception, and the same closed recording."""
+    sc = load_scenario("hypersonic-ippdsc-small-platform",
+                       overrides=["duration=1", "controller.lam=1000.0", "controller.psi2=0.001", "controller.h=1e-12"])
+    errors, taken = [], _spy(monkeypatch)
+    for compiled_periods, out in ((True, tmp_path / "fast.rrd"), (False, tmp_path / "slow.rrd")):
+        monkeypatch.setattr(runner, "COMPILED_PERIODS", compiled_periods)
+        with pytest.raises(ArithmeticError) as e:
+            simulate(sc, progress=False, out=out)
+        errors.append(str(e.value))
+    assert taken == [True, False] and errors[0] == errors[1] and "t = 0.004" in errors[0]
+    assert _same_recordings(tmp_path / "fast.rrd", tmp_path / "slow.rrd")
+    assert read_recording(tmp_path / "fast.rrd").run_info["status"] == "error"
+
+
+def test_a_timed_disturbance_and_a_chunked_recording_are_the_same_compiled(tmp_path, monkeypatch):
+    path = tmp_path / "disturbed.toml"
+    path.write_text('extends = "hypersonic-ippdsc-small-platform"\nname = "disturbed"\nduration = 2.0\n'
+                    "[recording]\nchunk = 7\n"
+                    '[[disturbances]]\ntype = "constant"\ntorque = [2e5, -1e5, 5e4]\nstart = 0.5\nstop = 1.2\n')
+    sc = load_scenario(str(path))
+    fast, slow = _both(monkeypatch, sc, out=(tmp_path / "fast.rrd", tmp_path / "slow.rrd"))
+    assert fast.status == "completed" and _same(fast, slow) == []
+    assert np.abs(fast.signals["disturbance"]).max() == 2e5
+    assert _same_recordings(tmp_path / "fast.rrd", tmp_path / "slow.rrd")
+
+
+def test_the_python_aerodynamics_stay_in_the_python_loop(monkeypatch):
+    taken = _spy(monkeypatch)
+    simulate(load_scenario("hypersonic-ippdsc-small-platform", overrides=["duration=0.05", "plant.aero='python'"]),
+             progress=False)
+    assert taken == [False]

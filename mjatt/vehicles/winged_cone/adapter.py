@@ -324,6 +324,13 @@ class WingedConeAdapter(FreeBodyAdapter):
         return (f"left the flight envelope: α = {math.degrees(alpha):.1f}°, β = {math.degrees(beta):.1f}° "
                 f"(limit ±{math.degrees(self.ENVELOPE):g}°)")
 
+    def compiled_periods(self, run, m, d, steps: int, qpos, bad_warnings):
+        """A run's control periods in one compiled loop (:mod:`mjatt.vehicles.winged_cone.compiled_loop`), or
+        None where that does not cover the run (see :func:`mjatt.runner.compiled_periods`)."""
+        from mjatt.vehicles.winged_cone.compiled_loop import periods
+
+        return periods(run, m, d, steps, qpos, bad_warnings)
+
     def batch_io(self, adapters, arrays, buffers):
         """Read/limit/command of a batch of winged cones at once (:mod:`mjatt.batch`), or None where some case
         cannot (the batch then reads and commands each case alone)."""

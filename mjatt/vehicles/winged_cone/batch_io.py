@@ -16,6 +16,14 @@ from mjatt.vehicles.base import batch_columns as _columns
 from mjatt.vehicles.winged_cone import compiled
 from mjatt.vehicles.winged_cone.state import HypersonicState
 
+def state_index(adapter) -> np.ndarray:
+    """The element indices :func:`~mjatt.vehicles.winged_cone.compiled.read_cases` reads a case's state at:
+    quat 4, pos 3 (z = H) of qpos, world velocity 3, FLU body rate 3 of qvel, the surfaces 3 of act."""
+    a = adapter
+    return np.concatenate([np.arange(v.start, v.stop) if isinstance(v, slice) else np.asarray(v)
+                           for v in (a.qpos_quat, a.qpos_pos, a.qvel_vel, a.qvel_omega, a.act_adr)]).astype(np.int64)
+
+
 _SIGNALS = ("attitude", "rates", "flight", "pos", "quat", "deflection", "aero_force", "aero_moment", "mach_qbar")
 
 
@@ -35,9 +43,7 @@ class WingedConeBatch:
         self.adapters = list(adapters)
         self.handlers = [x.handler for x in adapters]
         self.qpos, self.qvel, self.act, self.ctrl = (arrays[k] for k in ("qpos", "qvel", "act", "ctrl"))
-        # element indices read by the kernel: quat 4, pos 3 (z = H), world velocity 3, FLU body rate 3, surfaces 3
-        self.idx = np.concatenate([np.arange(v.start, v.stop) if isinstance(v, slice) else np.asarray(v)
-                                   for v in (a.qpos_quat, a.qpos_pos, a.qvel_vel, a.qvel_omega, a.act_adr)]).astype(np.int64)
+        self.idx = state_index(a)
         self.surface_act = _columns(a.surface_act)
         self.envelope = float(a.ENVELOPE)
         self.buffers = tuple(buffers[s] for s in _SIGNALS)
