@@ -81,7 +81,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mjatt.controllers.base import DeclaredParams, Param
-from mjatt.rotations import attitude_error
+from mjatt.rotations import attitude_error, components
 from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = [
@@ -99,18 +99,21 @@ DECODED = {"gamma": 8.0, "rho": 1.0, "rho1": 1.0, "rho2": 1.0, "a": 80.0, "b1": 
 
 
 # ------------------------------------------------------------------ pure functions
-def paper_quaternion(q_s: np.ndarray, q_r: np.ndarray) -> tuple[np.ndarray, float]:
-    """(ε, η) of the paper from the measured attitude q_s and the reference q_r (both w-first).
+def paper_quaternion(q_s: np.ndarray, q_r: np.ndarray) -> tuple[np.ndarray, float | np.ndarray]:
+    """(ε, η) of the paper from the measured attitude q_s and the reference q_r (both w-first): a (3,)
+    array and a float, or over a case axis ((N, 4) attitudes) (N, 3) and (N,).
 
     q_er = q_s⁻¹ ⊗ q_r made short-way (w ≥ 0); the paper's quaternion is its inverse q_r⁻¹ ⊗ q_s, so
     η = w_er and ε = −(vector part of q_er).
     """
     q_er = attitude_error(q_s, q_r)
-    return -q_er[1:], float(q_er[0])
+    return -q_er[..., 1:], (float(q_er[0]) if q_er.ndim == 1 else q_er[..., 0])
 
 
 def hinf_law(omega, eps, eta, a, b1, b2, rho) -> np.ndarray:
-    """Eq 10: u = −(1/(2ρ²)) (a ω + b1 ε + b2 η ε) [N m] (b2 = 0: Dalsmo–Egeland with b = b1)."""
+    """Eq 10: u = −(1/(2ρ²)) (a ω + b1 ε + b2 η ε) [N m] (b2 = 0: Dalsmo–Egeland with b = b1).  One
+    sample ((3,) ω and ε, a float η) or a case axis ((N, 3), (N,) η; the weights floats or (N, 1))."""
+    eta = np.asarray(eta, float)[..., None]  # (1,) or (N, 1): against the (..., 3) vectors
     return -(a * np.asarray(omega, float) + (b1 + b2 * eta) * np.asarray(eps, float)) / (2.0 * rho * rho)
 
 
@@ -126,13 +129,17 @@ def _as_matrix(J) -> np.ndarray:
     return np.diag(J) if J.shape == (3,) else J
 
 
-def storage_function(J, omega, eps, eta, a, b1, b2, c1, c2) -> float:
-    """Eq 7: V = ½ a ωᵀJω + (b1 + b2 η) εᵀJω + (1 − η)(c1 + c2 η)."""
+def storage_function(J, omega, eps, eta, a, b1, b2, c1, c2) -> float | np.ndarray:
+    """Eq 7: V = ½ a ωᵀJω + (b1 + b2 η) εᵀJω + (1 − η)(c1 + c2 η), on components: a float for one sample
+    ((3,) ω and ε, a float η; J (3,) diagonal or (3, 3)), (N,) over a case axis ((N, 3) ω and ε, (N,) η,
+    the other scalars floats or (N,); J also (N, 3, 3), one per case)."""
     J = _as_matrix(J)
-    omega = np.asarray(omega, float)
-    eps = np.asarray(eps, float)
-    Jw = J @ omega
-    return float(0.5 * a * omega @ Jw + (b1 + b2 * eta) * eps @ Jw + (1.0 - eta) * (c1 + c2 * eta))
+    w, e = components(omega), components(eps)
+    Jw = [J[..., i, 0] * w[0] + J[..., i, 1] * w[1] + J[..., i, 2] * w[2] for i in range(3)]
+    wJw = w[0] * Jw[0] + w[1] * Jw[1] + w[2] * Jw[2]
+    eJw = e[0] * Jw[0] + e[1] * Jw[1] + e[2] * Jw[2]
+    V = 0.5 * a * wJw + (b1 + b2 * eta) * eJw + (1.0 - eta) * (c1 + c2 * eta)
+    return float(V) if np.ndim(V) == 0 else V
 
 
 def storage_gradient(J, omega, eps, eta, a, b1, b2, c1, c2) -> tuple[np.ndarray, np.ndarray, float]:
@@ -309,16 +316,30 @@ def check_design(J, gamma, rho, rho1, rho2, a, b1, b2, exact: bool = True) -> De
 
 # ------------------------------------------------------------------ the laws
 class _QuaternionHinf(DeclaredParams):
-    """Shared skeleton: paper quaternion from the state, eq 10 with (b1, b2), telemetry ε, η, V."""
+    """Shared skeleton: paper quaternion from the state, eq 10 with (b1, b2), telemetry ε, η, V.  Written
+    over a case axis: a batch of cases evaluates it once per period (their weights stacked by :meth:`stack`)."""
 
     TELEMETRY = {"eps": 3, "eta": 1, "V": 1}
+    CASE_AXIS = True
 
     def __init__(self, reference=None, **params):
         self._init_params(params)
         self.reference = reference if reference is not None else ConstantAttitude()
         self.telemetry: dict[str, np.ndarray] = {}
-        self._J = np.diag(np.asarray(self.inertia, float))
+        self._derive()
+
+    def _derive(self) -> None:
+        """J of V (a matrix, or (N, 3, 3) for stacked cases whose inertias differ) and eq 9's c1, c2."""
+        inertia = np.asarray(self.inertia, float)
+        self._J = np.diag(inertia) if inertia.ndim == 1 else inertia[:, :, None] * np.eye(3)
         _, self.c1, self.c2 = storage_constants(self.gamma, self.rho, self.a, *self._b())
+
+    @classmethod
+    def stack(cls, laws: list):
+        law = super().stack(laws)
+        if law is not None:
+            law._derive()  # from the stacked weights: each case's own c1, c2 and J
+        return law
 
     def _b(self) -> tuple[float, float]:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -332,8 +353,10 @@ class _QuaternionHinf(DeclaredParams):
         eps, eta = paper_quaternion(state.quat, q_r)
         omega = state.omega - w_r  # = −ω_e; the paper's ω (reference at rest)
         b1, b2 = self._b()
-        V = storage_function(self._J, omega, eps, eta, self.a, b1, b2, self.c1, self.c2)
-        self.telemetry = {"eps": eps, "eta": np.array([eta]), "V": np.array([V])}
+        per_case = (lambda x: x[:, 0] if np.ndim(x) == 2 else x) if np.ndim(eta) else (lambda x: x)  # (N, 1) → (N,)
+        V = storage_function(self._J, omega, eps, eta, *map(per_case, (self.a, b1, b2, self.c1, self.c2)))
+        self.telemetry = {"eps": eps, "eta": np.reshape(eta, (-1, 1) if np.ndim(eta) else 1),
+                          "V": np.reshape(V, (-1, 1) if np.ndim(V) else 1)}
         return hinf_law(omega, eps, eta, self.a, b1, b2, self.rho)
 
     def design(self) -> DesignReport:

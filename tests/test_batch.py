@@ -65,6 +65,8 @@ def _cases(vehicle: str, name: str) -> list:
         over.append(f"initial.{key}=[0.0, 0.0, 0.0]")
         rate = _rate(load_scenario(name, overrides=over), key)
     k = int(np.argmax(rate > 0.5 * (rate[0] + rate.max()))) or 1
+    if k < 2 * 24 and rate[2 * 24 + 1:].max() > rate[:2 * 24 + 1].max():
+        k = 2 * 24  # past the streamed test's first two windows of 24 samples, where the rate still rises
     limit = float(rate[:k + 1].max()) * (1 - 1e-6)
     scs.insert(1, load_scenario(name, overrides=over + [f"limits.max_rate={limit!r}"]))
     return scs
@@ -310,3 +312,18 @@ def test_a_telemetry_signal_a_law_leaves_out_is_nan_in_every_window_as_alone(mon
         # the packed signals too, though the law logged them by name at some samples and packed at others
         for name in ("sat_test", *QuadLQR.TELEMETRY, "u_demand", "sat_rotor"):
             np.testing.assert_array_equal(c.signals[name], a.signals[name], err_msg=name)
+
+
+@pytest.mark.parametrize("name,weights", [("hinf-dalsmo-egeland", "b"), ("hinf-proposed", "b1")])
+def test_hinf_cases_with_their_own_weights_share_one_evaluation_as_alone(name, weights):
+    """Paper 003's laws over the case axis with each case's own a, ρ, γ, attitude weight and J (so its own
+    c1, c2 of eq 9 and V of eq 7): one evaluation per period, and every case the bits of its single run."""
+    scs = [load_scenario(name, overrides=["duration=2", f"controller.a={80.0 + 5 * i}", f"controller.rho={1.0 + 0.1 * i}",
+                                          f"controller.gamma={8.0 + i}", f"controller.{weights}={20.0 - i}",
+                                          f"controller.inertia=[{4.0 + 0.2 * i}, 4.0, 7.0]"]) for i in range(3)]
+    batched = simulate_batch(scs, progress=False)
+    assert "one law evaluation" in batched[0].extra["engine"]
+    alone = [simulate(sc, progress=False) for sc in scs]
+    for i, (b, a) in enumerate(zip(batched, alone)):
+        assert _same(b, a) == [], f"case {i}"
+    assert not np.array_equal(alone[0].signals["V"], alone[2].signals["V"])
