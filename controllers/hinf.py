@@ -353,8 +353,10 @@ class _QuaternionHinf(DeclaredParams):
         eps, eta = paper_quaternion(state.quat, q_r)
         omega = state.omega - w_r  # = −ω_e; the paper's ω (reference at rest)
         b1, b2 = self._b()
-        per_case = (lambda x: x[:, 0] if np.ndim(x) == 2 else x) if np.ndim(eta) else (lambda x: x)  # (N, 1) → (N,)
-        V = storage_function(self._J, omega, eps, eta, *map(per_case, (self.a, b1, b2, self.c1, self.c2)))
+        weights = (self.a, b1, b2, self.c1, self.c2)
+        if np.ndim(eta):  # a case axis: weights that differ per case are (N, 1) columns, V takes them as (N,)
+            weights = tuple(np.ravel(w) if np.ndim(w) == 2 else w for w in weights)
+        V = storage_function(self._J, omega, eps, eta, *weights)
         self.telemetry = {"eps": eps, "eta": np.reshape(eta, (-1, 1) if np.ndim(eta) else 1),
                           "V": np.reshape(V, (-1, 1) if np.ndim(V) else 1)}
         return hinf_law(omega, eps, eta, self.a, b1, b2, self.rho)

@@ -16,10 +16,10 @@ from mjatt.vehicles.base import batch_columns as _columns
 from mjatt.vehicles.winged_cone import compiled
 from mjatt.vehicles.winged_cone.state import HypersonicState
 
-def state_index(adapter) -> np.ndarray:
-    """The element indices :func:`~mjatt.vehicles.winged_cone.compiled.read_cases` reads a case's state at:
-    quat 4, pos 3 (z = H) of qpos, world velocity 3, FLU body rate 3 of qvel, the surfaces 3 of act."""
-    a = adapter
+
+def state_index(a) -> np.ndarray:
+    """The element indices :func:`~mjatt.vehicles.winged_cone.compiled.read_cases` reads a case's state at
+    (adapter ``a``): quat 4, pos 3 (z = H) of qpos, world velocity 3, FLU body rate 3 of qvel, surfaces 3 of act."""
     return np.concatenate([np.arange(v.start, v.stop) if isinstance(v, slice) else np.asarray(v)
                            for v in (a.qpos_quat, a.qpos_pos, a.qvel_vel, a.qvel_omega, a.act_adr)]).astype(np.int64)
 

@@ -115,9 +115,9 @@ def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarra
     kernel = _kernel()
     if kernel is None:
         return None
-    sig, one = run.sig, (lambda x: x.reshape(x.shape[0], 1, x.shape[1]))  # a (rows, 1, width) view: one case
-    buffers = [one(sig[s]) for s in ("attitude", "rates", "flight", "pos", "quat", "deflection", "aero_force",
-                                     "aero_moment", "mach_qbar")]
+    # the run's (rows, width) buffers as the batch read's (rows, N, width), N = 1: views, no copy
+    buffers = [run.sig[s][:, None, :] for s in ("attitude", "rates", "flight", "pos", "quat", "deflection",
+                                                "aero_force", "aero_moment", "mach_qbar")]
     surface = np.ascontiguousarray(a.surface_act, np.int64)
     tel = np.empty((len(law.TELEMETRY), 3))
     stepped = period_kernels.bind(
