@@ -69,7 +69,9 @@ _BAD = sorted(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarni
 
 @dataclass
 class RunResult:
-    """What a run produced.  ``signals`` hold the logged samples (rows match ``times``)."""
+    """What a run produced.  ``signals`` hold the logged samples (rows match ``times``); ``extra`` holds the
+    law's and adapter's ``notes`` and the ``engine`` that ran it (a single run's control periods compiled or
+    in the Python loop, or a batch's lane)."""
 
     scenario: Scenario
     times: np.ndarray
@@ -230,6 +232,8 @@ def simulate(scenario: Scenario, controller=None, out: str | Path | None = None,
         with interrupts.deferred():  # the metrics and the close belong together
             result = vehicle.result(done, status, message, wall)
             result.extra["notes"] = notes = notes_of(adapter, ctrl)
+            result.extra["engine"] = ("single run, control periods compiled" if vehicle.compiled
+                                      else "single run, Python loop")
             if recorder is not None:
                 recorder.close(result.metrics, {"status": status, "message": message,
                                                 "end_time": float(result.times[-1]) if done else 0.0,
@@ -302,6 +306,8 @@ class VehicleRun:
         self.saturate = scenario.saturation
         self._state = None
         self._derived_upto = 0  # rows [0, this) hold their derived signals
+        #: whether the run's periods ran in its vehicle's compiled loop (:func:`compiled_periods`), else Python's
+        self.compiled = False
         # the hot path: buffers and views resolved once (no dict lookups or index arrays per period)
         self.demand, self.cmd = self.sig[self.demand_name], self.sig[self.cmd_name]
         self.omega = data.qvel[adapter.qvel_omega]  # a view: follows the MjData
@@ -560,6 +566,7 @@ def run_loop(m, d, vehicles: list[VehicleRun], scenario: Scenario, steps: int, r
                     break
                 if k == 0:  # sample 0 taken (the law's buffers made): from period 0 on compiled, where offered
                     periods = compiled_periods(vehicles, m, d, steps, qpos, bad_warnings)  # (compiled in the watch)
+                    vehicles[0].compiled = periods is not None
                 if first is not None:
                     first.cancel()
                     first = None

@@ -44,9 +44,11 @@ def _both(monkeypatch, scenario, **kw):
     taken = _spy(monkeypatch)
     fast = simulate(scenario, progress=False, **{k: v[0] for k, v in kw.items()})
     assert taken == [True], "the compiled periods were not used"
+    assert fast.extra["engine"] == "single run, control periods compiled", fast.extra
     monkeypatch.setattr(runner, "COMPILED_PERIODS", False)
     slow = simulate(scenario, progress=False, **{k: v[1] for k, v in kw.items()})
     monkeypatch.setattr(runner, "COMPILED_PERIODS", True)
+    assert slow.extra["engine"] == "single run, Python loop", slow.extra
     return fast, slow
 
 
