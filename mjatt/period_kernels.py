@@ -32,15 +32,19 @@ def step_and_check(k, steps, step_fn, m, d, w, max_rate, time_now, times, half_s
     return True
 
 
-def take_command(j, u, demand, cmd, saturate, lo, hi, max_command):
+def take_command(j, u, demand, cmd, saturate, lo, hi, max_command, around=None, window=None):
     """Sample j's command from the law's ``u`` (n,): ``demand[j]``, then ``cmd[j]`` within [lo, hi] per
     component when the scenario saturates (``np.minimum(np.maximum(u, lo), hi)``; a NaN stays NaN); whether
-    every component is within ±max_command (else the run diverges at sample j, as alone)."""
+    every component is within ±max_command (else the run diverges at sample j, as alone).  With ``around``
+    and ``window`` ((n,) arrays) the saturation first clips to around ± window, with numpy's NaN rules (the
+    winged cone's rate limit about its actual deflections)."""
     ok = True
     for a in range(demand.shape[1]):
         f = u[a]
         demand[j, a] = f
         if saturate:
+            if around is not None:
+                f = _numpy_min(_numpy_max(f, around[a] - window[a]), around[a] + window[a])
             if f < lo[a]:
                 f = lo[a]
             if f > hi[a]:
@@ -49,6 +53,16 @@ def take_command(j, u, demand, cmd, saturate, lo, hi, max_command):
         if not -max_command < f < max_command:
             ok = False
     return ok
+
+
+def _numpy_max(a, b):
+    """``np.maximum(a, b)`` of two floats (a NaN operand gives NaN)."""
+    return a if (a >= b or a != a) else b
+
+
+def _numpy_min(a, b):
+    """``np.minimum(a, b)`` of two floats (a NaN operand gives NaN)."""
+    return a if (a <= b or a != a) else b
 
 
 def copy_row(dst, j, src):
@@ -108,6 +122,6 @@ def register() -> bool:
     from numba.extending import register_jitable
 
     call_c2 = jit.call_c2
-    for fn in (step_and_check, take_command, copy_row):
+    for fn in (_numpy_max, _numpy_min, step_and_check, take_command, copy_row):
         register_jitable(fn)
     return True

@@ -24,20 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 from mjatt.controllers.hypersonic import _law_step
-from mjatt.period_kernels import copy_row, step_and_check
+from mjatt.period_kernels import copy_row, step_and_check, take_command
 from mjatt.vehicles.winged_cone.compiled import P_EXT, read_cases
 
 __all__ = ["periods"]
-
-
-def _numpy_max(a, b):
-    """``np.maximum(a, b)`` of two floats (a NaN operand gives NaN)."""
-    return a if (a >= b or a != a) else b
-
-
-def _numpy_min(a, b):
-    """``np.minimum(a, b)`` of two floats (a NaN operand gives NaN)."""
-    return a if (a <= b or a != a) else b
 
 
 def _periods(k0, k1, steps, step_fn, m, d, times, half_step, qpos_all, time_now, warnings, w, qpos1, qvel1, act1, ctrl,
@@ -65,18 +55,8 @@ def _periods(k0, k1, steps, step_fn, m, d, times, half_step, qpos_all, time_now,
                      ref_rate[j], par, nom, mem, u, tel) != 0:
             mem[:] = mem_before                                  # as before the sample: Python takes it again
             return j, 3
-        ok = True
-        for a in range(3):                                       # the adapter's limit, then the bound
-            f = u[a]
-            demand[j, a] = f
-            if saturate:                                         # act ± rate_limit · τ_a, then ±20°
-                act = b_defl[j, 0, a]
-                f = _numpy_min(_numpy_max(f, act - win[a]), act + win[a])
-                f = _numpy_min(_numpy_max(f, lo[a]), hi[a])
-            cmd[j, a] = f
-            if not -max_command < f < max_command:
-                ok = False
-        if not ok:
+        # the adapter's limit (act ± rate_limit · τ_a, then ±20°), then the bound
+        if not take_command(j, u, demand, cmd, saturate, lo, hi, max_command, b_defl[j, 0], win):
             return j, 1
         for r in range(tel.shape[0]):
             for c in range(n_tel):
@@ -92,8 +72,7 @@ def _kernel():
     from mjatt.controllers import hypersonic
     from mjatt.vehicles.winged_cone import compiled
 
-    return period_kernels.compiled(_periods, __file__, (hypersonic.__file__, compiled.__file__),
-                                   (_numpy_max, _numpy_min))
+    return period_kernels.compiled(_periods, __file__, (hypersonic.__file__, compiled.__file__))
 
 
 def periods(run, m, d, steps: int, qpos_rec: np.ndarray, bad_warnings: np.ndarray):
