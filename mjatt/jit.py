@@ -11,7 +11,9 @@ arithmetic, hundreds of times slower; nothing else changes.
   process (shared by the compiled passive force and the laws' nominal model).
 * :func:`drop_stale`: numba keys a cached function by its own file only, so a kernel calling functions
   of another file (or compiled by this one) would keep a stale cache when only that file changes; this
-  drops it.  The one mechanism for every compiled module (the laws, the passive force, aero's functions).
+  drops it, following each dependency's own declared dependencies (:func:`dependency_closure`: the
+  winged cone's loop of periods calls its law, which calls aero's polynomials).  The one mechanism for
+  every compiled module (the laws, the passive force, aero's functions, the vehicles' loops).
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ try:
 except ImportError:  # pragma: no cover - exercised only in an environment without numba
     numba = None
 
-__all__ = ["AVAILABLE", "njit", "compile_from_source", "aero_functions", "drop_stale", "call_c2"]
+__all__ = ["AVAILABLE", "njit", "compile_from_source", "aero_functions", "drop_stale", "dependency_closure",
+           "call_c2"]
 
 AVAILABLE = numba is not None
 
@@ -75,15 +78,35 @@ def aero_functions() -> dict:
     return _AERO
 
 
+#: each owner's direct dependencies as :func:`drop_stale` was told them (resolved paths)
+_DEPENDS: dict[Path, tuple[Path, ...]] = {}
+
+
+def dependency_closure(owner: str | Path, *dependencies: str | Path) -> list[Path]:
+    """``owner``, this file, ``dependencies`` and, transitively, the files each of those declared to
+    :func:`drop_stale` (numba compiles a callee's code into its caller's cache: a kernel that calls the
+    winged cone's law, which calls aero's polynomials, is stale when aero's source changes)."""
+    owner = Path(owner).resolve()
+    files, todo = [owner, Path(__file__).resolve()], [Path(d).resolve() for d in dependencies]
+    while todo:
+        f = todo.pop(0)
+        if f not in files:
+            files.append(f)
+            todo.extend(_DEPENDS.get(f, ()))
+    return files
+
+
 def drop_stale(owner: str | Path, *dependencies: str | Path) -> None:
     """Drop the cached compiled functions of the file ``owner`` when it or one of ``dependencies`` (the files
-    whose compiled functions it calls) changed since they were cached: a digest of all of them is kept next
-    to the cache.  Without a writable ``__pycache__`` (an installed package, whose reinstall changes the
-    owner's stamp anyway) nothing is done."""
+    whose compiled functions it calls) changed since they were cached, or one of *their* dependencies
+    (:func:`dependency_closure`): a digest of all of them is kept next to the cache.  Without a writable
+    ``__pycache__`` (an installed package, whose reinstall changes the owner's stamp anyway) nothing is
+    done."""
     if not AVAILABLE:
         return
-    owner = Path(owner)
-    files = (owner, Path(__file__), *map(Path, dependencies))
+    _DEPENDS[Path(owner).resolve()] = tuple(Path(d).resolve() for d in dependencies)
+    files = dependency_closure(owner, *dependencies)
+    owner = files[0]
     digest = hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()
     cache = owner.parent / "__pycache__"
     stamp = cache / f"{owner.stem}.numba-deps.sha256"

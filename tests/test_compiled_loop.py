@@ -4,6 +4,8 @@ recordings — the same status, message, metrics and bits."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -202,3 +204,52 @@ def test_the_python_aerodynamics_stay_in_the_python_loop(monkeypatch):
     simulate(load_scenario("hypersonic-ippdsc-small-platform", overrides=["duration=0.05", "plant.aero='python'"]),
              progress=False)
     assert taken == [False]
+
+
+# -- numba's caches follow every file compiled in -------------------------------------------------------
+
+def test_a_cache_is_dropped_when_a_dependency_of_a_dependency_changes(tmp_path):
+    """numba compiles a callee's code into its caller's cache: the caller's cache goes when any file down
+    the chain changes (here c, which only b declared), and stays when nothing changed."""
+    from mjatt import jit
+
+    if not jit.AVAILABLE:
+        pytest.skip("numba not installed")
+    a, b, c = (tmp_path / f"{n}.py" for n in "abc")
+    for f in (a, b, c):
+        f.write_text(f"# {f.stem}\n")
+    jit.drop_stale(c)
+    jit.drop_stale(b, c)
+    cached = tmp_path / "__pycache__" / "a.f-1.py311.nbi"
+
+    def cache_a():
+        jit.drop_stale(a, b)
+        cached.write_text("compiled")
+
+    cache_a()
+    jit.drop_stale(a, b)
+    assert cached.exists()                     # nothing changed: kept
+    c.write_text("# c, changed\n")
+    jit.drop_stale(a, b)
+    assert not cached.exists()                 # c changed: a's cache dropped
+    assert jit.dependency_closure(a, b)[2:] == [b.resolve(), c.resolve()]
+
+
+@pytest.mark.parametrize("vehicle, needs", [
+    ("winged_cone", ("winged_cone_aero.py", "hypersonic.py", "compiled.py", "period_kernels.py", "jit.py")),
+    ("crazyflie", ("quadrotor.py", "envelope.py", "period_kernels.py")),
+    ("satellite", ("rotations.py", "pd.py", "period_kernels.py"))])
+def test_each_compiled_loop_is_recompiled_when_any_file_it_compiles_in_changes(vehicle, needs):
+    """The files whose digest guards each vehicle's cached loop include every file its code comes from
+    (the winged cone's: the aerodynamic polynomials, through the law and the read)."""
+    import importlib
+
+    from mjatt import jit
+
+    if not jit.AVAILABLE:
+        pytest.skip("numba not installed")
+    loop = importlib.import_module(f"mjatt.vehicles.{vehicle}.compiled_loop")
+    assert loop._kernel() is not None
+    owner = Path(loop.__file__).resolve()
+    files = {f.name for f in jit.dependency_closure(owner, *jit._DEPENDS[owner])}
+    assert set(needs) <= files, (vehicle, sorted(files))
