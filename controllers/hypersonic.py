@@ -140,8 +140,19 @@ class AttitudeCommand:
     def sample(self, times) -> dict[str, np.ndarray]:
         """{"attitude": (N, 3), "attitude_rate": (N, 3)} (logged as ref_attitude, ref_attitude_rate): the
         values of :meth:`attitude` at each time, to the bit."""
-        ramp = np.array([self.alpha(t) for t in np.asarray(times, float).tolist()]).reshape(-1, 2)
-        n = ramp.shape[0]
+        t = np.asarray(times, float).reshape(-1)
+        n = t.shape[0]
+        ramp = np.empty((n, 2))
+        # alpha()'s τ before the ramp (x < 0) is exactly 0.0 and after it (x > 1) exactly 1.0, the same
+        # float at every such time: one call gives each region's value; the times on the ramp (and its
+        # ends) are evaluated one by one.  (x: alpha()'s own subtraction and division, IEEE in both.)
+        x = (t - self.t_start) / self.t_ramp
+        before, after = x < 0.0, x > 1.0
+        for region in (before, after):
+            if region.any():
+                ramp[region] = self.alpha(float(t[region][0]))
+        each = ~(before | after)
+        ramp[each] = np.array([self.alpha(v) for v in t[each].tolist()]).reshape(-1, 2)
         attitude, rate = np.empty((n, 3)), np.zeros((n, 3))
         attitude[:, 0], attitude[:, 1], attitude[:, 2], rate[:, 0] = ramp[:, 0], self.beta, self.mu, ramp[:, 1]
         return {"attitude": attitude, "attitude_rate": rate}

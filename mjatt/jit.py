@@ -48,9 +48,10 @@ def compile_from_source(module, names: tuple[str, ...]) -> dict:
     """Compile ``module``'s scalar functions ``names`` from their own code objects, in a namespace where the
     functions they call are the compiled ones and the module's float constants are globals.
 
-    Integer literals become floats: in Python ``A ** 3`` (float A) is pow(A, 3.0); numba would expand an
-    integer power into multiplications (other roundings, and the winged cone's polynomials cancel heavily:
-    ~1e-10 relative on a moment).  With float exponents both call the C library's pow: the same numbers.
+    Integer literals become floats: in Python ``x ** 2`` (float x) is pow(x, 2.0); numba would expand an
+    integer power into multiplications (other roundings).  With float exponents both call the C library's
+    pow: the same numbers.  (The aerodynamic polynomials write their powers as products, so neither side
+    calls pow there: see ``winged_cone_aero._parts``.)
     Without numba the module's own functions are returned."""
     if not AVAILABLE:
         return {n: getattr(module, n) for n in names}

@@ -175,18 +175,21 @@ def _cl_elevon(A, M, E):
 
 
 def _cd_elevon(A, M, E):
+    AME = A * M * E
     return (4.5548E-04 + 2.5411E-05 * A - 1.1436E-04 * M - 3.6417E-05 * E - 5.3015E-07 * A * M * E
-            + 3.2187E-06 * A * A + 3.0140E-06 * M * M + 6.9629E-06 * E * E + 2.1026E-12 * (A * M * E) ** 2)
+            + 3.2187E-06 * A * A + 3.0140E-06 * M * M + 6.9629E-06 * E * E + 2.1026E-12 * (AME * AME))
 
 
 def _cy_elevon(A, M, E):
+    AME = A * M * E
     return (-1.02E-06 - 1.12E-07 * A + 4.48E-07 * M + 2.27E-07 * E + 4.11E-09 * A * M * E + 2.82E-09 * A * A
-            - 2.36E-08 * M * M - 5.04E-08 * E * E + 4.50E-14 * (A * M * E) ** 2)
+            - 2.36E-08 * M * M - 5.04E-08 * E * E + 4.50E-14 * (AME * AME))
 
 
 def _croll_elevon(A, M, E):
+    AME = A * M * E
     return (3.570E-04 - 9.569E-05 * A - 3.598E-05 * M + 1.170E-04 * E + 2.794E-08 * A * M * E + 4.950E-06 * A * A
-            + 1.411E-06 * M * M - 1.160E-06 * E * E - 4.641E-11 * (A * M * E) ** 2)
+            + 1.411E-06 * M * M - 1.160E-06 * E * E - 4.641E-11 * (AME * AME))
 
 
 def _cm_elevon(A, M, E):
@@ -195,8 +198,9 @@ def _cm_elevon(A, M, E):
 
 
 def _cn_elevon(A, M, E):
+    AME = A * M * E
     return (2.10E-04 + 1.83E-05 * A - 3.56E-05 * M - 1.30E-05 * E - 8.93E-08 * A * M * E - 6.39E-07 * A * A
-            + 8.16E-07 * M * M + 1.97E-06 * E * E + 1.41E-11 * (A * M * E) ** 2)
+            + 8.16E-07 * M * M + 1.97E-06 * E * E + 1.41E-11 * (AME * AME))
 
 
 #: the names of :func:`coefficient_parts`'s polynomials, in the order :func:`_parts` returns them
@@ -220,58 +224,66 @@ def _parts(A, M, le, re, R):
     Plain scalar arithmetic only (no numpy, no dict): :mod:`mjatt.vehicles.winged_cone.compiled` compiles
     this very function (and the ``_*_elevon`` helpers) with numba, so both backends share one source.
     """
-    A2, A3, A4, A5 = A * A, A ** 3, A ** 4, A ** 5
-    M2, M3, M4, M5 = M * M, M ** 3, M ** 4, M ** 5
+    # integer powers as products, never pow(): IEEE multiplication is the same bits on every CPU and C
+    # library (glibc picks its pow by CPU feature), in Python and compiled alike, and ~3x faster compiled
+    A2, M2, R2 = A * A, M * M, R * R
+    A3, A4, M3, M4, R4 = A2 * A, A2 * A2, M2 * M, M2 * M2, R2 * R2
+    A5, A6, M5, M6, R5, R6 = A4 * A, A3 * A3, M4 * M, M3 * M3, R4 * R, R4 * R2
+    A7, M7, R7 = A6 * A, M6 * M, R6 * R
     AM = A * M
+    AM2 = AM * AM
+    AM3, AM4 = AM2 * AM, AM2 * AM2
+    AM5 = AM4 * AM
+    A_M2, A2_M, A2_M2, AMR = A * M2, A2 * M, A2 * M2, AM * R
     CLa = (-8.19E-02 + 4.70E-02 * M + 1.86E-02 * A - 4.73E-04 * AM - 9.19E-03 * M2 - 1.52E-04 * A2
-                + 5.99E-07 * AM ** 2 + 7.74E-04 * M3 + 4.08E-06 * A3 - 2.93E-05 * M4 - 3.91E-07 * A4
+                + 5.99E-07 * AM2 + 7.74E-04 * M3 + 4.08E-06 * A3 - 2.93E-05 * M4 - 3.91E-07 * A4
                 + 4.12E-07 * M5 + 1.30E-08 * A5)
     CL_RE = _cl_elevon(A, M, re)
     CL_LE = _cl_elevon(A, M, le)
     CDa = (8.717E-02 - 3.307E-02 * M + 3.179E-03 * A - 1.250E-04 * AM + 5.036E-03 * M2 - 1.100E-03 * A2
-                + 1.405E-07 * AM ** 2 - 3.658E-04 * M3 + 3.175E-04 * A3 + 1.274E-05 * M4 - 2.985E-05 * A4
+                + 1.405E-07 * AM2 - 3.658E-04 * M3 + 3.175E-04 * A3 + 1.274E-05 * M4 - 2.985E-05 * A4
                 - 1.705E-07 * M5 + 9.766E-07 * A5)
     CD_RE = _cd_elevon(A, M, re)
     CD_LE = _cd_elevon(A, M, le)
     CD_RUD = (7.50E-04 - 2.29E-05 * A - 9.69E-05 * M - 1.83E-06 * R + 9.13E-09 * AM * R + 8.76E-07 * A2
-                   + 2.70E-06 * M2 + 1.97E-06 * R * R - 1.77E-11 * (AM * R) ** 2)
+                   + 2.70E-06 * M2 + 1.97E-06 * R2 - 1.77E-11 * (AMR * AMR))
     CYb = (-2.9253E-01 * M + 2.8803E-03 * A - 2.8943E-04 * AM + 5.4822E-02 * M2 + 7.3535E-04 * A2
-                - 4.6490E-09 * (A * M2) ** 2 - 2.0675E-08 * (A2 * M) ** 2 + 4.6205E-06 * AM ** 2
-                + 2.6144E-11 * (A2 * M2) ** 2 - 4.3203E-03 * M3 - 3.7405E-04 * A3 + 1.5495E-04 * M4
+                - 4.6490E-09 * (A_M2 * A_M2) - 2.0675E-08 * (A2_M * A2_M) + 4.6205E-06 * AM2
+                + 2.6144E-11 * (A2_M2 * A2_M2) - 4.3203E-03 * M3 - 3.7405E-04 * A3 + 1.5495E-04 * M4
                 + 2.8183E-05 * A4 - 2.0829E-06 * M5 - 5.2083E-07 * A5)
     CY_RE = _cy_elevon(A, M, re)
     CY_LE = -_cy_elevon(A, M, le)
     CY_RUD = (-1.43E-18 + 4.86E-20 * A + 1.86E-19 * M + 3.84E-04 * R - 1.17E-05 * A * R - 1.07E-05 * M * R
                    + 2.60E-07 * AM * R)
     Clb = (-1.402E-01 + 3.326E-02 * M - 7.590E-04 * A + 8.596E-06 * AM - 3.794E-03 * M2 + 2.354E-06 * A2
-                - 1.044E-08 * AM ** 2 + 2.219E-04 * M3 - 8.964E-18 * A3 - 6.462E-06 * M4 + 3.803E-19 * A4
+                - 1.044E-08 * AM2 + 2.219E-04 * M3 - 8.964E-18 * A3 - 6.462E-06 * M4 + 3.803E-19 * A4
                 + 7.419E-08 * M5 - 3.353E-21 * A5)
     Cl_RE = _croll_elevon(A, M, re)
     Cl_LE = -_croll_elevon(A, M, le)
     Cl_RUD = (-5.0103E-19 + 6.2723E-20 * A + 2.3418E-20 * M + 1.1441E-04 * R - 2.6824E-06 * A * R
                    - 3.4201E-21 * AM - 3.5496E-06 * M * R + 5.5547E-08 * AM * R)
     Clp = (-2.99E-01 + 7.47E-02 * M + 1.38E-03 * A - 8.78E-05 * AM - 9.13E-03 * M2 - 2.04E-04 * A2
-                - 1.52E-07 * AM ** 2 + 5.73E-04 * M3 - 3.86E-05 * A3 - 1.79E-05 * M4 + 4.21E-06 * A4
+                - 1.52E-07 * AM2 + 5.73E-04 * M3 - 3.86E-05 * A3 - 1.79E-05 * M4 + 4.21E-06 * A4
                 + 2.20E-07 * M5 - 1.15E-07 * A5)
     Clr = (3.82E-01 - 1.06E-01 * M + 1.94E-03 * A - 8.15E-05 * AM + 1.45E-02 * M2 - 9.76E-06 * A2
-                + 4.49E-08 * AM ** 2 - 1.02E-03 * M3 - 2.70E-07 * A3 + 3.56E-05 * M4 + 3.19E-08 * A4
+                + 4.49E-08 * AM2 - 1.02E-03 * M3 - 2.70E-07 * A3 + 3.56E-05 * M4 + 3.19E-08 * A4
                 - 4.81E-07 * M5 - 1.06E-09 * A5)
     Cma = (-2.192E-02 + 7.739E-03 * M - 2.260E-03 * A + 1.808E-04 * AM - 8.849E-04 * M2 + 2.616E-04 * A2
-                - 2.880E-07 * AM ** 2 + 4.617E-05 * M3 - 7.887E-05 * A3 - 1.143E-06 * M4 + 8.288E-06 * A4
+                - 2.880E-07 * AM2 + 4.617E-05 * M3 - 7.887E-05 * A3 - 1.143E-06 * M4 + 8.288E-06 * A4
                 + 1.082E-08 * M5 - 2.789E-07 * A5)
     Cm_RE = _cm_elevon(A, M, re)
     Cm_LE = _cm_elevon(A, M, le)
     Cm_RUD = (-2.79E-05 * A - 5.89E-08 * A2 + 1.58E-03 * M2 + 6.42E-08 * A3 - 6.69E-04 * M3 - 2.10E-08 * A4
-                   + 1.05E-04 * M4 + 1.43E-07 * R ** 4 + 3.14E-09 * A5 - 7.74E-06 * M5 - 4.77E-22 * R ** 5
-                   - 2.18E-10 * A ** 6 + 2.70E-07 * M ** 6 - 3.38E-10 * R ** 6 + 5.74E-12 * A ** 7
-                   - 3.58E-09 * M ** 7 + 2.63E-24 * R ** 7)
+                   + 1.05E-04 * M4 + 1.43E-07 * R4 + 3.14E-09 * A5 - 7.74E-06 * M5 - 4.77E-22 * R5
+                   - 2.18E-10 * A6 + 2.70E-07 * M6 - 3.38E-10 * R6 + 5.74E-12 * A7
+                   - 3.58E-09 * M7 + 2.63E-24 * R7)
     Cmq = (-1.36 + 3.86E-01 * M + 7.85E-04 * A + 1.40E-04 * AM - 5.42E-02 * M2 + 2.36E-03 * A2
-                - 1.95E-06 * AM ** 2 + 3.80E-03 * M3 - 1.48E-03 * A3 - 1.30E-04 * M4 + 1.69E-04 * A4
+                - 1.95E-06 * AM2 + 3.80E-03 * M3 - 1.48E-03 * A3 - 1.30E-04 * M4 + 1.69E-04 * A4
                 + 1.71E-06 * M5 - 5.93E-06 * A5)
     Cnb = (6.9980E-04 * A + 5.9115E-02 * M - 7.5250E-05 * AM + 2.5160E-04 * A2 - 1.4824E-02 * M2
-                - 2.1924E-07 * AM ** 2 - 1.0777E-04 * A3 + 1.2692E-03 * M3 + 1.0707E-08 * AM ** 3
-                + 9.4989E-06 * A4 - 4.7098E-05 * M4 - 5.5472E-11 * AM ** 4 - 2.5953E-07 * A5
-                + 6.4284E-07 * M5 + 8.5863E-14 * AM ** 5)
+                - 2.1924E-07 * AM2 - 1.0777E-04 * A3 + 1.2692E-03 * M3 + 1.0707E-08 * AM3
+                + 9.4989E-06 * A4 - 4.7098E-05 * M4 - 5.5472E-11 * AM4 - 2.5953E-07 * A5
+                + 6.4284E-07 * M5 + 8.5863E-14 * AM5)
     Cn_RE = _cn_elevon(A, M, re)
     Cn_LE = -_cn_elevon(A, M, le)
     Cn_RUD = (2.85E-18 - 3.59E-19 * A - 1.26E-19 * M - 5.28E-04 * R + 1.39E-05 * A * R + 1.57E-20 * AM
@@ -279,7 +291,7 @@ def _parts(A, M, le, re, R):
     Cnp = (3.68E-01 - 9.79E-02 * M + 7.61E-16 * A + 1.24E-02 * M2 - 4.64E-16 * A2 - 8.05E-04 * M3
                 + 1.01E-16 * A3 + 2.57E-05 * M4 - 9.18E-18 * A4 - 3.20E-07 * M5 + 2.96E-19 * A5)
     Cnr = (-2.41 + 5.96E-01 * M - 2.74E-03 * A + 2.09E-04 * AM - 7.57E-02 * M2 + 1.15E-03 * A2
-                - 6.53E-08 * AM ** 2 + 4.90E-03 * M3 - 3.87E-04 * A3 - 1.57E-04 * M4 + 3.60E-05 * A4
+                - 6.53E-08 * AM2 + 4.90E-03 * M3 - 3.87E-04 * A3 - 1.57E-04 * M4 + 3.60E-05 * A4
                 + 1.96E-06 * M5 - 1.18E-06 * A5)
     return (CLa, CL_RE, CL_LE, CDa, CD_RE, CD_LE, CD_RUD, CYb, CY_RE, CY_LE, CY_RUD, Clb, Cl_RE, Cl_LE, Cl_RUD,
             Clp, Clr, Cma, Cm_RE, Cm_LE, Cm_RUD, Cmq, Cnb, Cn_RE, Cn_LE, Cn_RUD, Cnp, Cnr)

@@ -22,7 +22,11 @@ compiled aerodynamics became the default (issue 11: 7.4e-11 relative at most).  
 digests, which held on one machine only, with these toleranced values, written by the same code on a
 machine without AVX-512 (numpy X86_V3).  The digest-era metrics (1 177, written on an AVX-512 machine)
 deviate from them by at most 0.44 x their case's floor (crazyflie-pd-square-noise max_y: 7.3e-15), and
-MuJoCo 4.1.0 and 4.2.0 give the same bits for every case here.
+MuJoCo 4.1.0 and 4.2.0 give the same bits for every case here.  Issue 20 re-wrote the winged-cone entries
+(``--add`` after removing them) when the aerodynamic polynomials' integer powers became products instead of
+pow(): every winged-cone quantity moved by at most 2.1e-10 of its scale (hypersonic-ippdsc-frozen's NDO
+estimate; the polynomials cancel heavily), beyond the tolerance of the two PPSMC cases only (their
+deflection commands: 3.7e-11 and 9.9e-11).
 """
 
 from __future__ import annotations

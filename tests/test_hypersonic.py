@@ -470,6 +470,22 @@ def test_reference_command():
     assert (r.attitude(12.0 + h)[0][0] - r.attitude(12.0 - h)[0][0]) / (2 * h) == pytest.approx(r.attitude(12.0)[1][0])
 
 
+@pytest.mark.parametrize("command", [AttitudeCommand(), AttitudeCommand(-0.05, 0.2, 0.0, 3.0, 0.01, -0.02),
+                                     AttitudeCommand(t_start=7.3, t_ramp=1e-3)])
+def test_reference_table_is_attitude_at_each_time_to_the_bit(command):
+    """sample() (one call per region outside the ramp) gives attitude()'s floats at every time: before,
+    on and after the ramp, its two ends exactly, in any order."""
+    rng = np.random.default_rng(3)
+    ends = [command.t_start, command.t_start + command.t_ramp]
+    times = np.concatenate([np.arange(20001) * 1e-3 * 2.0, ends, np.nextafter(ends, -1), np.nextafter(ends, 99),
+                            rng.uniform(-1.0, 25.0, 500)])
+    table = command.sample(times)
+    want = [command.attitude(t) for t in times.tolist()]
+    assert np.array_equal(table["attitude"], np.array([w[0] for w in want]))
+    assert np.array_equal(table["attitude_rate"], np.array([w[1] for w in want]))
+    assert command.sample(times[:0])["attitude"].shape == (0, 3)
+
+
 def test_scenarios_load_and_fly():
     """Every hypersonic scenario loads; the platform one flies under the runner with the rate limit."""
     from mjatt.resources import scenario_names
