@@ -59,15 +59,24 @@ J in every law is the controller's nominal inertia (``inertia`` diagonal, ``iner
 (J23, J13, J12)), not the plant's.  References with :meth:`euler` (``euler_cosine``) give Θ_d, Θ̇_d, Θ̈_d
 exactly; any other reference is read as Θ_d = Θ(q_r), Θ̇_d = R(Θ_d) ω_r, Θ̈_d = 0 (exact for a constant
 reference only).  Near ψ = ±90° every law raises :class:`mjatt.euler.EulerSingularityError`.
+
+**Implementation.**  Each equation above is written once, as a scalar numba kernel (:func:`_outer` eq 15–18,
+:func:`_inner` eq 21–23, :func:`_smc` eq 10–14, :func:`_pd`; plain Python without numba, the same bits), and
+:func:`_law_rows` evaluates one law on every case of a batch in one call: a single run is the batch of one,
+and a batch of cases with their own gains and J (``CASE_AXIS``, :meth:`_EulerLaw.stack`) evaluates them once
+per control period, each case's integrals its own.  The kernels use scalar libm arithmetic only (no numpy
+SIMD kernels or BLAS, which pick other roundings per CPU and array length).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from mjatt import jit
 from mjatt.controllers.base import DeclaredParams, Param, ParamError
-from mjatt.euler import (DEFAULT_MARGIN, body_rates_matrix, body_rates_matrix_dot, euler_rates, quat_to_euler,
-                         wrap_angle)
+from mjatt.euler import DEFAULT_MARGIN, check_yaw, euler_rates, quat_to_euler
 from mjatt.spacecraft import AttitudeState, ConstantAttitude
 
 __all__ = ["DualLoopISMC", "EulerSMC", "EulerRatePD", "PAPER_INERTIA", "cross", "euler_reference", "inertia_matrix",
@@ -77,16 +86,211 @@ __all__ = ["DualLoopISMC", "EulerSMC", "EulerRatePD", "PAPER_INERTIA", "cross", 
 PAPER_INERTIA = (20.0, 17.0, 15.0)
 
 
-def cross(a, b) -> np.ndarray:
-    """a × b for two 3-vectors (scalar arithmetic; np.cross costs ~10x more per call)."""
-    a1, a2, a3 = a
-    b1, b2, b3 = b
-    return np.array((a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1))
+# ---- the equations, once: scalar kernels compiled by numba (mjatt.jit; plain Python without numba) ---------
+# Every law below evaluates these on each case of an (N, ...) batch (one call per control period for all
+# cases, :func:`_law_rows`); a single run is the batch of one.  Vectors are 3-tuples of floats: the same IEEE
+# operations compiled and in Python, whatever the CPU (no numpy SIMD kernels, no BLAS).
+jit.drop_stale(__file__)
 
 
-def switch(s: np.ndarray, delta: float) -> np.ndarray:
-    """sat(s/Δ) component-wise; sgn(s) for Δ = 0."""
-    return np.sign(s) if delta == 0.0 else np.clip(s / delta, -1.0, 1.0)
+@jit.njit
+def _euler_of(w, x, y, z, margin):
+    """(φ, ψ, θ, code) of a w-first quaternion, as :func:`mjatt.euler.quat_to_euler` (normalised first):
+    code 1 for a zero or non-finite quaternion, 2 when |ψ| is within ``margin`` of 90° (ψ then returned)."""
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not (0.0 < n < math.inf):
+        return 0.0, 0.0, 0.0, 1
+    w, x, y, z = w / n, x / n, y / n, z / n
+    r22, r23 = 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)
+    psi = math.atan2(2.0 * (x * y + w * z), math.sqrt(r22 * r22 + r23 * r23))
+    if not abs(psi) < 0.5 * math.pi - margin:
+        return 0.0, psi, 0.0, 2
+    return math.atan2(-r23, r22), psi, math.atan2(-2.0 * (x * z - w * y), 1.0 - 2.0 * (y * y + z * z)), 0
+
+
+@jit.njit
+def _wrap(a):
+    """a wrapped into [−π, π) (Python's float modulo, as numpy's)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@jit.njit
+def _rates(phi, psi, w):
+    """Θ̇ = R(Θ) ω (eq 4): φ̇ = ω1 − tan ψ (cos φ ω2 − sin φ ω3), ψ̇ = sin φ ω2 + cos φ ω3,
+    θ̇ = (cos φ ω2 − sin φ ω3) / cos ψ (ψ checked by :func:`_euler_of`)."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    a = cf * w[1] - sf * w[2]
+    return w[0] - math.tan(psi) * a, sf * w[1] + cf * w[2], a / math.cos(psi)
+
+
+@jit.njit
+def _body(phi, psi, v):
+    """R(Θ)⁻¹ v, R⁻¹ = [[1, 0, sin ψ], [0, sin φ, cos φ cos ψ], [0, cos φ, −sin φ cos ψ]] (ω = R⁻¹ Θ̇)."""
+    cf, sf, cp, sp = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
+    return v[0] + sp * v[2], sf * v[1] + cf * cp * v[2], cf * v[1] + -sf * cp * v[2]
+
+
+@jit.njit
+def _body_dot(phi, psi, dphi, dpsi, v):
+    """(d/dt R(Θ)⁻¹) v = (∂R⁻¹/∂φ φ̇ + ∂R⁻¹/∂ψ ψ̇) v."""
+    cf, sf, cp, sp = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
+    return (cp * dpsi * v[2], cf * dphi * v[1] + (-sf * cp * dphi - cf * sp * dpsi) * v[2],
+            -sf * dphi * v[1] + (-cf * cp * dphi + sf * sp * dpsi) * v[2])
+
+
+@jit.njit
+def _cross(a, b):
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+@jit.njit
+def _times(J, v):
+    """J v for J a flat row-major 3×3."""
+    return (J[0] * v[0] + J[1] * v[1] + J[2] * v[2], J[3] * v[0] + J[4] * v[1] + J[5] * v[2],
+            J[6] * v[0] + J[7] * v[1] + J[8] * v[2])
+
+
+@jit.njit
+def _sat(s, delta):
+    """sat(s/Δ); sgn(s) for Δ = 0 (NaN stays NaN)."""
+    if delta == 0.0:
+        return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else s)
+    x = s / delta
+    return -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
+
+
+@jit.njit
+def _gyro_plus(J, w, h, x):
+    """ω × (J ω + h) + J x: the laws' model cancellation plus the commanded angular acceleration."""
+    Jw = _times(J, w)
+    g = _cross(w, (Jw[0] + h[0], Jw[1] + h[1], Jw[2] + h[2]))
+    Jx = _times(J, x)
+    return g[0] + Jx[0], g[1] + Jx[1], g[2] + Jx[2]
+
+
+@jit.njit
+def _outer(theta, th_d, th_d_dot, th_d_ddot, int_e, w, c1, k1):
+    """Outer loop, eq 15–18: (e, s1, ω_c, ω̇_c).  e = Θ − Θ_d wrapped, s1 = e + C1∫e,
+    ω_c = R⁻¹ v with v = Θ̇_d − C1 e − k1 s1, and ω̇_c = (d/dt R⁻¹) v + R⁻¹ v̇ along Θ̇ = R(Θ) ω."""
+    phi, psi = theta[0], theta[1]
+    e = (_wrap(theta[0] - th_d[0]), _wrap(theta[1] - th_d[1]), _wrap(theta[2] - th_d[2]))
+    s1 = (e[0] + c1[0] * int_e[0], e[1] + c1[1] * int_e[1], e[2] + c1[2] * int_e[2])
+    v = (th_d_dot[0] - c1[0] * e[0] - k1[0] * s1[0], th_d_dot[1] - c1[1] * e[1] - k1[1] * s1[1],
+         th_d_dot[2] - c1[2] * e[2] - k1[2] * s1[2])
+    w_c = _body(phi, psi, v)
+    th_dot = _rates(phi, psi, w)
+    e_dot = (th_dot[0] - th_d_dot[0], th_dot[1] - th_d_dot[1], th_dot[2] - th_d_dot[2])
+    s1_dot = (e_dot[0] + c1[0] * e[0], e_dot[1] + c1[1] * e[1], e_dot[2] + c1[2] * e[2])
+    v_dot = (th_d_ddot[0] - c1[0] * e_dot[0] - k1[0] * s1_dot[0], th_d_ddot[1] - c1[1] * e_dot[1] - k1[1] * s1_dot[1],
+             th_d_ddot[2] - c1[2] * e_dot[2] - k1[2] * s1_dot[2])
+    a, b = _body_dot(phi, psi, th_dot[0], th_dot[1], v), _body(phi, psi, v_dot)
+    return e, s1, w_c, (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@jit.njit
+def _inner(w, h, w_c, w_c_dot, int_w, J, c2, k2, eta, delta):
+    """Inner loop, eq 21–23: (ω̃, s2, u), s2 = ω̃ + C2∫ω̃,
+    u = ω×(Jω + h_w) + J(ω̇_c − C2 ω̃ − k2 s2 − η sat(s2/Δ))."""
+    w_t = (w[0] - w_c[0], w[1] - w_c[1], w[2] - w_c[2])
+    s2 = (w_t[0] + c2[0] * int_w[0], w_t[1] + c2[1] * int_w[1], w_t[2] + c2[2] * int_w[2])
+    x = (w_c_dot[0] - c2[0] * w_t[0] - k2[0] * s2[0] - eta[0] * _sat(s2[0], delta),
+         w_c_dot[1] - c2[1] * w_t[1] - k2[1] * s2[1] - eta[1] * _sat(s2[1], delta),
+         w_c_dot[2] - c2[2] * w_t[2] - k2[2] * s2[2] - eta[2] * _sat(s2[2], delta))
+    return w_t, s2, _gyro_plus(J, w, h, x)
+
+
+@jit.njit
+def _smc(theta, th_d, th_d_dot, th_d_ddot, w, h, J, lam, k, eta, delta):
+    """Section 3.1, eq 10–14: (s, e, u), s = ė + Λe,
+    u = ω×(Jω + h_w) + J[(d/dt R⁻¹) Θ̇ + R⁻¹(Θ̈_d − Λė − K s − η sat(s/Δ))]."""
+    phi, psi = theta[0], theta[1]
+    e = (_wrap(theta[0] - th_d[0]), _wrap(theta[1] - th_d[1]), _wrap(theta[2] - th_d[2]))
+    th_dot = _rates(phi, psi, w)
+    e_dot = (th_dot[0] - th_d_dot[0], th_dot[1] - th_d_dot[1], th_dot[2] - th_d_dot[2])
+    s = (e_dot[0] + lam[0] * e[0], e_dot[1] + lam[1] * e[1], e_dot[2] + lam[2] * e[2])
+    x = (th_d_ddot[0] - lam[0] * e_dot[0] - k[0] * s[0] - eta[0] * _sat(s[0], delta),
+         th_d_ddot[1] - lam[1] * e_dot[1] - k[1] * s[1] - eta[1] * _sat(s[1], delta),
+         th_d_ddot[2] - lam[2] * e_dot[2] - k[2] * s[2] - eta[2] * _sat(s[2], delta))
+    a, b = _body_dot(phi, psi, th_dot[0], th_dot[1], th_dot), _body(phi, psi, x)
+    return s, e, _gyro_plus(J, w, h, (a[0] + b[0], a[1] + b[1], a[2] + b[2]))
+
+
+@jit.njit
+def _pd(theta, th_d, th_d_dot, w, kp, kd, euler_form):
+    """(e, u): the rate form u = −Kp R⁻¹ e − Kd (ω − R⁻¹ Θ̇_d), or the naive u = −Kp e − Kd ė."""
+    phi, psi = theta[0], theta[1]
+    e = (_wrap(theta[0] - th_d[0]), _wrap(theta[1] - th_d[1]), _wrap(theta[2] - th_d[2]))
+    if euler_form:
+        r = _rates(phi, psi, w)
+        d = (r[0] - th_d_dot[0], r[1] - th_d_dot[1], r[2] - th_d_dot[2])
+        return e, (-kp[0] * e[0] - kd[0] * d[0], -kp[1] * e[1] - kd[1] * d[1], -kp[2] * e[2] - kd[2] * d[2])
+    a, b = _body(phi, psi, e), _body(phi, psi, th_d_dot)
+    return e, (-kp[0] * a[0] - kd[0] * (w[0] - b[0]), -kp[1] * a[1] - kd[1] * (w[1] - b[1]),
+               -kp[2] * a[2] - kd[2] * (w[2] - b[2]))
+
+
+@jit.njit
+def _trapezoid(mem, at, t, x):
+    """∫x dt by the trapezoid rule over the sample instants, 0 at the first sample; ``mem[at:at + 8]`` =
+    (∫ (3), the last x (3), the last t, started)."""
+    if mem[at + 7] != 0.0:
+        for a in range(3):
+            mem[at + a] = mem[at + a] + 0.5 * (t - mem[at + 6]) * (mem[at + 3 + a] + x[a])
+    for a in range(3):
+        mem[at + 3 + a] = x[a]
+    mem[at + 6], mem[at + 7] = t, 1.0
+    return mem[at], mem[at + 1], mem[at + 2]
+
+
+# a law's parameter row (_EulerLaw._row): gains G0..G4 (3 each), Δ, J (9, row-major), h_w used, margin, form
+_G = (0, 3, 6, 9, 12)
+_DELTA, _J, _WHEEL, _MARGIN, _FORM, _NPAR = 15, 16, 25, 26, 27, 28
+_NMEM = 16                       # the dual loop's two trapezoids (8 each)
+_ISMC, _SMC, _PD = 0, 1, 2       # :func:`_law_rows`'s kinds
+_NTEL = 21                       # 6 signals of 3, then the dual loop's ω̇_c
+
+
+@jit.njit
+def _law_rows(kind, t, quat, omega, h_w, th_d, th_d_dot, th_d_ddot, par, mem, running, u, tel, code, yaw):
+    """One control sample of every running case i: its law (``kind``) on row i of the states, the shared
+    command (Θ_d, Θ̇_d, Θ̈_d) and row i of the parameters ``par`` and memory ``mem``; ``u[i]`` the torque,
+    ``tel[i]`` the telemetry (kind's order), ``code[i]`` 0, or 1 / 2 (quaternion, singularity: ``yaw[i]``)."""
+    td, tdd, tddd = (th_d[0], th_d[1], th_d[2]), (th_d_dot[0], th_d_dot[1], th_d_dot[2]), \
+        (th_d_ddot[0], th_d_ddot[1], th_d_ddot[2])
+    for i in range(quat.shape[0]):
+        code[i] = 0
+        if not running[i]:
+            continue
+        p = par[i]
+        phi, psi, th, c = _euler_of(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3], p[_MARGIN])
+        if c != 0:
+            code[i], yaw[i] = c, psi
+            continue
+        theta, w = (phi, psi, th), (omega[i, 0], omega[i, 1], omega[i, 2])
+        h = (h_w[i, 0], h_w[i, 1], h_w[i, 2]) if p[_WHEEL] != 0.0 else (0.0, 0.0, 0.0)
+        g0, g1, g2 = (p[0], p[1], p[2]), (p[3], p[4], p[5]), (p[6], p[7], p[8])
+        g3, g4 = (p[9], p[10], p[11]), (p[12], p[13], p[14])
+        J = p[_J:_J + 9]
+        if kind == _ISMC:
+            e0 = (_wrap(phi - td[0]), _wrap(psi - td[1]), _wrap(th - td[2]))
+            int_e = _trapezoid(mem[i], 0, t, e0)
+            e, s1, w_c, w_c_dot = _outer(theta, td, tdd, tddd, int_e, w, g0, g1)
+            int_w = _trapezoid(mem[i], 8, t, (w[0] - w_c[0], w[1] - w_c[1], w[2] - w_c[2]))
+            _, s2, out = _inner(w, h, w_c, w_c_dot, int_w, J, g2, g3, g4, p[_DELTA])
+            sig = (w_c, s1, s2, theta, td, e)
+            for a in range(3):
+                tel[i, 18 + a] = w_c_dot[a]  # ω̇_c (the law's omega_c_dot)
+        elif kind == _SMC:
+            s, e, out = _smc(theta, td, tdd, tddd, w, h, J, g0, g1, g4, p[_DELTA])
+            sig = (s, theta, td, e, e, e)
+        else:
+            e, out = _pd(theta, td, tdd, w, g0, g1, p[_FORM] != 0.0)
+            sig = (theta, td, e, e, e, e)
+        for a in range(3):
+            u[i, a] = out[a]
+        for r in range(6):
+            for a in range(3):
+                tel[i, 3 * r + a] = sig[r][a]
 
 
 def inertia_matrix(diag, products=(0.0, 0.0, 0.0)) -> np.ndarray:
@@ -113,50 +317,39 @@ def euler_reference(reference, t: float, margin: float = DEFAULT_MARGIN):
     return th, euler_rates(th, w_r, margin), np.zeros(3)
 
 
-def outer_loop(theta, theta_d, theta_d_dot, theta_d_ddot, int_e, omega, c1, k1, margin: float = DEFAULT_MARGIN):
-    """Outer loop (eq 15–18): (e, s1, ω_c, ω̇_c) from Θ, the command, ∫e and the measured ω.
+def _vec(x) -> tuple:
+    return tuple(float(v) for v in np.broadcast_to(np.asarray(x, float), (3,)))
 
-    e = Θ − Θ_d (wrapped), s1 = e + C1 ∫e, ω_c = R⁻¹(Θ̇_d − C1 e − k1 s1), and ω̇_c analytically along
-    Θ̇ = R(Θ) ω.
-    """
-    e = wrap_angle(theta - theta_d)
-    s1 = e + c1 * int_e
-    M = body_rates_matrix(theta)
-    v = theta_d_dot - c1 * e - k1 * s1
-    omega_c = M @ v
-    theta_dot = euler_rates(theta, omega, margin)
-    e_dot = theta_dot - theta_d_dot
-    s1_dot = e_dot + c1 * e
-    v_dot = theta_d_ddot - c1 * e_dot - k1 * s1_dot
-    omega_c_dot = body_rates_matrix_dot(theta, theta_dot) @ v + M @ v_dot
-    return e, s1, omega_c, omega_c_dot
+
+def cross(a, b) -> np.ndarray:
+    """a × b for two 3-vectors (the laws' own arithmetic)."""
+    return np.array(_cross(_vec(a), _vec(b)))
+
+
+def switch(s, delta: float) -> np.ndarray:
+    """sat(s/Δ) component-wise; sgn(s) for Δ = 0."""
+    s = np.asarray(s, float)
+    return np.array([_sat(float(v), float(delta)) for v in s.reshape(-1)]).reshape(s.shape)
+
+
+def outer_loop(theta, theta_d, theta_d_dot, theta_d_ddot, int_e, omega, c1, k1, margin: float = DEFAULT_MARGIN):
+    """Outer loop (eq 15–18): (e, s1, ω_c, ω̇_c) from Θ, the command, ∫e and the measured ω (the laws'
+    :func:`_outer`).  e = Θ − Θ_d (wrapped), s1 = e + C1 ∫e, ω_c = R⁻¹(Θ̇_d − C1 e − k1 s1), and ω̇_c
+    analytically along Θ̇ = R(Θ) ω.  Raises near ψ = ±90°."""
+    theta = _vec(theta)
+    check_yaw(theta[1], margin)
+    out = _outer(theta, _vec(theta_d), _vec(theta_d_dot), _vec(theta_d_ddot), _vec(int_e), _vec(omega), _vec(c1),
+                 _vec(k1))
+    return tuple(np.array(v) for v in out)
 
 
 def inner_loop(omega, h_w, omega_c, omega_c_dot, int_w, J, c2, k2, eta, delta):
-    """Inner loop (eq 21–23): (ω̃, s2, u) with u = ω×(Jω + h_w) + J(ω̇_c − C2 ω̃ − k2 s2 − η sat(s2/Δ))."""
-    w_t = omega - omega_c
-    s2 = w_t + c2 * int_w
-    gyro = cross(omega, J @ omega + h_w)
-    u = gyro + J @ (omega_c_dot - c2 * w_t - k2 * s2 - eta * switch(s2, delta))
-    return w_t, s2, u
-
-
-class _Trapezoid:
-    """∫x dt over the sample instants by the trapezoid rule, 0 at the first sample."""
-
-    def __init__(self):
-        self.reset()
-
-    def reset(self):
-        self.value = np.zeros(3)
-        self._t = None
-        self._x = None
-
-    def update(self, t: float, x: np.ndarray) -> np.ndarray:
-        if self._t is not None:
-            self.value = self.value + 0.5 * (t - self._t) * (self._x + x)
-        self._t, self._x = t, np.array(x, float)
-        return self.value
+    """Inner loop (eq 21–23): (ω̃, s2, u) with u = ω×(Jω + h_w) + J(ω̇_c − C2 ω̃ − k2 s2 − η sat(s2/Δ))
+    (the laws' :func:`_inner`)."""
+    J = tuple(float(v) for v in np.asarray(J, float).reshape(9))
+    out = _inner(_vec(omega), _vec(h_w), _vec(omega_c), _vec(omega_c_dot), _vec(int_w), J, _vec(c2), _vec(k2),
+                 _vec(eta), float(delta))
+    return tuple(np.array(v) for v in out)
 
 
 _MODEL = {
@@ -172,10 +365,16 @@ _EULER_TELEMETRY = {"euler": 3, "euler_ref": 3, "euler_error": 3}
 
 
 class _EulerLaw(DeclaredParams):
-    """Shared skeleton: parameters, nominal J, reference, Euler angles of the state."""
+    """Shared skeleton: parameters, nominal J, reference; ``compute`` evaluates :func:`_law_rows` on one state
+    or a batch's (N, ...) states (``CASE_AXIS``; :meth:`stack` stacks the cases' parameter rows, each with
+    its own J).  A case whose attitude is near ψ = ±90° (or not a rotation) raises alone, or in a batch is
+    named in :attr:`failed` while the others go on."""
 
     TELEMETRY: dict[str, int] = dict(_EULER_TELEMETRY)
     USES_MODEL = True
+    CASE_AXIS = True
+    KIND = _PD
+    GAINS: tuple[str, ...] = ()      # the parameters in the row's gain slots G0, G1, ... (None: unused)
 
     def __init__(self, reference=None, **params):
         self._init_params(params)
@@ -183,27 +382,94 @@ class _EulerLaw(DeclaredParams):
         if self.USES_MODEL:
             self.J = inertia_matrix(self.inertia, self.inertia_products)
         self.telemetry: dict[str, np.ndarray] = {}
+        self._par = self._row()[None, :]
+        self.failed: dict[int, Exception] = {}
+        self.running = None
         self.reset()
+
+    def _row(self) -> np.ndarray:
+        """This law's parameter row of :func:`_law_rows`."""
+        row = np.zeros(_NPAR)
+        for slot, name in zip(_G, self.GAINS):
+            if name is not None:
+                row[slot:slot + 3] = np.broadcast_to(np.asarray(getattr(self, name), float), (3,))
+        row[_DELTA] = float(getattr(self, "delta", 0.0))
+        if self.USES_MODEL:
+            row[_J:_J + 9] = self.J.reshape(9)
+            row[_WHEEL] = 1.0 if self.wheel_momentum else 0.0
+        row[_MARGIN] = self.singularity_margin
+        row[_FORM] = 1.0 if getattr(self, "form", "rate") == "euler" else 0.0
+        return row
+
+    @classmethod
+    def stack(cls, laws: list):
+        """The cases' laws as one over the case axis: their parameter rows stacked (each case's own gains and
+        J), or None (case by case) where they differ in their reference or singularity margin (the shared
+        command is checked against one margin)."""
+        if len({x.singularity_margin for x in laws}) > 1:
+            return None
+        law = super().stack(laws)
+        if law is not None:
+            law._par = np.stack([x._row() for x in laws])
+            law.reset()
+        return law
 
     def reset(self) -> None:
         self.telemetry = {}
+        self._mem = np.zeros((self._par.shape[0], _NMEM))
+        self._code, self._yaw = np.zeros(self._par.shape[0], np.int64), np.zeros(self._par.shape[0])
+        self._live = np.ones(self._par.shape[0], np.bool_)
 
-    def _angles(self, t: float, state: AttitudeState):
-        theta = quat_to_euler(state.quat, self.singularity_margin)
-        th_d, th_d_dot, th_d_ddot = euler_reference(self.reference, t, self.singularity_margin)
-        return theta, th_d, th_d_dot, th_d_ddot
+    def compute(self, t: float, state: AttitudeState) -> np.ndarray:
+        th_d, th_d_dot, th_d_ddot = euler_reference(self.reference, t, float(self._par[0, _MARGIN]))
+        one = np.ndim(state.quat) == 1
+        if one:
+            quat = np.asarray(state.quat, float).reshape(1, 4)
+            omega, h_w = np.asarray(state.omega, float).reshape(1, 3), np.asarray(state.h_w, float).reshape(1, 3)
+        else:
+            quat, omega, h_w = state.quat, state.omega, state.h_w
+        n = quat.shape[0]
+        if n != self._par.shape[0]:
+            raise ValueError(f"{type(self).__name__}: {n} states for a law of {self._par.shape[0]} case(s) (a batch's "
+                             "laws over the case axis come from stack())")
+        running = self.running if self.running is not None and not one else self._live
+        u, tel = np.full((n, 3), np.nan), np.full((n, _NTEL), np.nan)  # NaN rows: the cases not evaluated
+        _law_rows(self.KIND, float(t), quat, omega, h_w, th_d, th_d_dot, th_d_ddot, self._par, self._mem, running,
+                  u, tel, self._code, self._yaw)
+        self.failed = {} if not self._code.any() else {
+            int(i): self._error(int(self._code[i]), float(self._yaw[i]), float(self._par[i, _MARGIN]))
+            for i in np.flatnonzero(self._code)}
+        if one and self.failed:
+            raise self.failed[0]
+        rows = tel[0] if one else tel
+        self.telemetry = {name: rows[..., 3 * r:3 * r + 3] for r, name in enumerate(self.TELEMETRY)}
+        self._after(rows)
+        return u[0] if one else u
 
-    def _h(self, state: AttitudeState) -> np.ndarray:
-        return state.h_w if self.wheel_momentum else np.zeros(3)
+    def _after(self, rows) -> None:
+        """What a law keeps of its telemetry rows besides :attr:`telemetry`."""
+
+    @staticmethod
+    def _error(code: int, psi: float, margin: float) -> Exception:
+        if code == 1:
+            return ValueError("quat_to_euler: a zero or non-finite quaternion has no orientation")
+        try:
+            check_yaw(psi, margin)
+        except Exception as e:  # noqa: BLE001  (the exception a single run raises, to be raised or kept)
+            return e
+        return RuntimeError(f"dual-loop law: code {code} at psi = {psi!r}")  # pragma: no cover - not reached
 
 
 class DualLoopISMC(_EulerLaw):
     """Dual-loop integral SMC (eq 15–25): outer s1 = e + C1∫e, ω_c = R⁻¹(Θ̇_d − C1 e − k1 s1); inner
     s2 = ω̃ + C2∫ω̃, u = ω×(Jω + h_w) + J(ω̇_c − C2 ω̃ − k2 s2 − η sat(s2/Δ)).  ω̇_c analytic, integrals by
-    the trapezoid rule.  Defaults (C1 = 2, k1 = 3, C2 = 10, k2 = 20, η = 1, Δ = 0.05) — RECONSTRUCTION (ours): the
-    paper's Table 1 values were lost; these follow its rule that the inner loop is the faster one."""
+    the trapezoid rule (per case).  Defaults (C1 = 2, k1 = 3, C2 = 10, k2 = 20, η = 1, Δ = 0.05) —
+    RECONSTRUCTION (ours): the paper's Table 1 values were lost; these follow its rule that the inner loop
+    is the faster one."""
 
     TELEMETRY = {"omega_c": 3, "s1": 3, "s2": 3, **_EULER_TELEMETRY}
+    KIND = _ISMC
+    GAINS = ("c1", "k1", "c2", "k2", "eta")
     PARAMS = {
         "c1": Param("vec3", 2.0, "outer integral gain C1 of s1 = e + C1∫e [1/s]", low=0.0),
         "k1": Param("vec3", 3.0, "outer gain k1 of ω_c [1/s]", low=0.0),
@@ -214,23 +480,8 @@ class DualLoopISMC(_EulerLaw):
         **_MODEL,
     }
 
-    def reset(self) -> None:
-        super().reset()
-        self._int_e = _Trapezoid()
-        self._int_w = _Trapezoid()
-
-    def compute(self, t: float, state: AttitudeState) -> np.ndarray:
-        theta, th_d, th_d_dot, th_d_ddot = self._angles(t, state)
-        e = wrap_angle(theta - th_d)
-        int_e = self._int_e.update(t, e)
-        e, s1, w_c, w_c_dot = outer_loop(theta, th_d, th_d_dot, th_d_ddot, int_e, state.omega, self.c1, self.k1,
-                                         self.singularity_margin)
-        int_w = self._int_w.update(t, state.omega - w_c)
-        _, s2, u = inner_loop(state.omega, self._h(state), w_c, w_c_dot, int_w, self.J, self.c2, self.k2,
-                              self.eta, self.delta)
-        self.omega_c_dot = w_c_dot
-        self.telemetry = {"omega_c": w_c, "s1": s1, "s2": s2, "euler": theta, "euler_ref": th_d, "euler_error": e}
-        return u
+    def _after(self, rows) -> None:
+        self.omega_c_dot = rows[..., 18:21]
 
 
 class EulerSMC(_EulerLaw):
@@ -240,6 +491,8 @@ class EulerSMC(_EulerLaw):
     Δ = 0.05 (as the inner loop)."""
 
     TELEMETRY = {"sliding": 3, **_EULER_TELEMETRY}
+    KIND = _SMC
+    GAINS = ("lam", "k", None, None, "eta")
     PARAMS = {
         "lam": Param("vec3", 3.0, "Λ of s = ė + Λe [1/s]", low=0.0),
         "k": Param("vec3", 2.0, "linear reaching gain K [1/s] (ours; 0 = the plain switching law)", low=0.0),
@@ -247,19 +500,6 @@ class EulerSMC(_EulerLaw):
         "delta": Param("float", 0.05, "boundary layer Δ of sat(s/Δ) [rad/s]; 0 = sgn", low=0.0),
         **_MODEL,
     }
-
-    def compute(self, t: float, state: AttitudeState) -> np.ndarray:
-        theta, th_d, th_d_dot, th_d_ddot = self._angles(t, state)
-        e = wrap_angle(theta - th_d)
-        theta_dot = euler_rates(theta, state.omega, self.singularity_margin)
-        e_dot = theta_dot - th_d_dot
-        s = e_dot + self.lam * e
-        M = body_rates_matrix(theta)
-        w_dot = body_rates_matrix_dot(theta, theta_dot) @ theta_dot + M @ (
-            th_d_ddot - self.lam * e_dot - self.k * s - self.eta * switch(s, self.delta))
-        gyro = cross(state.omega, self.J @ state.omega + self._h(state))
-        self.telemetry = {"sliding": s, "euler": theta, "euler_ref": th_d, "euler_error": e}
-        return gyro + self.J @ w_dot
 
 
 class EulerRatePD(_EulerLaw):
@@ -269,6 +509,8 @@ class EulerRatePD(_EulerLaw):
     with these the rate form is stable on dual-loop-pd)."""
 
     USES_MODEL = False
+    KIND = _PD
+    GAINS = ("kp", "kd")
     PARAMS = {
         "kp": Param("vec3", 200.0, "proportional gain Kp [N m/rad]", low=0.0),
         "kd": Param("vec3", 100.0, "derivative gain Kd [N m s/rad]", low=0.0),
@@ -276,14 +518,3 @@ class EulerRatePD(_EulerLaw):
                       choices=("rate", "euler")),
         "singularity_margin": _MODEL["singularity_margin"],
     }
-
-    def compute(self, t: float, state: AttitudeState) -> np.ndarray:
-        theta, th_d, th_d_dot, _ = self._angles(t, state)
-        e = wrap_angle(theta - th_d)
-        self.telemetry = {"euler": theta, "euler_ref": th_d, "euler_error": e}
-        if self.form == "euler":
-            e_dot = euler_rates(theta, state.omega, self.singularity_margin) - th_d_dot
-            return -self.kp * e - self.kd * e_dot
-        M = body_rates_matrix(theta)
-        return -self.kp * (M @ e) - self.kd * (state.omega - M @ th_d_dot)
-

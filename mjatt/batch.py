@@ -21,8 +21,8 @@ every vehicle in the registry.
 **One law evaluation for all cases (the lane, :class:`_Lane`).**  Where the vehicle reads and commands
 every case at once (its adapter's ``batch_io``: the satellite triad, the multirotor on its fast path, the
 winged cone) and the law is written over a case axis (``CASE_AXIS``: the thesis PD and PD-SMC with either
-reaching law, QuadLQR, the winged cone's four laws, whose compiled kernel runs every case in one call), a
-period is instead::
+reaching law, paper 002's three Euler-angle laws and paper 003's two H∞ laws, the Crazyflie's PD, SMC and
+LQR, the winged cone's four laws; the compiled ones run every case in one call), a period is instead::
 
     batch_io.read (all cases) → law.compute once on (N, ...) states → limit → batch_io.command
     batch.step(running, nstep)

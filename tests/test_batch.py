@@ -211,6 +211,21 @@ def test_quadrotors_leaving_their_envelope_mid_batch_end_as_alone():
     assert batched[2].metrics != batched[0].metrics  # its own gain flew
 
 
+def _failing_case_ends_as_alone(monkeypatch, scs, batched, failing: int, exc, match: str) -> None:
+    """Case ``failing``'s law raises ``exc`` alone; every other case of the lane's ``batched`` equals its single
+    run, and every case (the failing one's "error" included) equals the batch with each case's law alone."""
+    for i in range(len(scs)):
+        if i != failing:
+            assert _same(batched[i], simulate(scs[i], progress=False)) == [], f"case {i}"
+    with pytest.raises(exc, match=match):
+        simulate(scs[failing], progress=False)
+    monkeypatch.setattr(batch_mod._Lane, "of", classmethod(lambda cls, *a: None))  # each case's law alone
+    per_case = simulate_batch(scs, progress=False)
+    assert "law per case" in per_case[0].extra["engine"]
+    for i in range(len(scs)):
+        assert _same(batched[i], per_case[i]) == [], f"case {i}, per case"
+
+
 def test_winged_cones_leaving_the_envelope_or_failing_their_law_mid_batch_end_as_alone(monkeypatch):
     """The winged cone's lane (its batch IO reads every case in one compiled call, the laws run over the
     case axis): a case whose read finds it outside the flight envelope stops at that sample with the single
@@ -229,15 +244,7 @@ def test_winged_cones_leaving_the_envelope_or_failing_their_law_mid_batch_end_as
     assert [r.status for r in batched] == ["completed", "diverged", "completed", "error"]
     assert "left the flight envelope" in batched[1].message and 1 < len(batched[1].times) < len(batched[0].times)
     assert "rho0" in batched[3].message
-    for i in (0, 1, 2):
-        assert _same(batched[i], simulate(scs[i], progress=False)) == [], f"case {i}"
-    with pytest.raises(Exception, match="rho0"):
-        simulate(scs[3], progress=False)
-    monkeypatch.setattr(batch_mod._Lane, "of", classmethod(lambda cls, *a: None))  # each case's law alone
-    per_case = simulate_batch(scs, progress=False)
-    assert "law per case" in per_case[0].extra["engine"]
-    for i in range(4):
-        assert _same(batched[i], per_case[i]) == [], f"case {i}, per case"
+    _failing_case_ends_as_alone(monkeypatch, scs, batched, 3, Exception, "rho0")
     monkeypatch.undo()
     monkeypatch.setattr(batch_mod, "WINDOW", 24)   # the envelope is left at sample 34: in the second window
     streamed = simulate_batch(scs, progress=False, keep_signals=False)
@@ -314,6 +321,17 @@ def test_a_telemetry_signal_a_law_leaves_out_is_nan_in_every_window_as_alone(mon
             np.testing.assert_array_equal(c.signals[name], a.signals[name], err_msg=name)
 
 
+def _one_evaluation_as_alone(scs) -> list:
+    """The batch of ``scs`` evaluates their law once per period and every case equals its single run (those
+    returned)."""
+    batched = simulate_batch(scs, progress=False)
+    assert "one law evaluation" in batched[0].extra["engine"]
+    alone = [simulate(sc, progress=False) for sc in scs]
+    for i, (b, a) in enumerate(zip(batched, alone)):
+        assert _same(b, a) == [], f"case {i}"
+    return alone
+
+
 @pytest.mark.parametrize("name,weights", [("hinf-dalsmo-egeland", "b"), ("hinf-proposed", "b1")])
 def test_hinf_cases_with_their_own_weights_share_one_evaluation_as_alone(name, weights):
     """Paper 003's laws over the case axis with each case's own a, ρ, γ, attitude weight and J (so its own
@@ -321,9 +339,39 @@ def test_hinf_cases_with_their_own_weights_share_one_evaluation_as_alone(name, w
     scs = [load_scenario(name, overrides=["duration=2", f"controller.a={80.0 + 5 * i}", f"controller.rho={1.0 + 0.1 * i}",
                                           f"controller.gamma={8.0 + i}", f"controller.{weights}={20.0 - i}",
                                           f"controller.inertia=[{4.0 + 0.2 * i}, 4.0, 7.0]"]) for i in range(3)]
+    alone = _one_evaluation_as_alone(scs)
+    assert not np.array_equal(alone[0].signals["V"], alone[2].signals["V"])
+
+
+@pytest.mark.parametrize("name,gains", [
+    ("dual-loop-ismc", ("c1", "k1", "c2", "k2", "eta")), ("dual-loop-smc", ("lam", "k", "eta")),
+    ("dual-loop-pd", ("kp", "kd"))])
+def test_paper002_cases_with_their_own_gains_share_one_evaluation_as_alone(name, gains):
+    """Paper 002's Euler-angle laws over the case axis with each case's own gains, boundary layer and J (its
+    own inertia products too): one evaluation per period, every case the bits of its single run."""
+    def over(i):
+        out = [f"controller.{g}={[1.0 + 0.1 * i + 0.05 * a for a in range(3)]}" for g in gains]
+        if name != "dual-loop-pd":
+            out += [f"controller.delta={0.05 + 0.01 * i}", f"controller.inertia=[{20.0 + i}, 17.0, 15.0]",
+                    f"controller.inertia_products=[{0.1 * i}, 0.0, {-0.2 * i}]"]
+        return out
+    scs = [load_scenario(name, overrides=["duration=1.5", *over(i)]) for i in range(3)]
+    alone = _one_evaluation_as_alone(scs)
+    assert not np.array_equal(alone[0].signals["torque_cmd"], alone[2].signals["torque_cmd"])
+
+
+def test_a_paper002_case_reaching_the_euler_singularity_ends_alone_as_alone(monkeypatch):
+    """One case yawing towards ψ = 90° − margin: its law refuses the attitude there mid-run (a single run
+    raises EulerSingularityError), that case ends as "error" exactly as when the batch evaluates each case's
+    law alone, the others go on, bit-identical to alone (one evaluation per period)."""
+    from mjatt.errors import EulerSingularityError
+    from mjatt.euler import euler_to_quat
+
+    base = ["duration=1.0", "controller.singularity_margin=0.5"]
+    yawed = [f"initial.quat={euler_to_quat([0.0, 1.0, 0.0]).tolist()}", "initial.omega=[0.0, 0.0, 1.0]"]
+    scs = [load_scenario("dual-loop-pd", overrides=base + (yawed if i == 1 else [f"seed={i}"])) for i in range(3)]
     batched = simulate_batch(scs, progress=False)
     assert "one law evaluation" in batched[0].extra["engine"]
-    alone = [simulate(sc, progress=False) for sc in scs]
-    for i, (b, a) in enumerate(zip(batched, alone)):
-        assert _same(b, a) == [], f"case {i}"
-    assert not np.array_equal(alone[0].signals["V"], alone[2].signals["V"])
+    assert [r.status for r in batched] == ["completed", "error", "completed"]
+    assert "EulerSingularityError" in batched[1].message and 1 < len(batched[1].times) < len(batched[0].times)
+    _failing_case_ends_as_alone(monkeypatch, scs, batched, 1, EulerSingularityError, "within 28.6479 deg")

@@ -303,3 +303,51 @@ def test_compare_dual_loop_short_run(tmp_path):
     assert res["figures"] or "matplotlib" in res["figures_note"]
     out = format_dual_loop(res)
     assert "ismc/nominal" in out and "cross-check" in out
+
+
+def _law_samples() -> dict:
+    """Commands and telemetry of each paper-002 law (both PD forms, sgn and boundary layer, a dispersed
+    batch) over 200 samples of random states, as (N, ...) rows: the kernels' whole arithmetic."""
+    from mjatt.controllers.dual_loop import _EulerLaw
+
+    rng = np.random.default_rng(2)
+    ref = EulerCosine(amplitude=(0.5, 0.5, 0.5))
+    laws = {"ismc": lambda i: DualLoopISMC(reference=ref, c1=2.0 + 0.1 * i, delta=0.05 * (i % 2),
+                                           inertia_products=[0.1 * i, 0.0, 0.2]),
+            "smc": lambda i: EulerSMC(reference=ref, lam=3.0 + i, delta=0.05 * (i % 2), wheel_momentum=bool(i % 2)),
+            "pd": lambda i: EulerRatePD(reference=ref, kp=200.0 + i),
+            "pd-euler": lambda i: EulerRatePD(reference=ref, form="euler", kd=50.0 + i)}
+    out = {}
+    for name, make in laws.items():
+        law = _EulerLaw.stack.__func__(type(make(0)), [make(i) for i in range(4)])
+        us, tels = [], []
+        for k in range(200):
+            q = rng.normal(size=(4, 4))
+            st = AttitudeState(1e-3 * k, q / np.linalg.norm(q, axis=1, keepdims=True), rng.normal(size=(4, 3)),
+                               rng.normal(size=(4, 3)))
+            us.append(law.compute(1e-3 * k, st))
+            tels.append(np.concatenate([law.telemetry[s] for s in law.TELEMETRY], axis=1))
+        out[f"{name}|u"], out[f"{name}|tel"] = np.array(us), np.array(tels)
+    return out
+
+
+def test_compiled_laws_equal_their_python_source(tmp_path):
+    """The laws' kernels are numba-compiled from the Python they are written in: run as that Python
+    (``NUMBA_DISABLE_JIT=1``: what an environment without numba runs), every command and telemetry value of
+    every law equals the compiled one to the last bit."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "python_path.py"
+    script.write_text("import sys, numpy as np; sys.path.insert(0, sys.argv[2]); import test_dual_loop as t\n"
+                      "np.savez(sys.argv[1], **t._law_samples())\n")
+    out = tmp_path / "python.npz"
+    subprocess.run([sys.executable, str(script), str(out), str(Path(__file__).parent)],
+                   env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, check=True, timeout=600)
+    got = _law_samples()
+    with np.load(out) as py:
+        assert sorted(py.files) == sorted(got)
+        for k, v in got.items():
+            assert np.isfinite(v).any() and np.array_equal(v, py[k], equal_nan=True), k
