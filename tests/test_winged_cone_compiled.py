@@ -105,8 +105,8 @@ def test_per_call_qfrc_equals_mj_applyFT_reference(preset, transfer, mode):
 
 def test_logged_aero_outputs_equal_aero_wrench():
     """The compiled wrench (logged by the adapter) is aero.aero_wrench's arithmetic: the polynomials are
-    compiled from aero's own source with pow() for the powers, so on this machine the numbers are the
-    same to the last bit."""
+    compiled from aero's own source (their powers written as products), so the numbers are the same to the
+    last bit."""
     m = load_model("winged_cone")
     rng = np.random.default_rng(7)
     for cfg in (aero.PHYSICAL, aero.PLATFORM, aero.AeroConfig(transfer="eq1"), aero.AeroConfig(transfer="none")):

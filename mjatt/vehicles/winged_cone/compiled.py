@@ -45,9 +45,9 @@ dofs take the world force, the rotational dofs (in the joint body's **local** fr
 R_rootᵀ (τ + (p − x_anchor) × F), with the anchor and R_root of the body that carries the free joint
 (a scene's attachment frame above ``winged_cone``).
 
-Agreement with the reference (tests/test_winged_cone_compiled.py): the polynomials' integer exponents
-are compiled as floats, so both backends call the C library's pow() and the wrench is **bit-identical**
-to :func:`aero.aero_wrench`; the generalised force differs from mj_applyFT's by its rounding only (its
+Agreement with the reference (tests/test_winged_cone_compiled.py): the polynomials write their powers as
+products (no pow(), no numba integer-power expansion) and are compiled from aero's own source, so the
+wrench is **bit-identical** to :func:`aero.aero_wrench`; the generalised force differs from mj_applyFT's by its rounding only (its
 Jacobian takes the lever arms through the subtree CoM at H ≈ 33 km: ≤ 2e-12 of the force's magnitude);
 whole runs agree to ~1e-13 in every state signal.
 
