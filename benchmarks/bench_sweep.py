@@ -24,6 +24,8 @@ Printed per case: each column's wall time, its share of the machine's limit
   satellite-1khz    the same at control_rate = 1000
   crazyflie-1khz    crazyflie-lqr-square, 10 s (its shipped 1 kHz), initial position ±0.1 m
   hypersonic        hypersonic-ippdsc-small-platform, 5 s, 1 kHz, initial α ±0.01 rad
+  dual-loop         dual-loop-ismc, 5 s, 1 kHz, initial rate ±0.05 rad/s (no goal: paper 002's laws over
+                    the case axis)
 """
 
 from __future__ import annotations
@@ -61,6 +63,8 @@ CASES = [
          {"initial.pos": {"low": [-0.1, -0.1, 0.9], "high": [0.1, 0.1, 1.1]}}),
     Case("hypersonic", "hypersonic-ippdsc-small-platform", ["duration=5"],
          {"initial.attitude": {"low": [0.13, 0.0, 0.0], "high": [0.15, 0.0, 0.0]}}),
+    Case("dual-loop", "dual-loop-ismc", ["duration=5"],
+         {"initial.omega": {"low": [-0.05, -0.05, -0.05], "high": [0.05, 0.05, 0.05]}}),
 ]
 
 
