@@ -73,6 +73,7 @@ from mjatt.vehicles.winged_cone.callback import WingedConeAero, install, install
 try:  # numba is a dependency of mjatt; without it only the Python backend is available (see AVAILABLE)
     import numba
     from numba import types as nt
+    from numba.core import cgutils
     from numba.extending import intrinsic
 except ImportError:  # pragma: no cover - exercised only in an environment without numba
     numba = None
@@ -152,6 +153,23 @@ if AVAILABLE:
             return builder.inttoptr(args[0], context.get_value_type(nt.CPointer(nt.int64)))
         return nt.CPointer(nt.int64)(addr), codegen
 
+    def _stack(kind):
+        @intrinsic
+        def stack(typingctx, n):
+            """A pointer to ``n`` (a constant) uninitialised values on the calling function's stack, for
+            ``numba.carray``: the callback's scratch arrays without a heap allocation per call (3-8 % less
+            time per simulation-step, alone and in a batch: benchmarks/bench_batch_threads.py)."""
+            if not isinstance(n, nt.IntegerLiteral):
+                return None
+            size = n.literal_value
+
+            def codegen(context, builder, signature, args):
+                return cgutils.alloca_once(builder, context.get_value_type(kind), size=size)
+            return nt.CPointer(kind)(n), codegen
+        return stack
+
+    stack_f64, stack_i64 = _stack(nt.float64), _stack(nt.int64)
+
     @intrinsic
     def ptr_int(typingctx, ptr):
         """void* → int64 (compare the C arguments with a row's model and data)."""
@@ -188,7 +206,7 @@ if AVAILABLE:
     @numba.njit(cache=True)
     def wrench(par, alpha, beta, V, H, p, q, r, d0, d1, d2, t, out):
         """aero.aero_wrench → out = (F_b[3], moment_ref[3], moment_cg[3], L, D, Y, q̄, Mach, J factor)."""
-        fk = np.empty(12)
+        fk = numba.carray(stack_f64(12), 12)
         have = factors(par, t, fk)
         rho = density(H) * (fk[K_RHO] if have else 1.0)
         qbar = 0.5 * rho * V * V
@@ -264,7 +282,7 @@ if AVAILABLE:
         d0 = numba.carray(f64p(irow[I_ACT0]), 1)[0]
         d1 = numba.carray(f64p(irow[I_ACT1]), 1)[0]
         d2 = numba.carray(f64p(irow[I_ACT2]), 1)[0]
-        out = np.empty(15)
+        out = numba.carray(stack_f64(15), 15)
         wrench(par, alpha, beta, V, com[2], v[3], -v[4], -v[5], d0, d1, d2, t, out)
         qfrc = numba.carray(f64p(irow[I_QFRC]), 6)
         Rr = numba.carray(f64p(irow[I_XMAT_ROOT]), 9)
@@ -318,7 +336,7 @@ if AVAILABLE:
         site = numba.carray(i64p(di + foff[F_SITE]), 1)[0]
         anchor = numba.carray(i64p(di + foff[F_ANCHOR]), 1)[0]
         act = numba.carray(i64p(di + foff[F_ACT]), 1)[0]
-        irow = np.empty(NI, dtype=np.int64)
+        irow = numba.carray(stack_i64(NI), NI)
         irow[I_MODEL], irow[I_DATA], irow[I_TIME] = mi, di, di + foff[F_TIME]
         k = lo
         while k < n and cases[k, B_MODEL] == mi:
@@ -368,7 +386,7 @@ if AVAILABLE:
         (the aerodynamic outputs with its parameter row ``table[rows[i]]`` at ``t``), and ``left[i]``: whether
         it is outside the flight envelope |α|, |β| ≤ ``envelope``.  The same calls on the same numbers as
         ``read`` (flight_state, aero_outputs), so the same bits."""
-        out = np.empty(15)
+        out = numba.carray(stack_f64(15), 15)
         for i in range(qpos.shape[0]):
             q0, q1, q2, q3 = qpos[i, idx[0]], qpos[i, idx[1]], qpos[i, idx[2]], qpos[i, idx[3]]
             a, b, mu, V, gamma, chi, p, q, r = flight_state_c(q0, q1, q2, q3, qvel[i, idx[7]], qvel[i, idx[8]],
