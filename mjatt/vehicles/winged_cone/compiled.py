@@ -157,7 +157,7 @@ if AVAILABLE:
         @intrinsic
         def stack(typingctx, n):
             """A pointer to ``n`` (a constant) uninitialised values on the calling function's stack, for
-            ``numba.carray``: the callback's scratch arrays without a heap allocation per call (3-8 % less
+            ``numba.carray``: the callback's scratch arrays without a heap allocation per call (2-8 % less
             time per simulation-step, alone and in a batch: benchmarks/bench_batch_threads.py)."""
             if not isinstance(n, nt.IntegerLiteral):
                 return None
