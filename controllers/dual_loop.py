@@ -74,7 +74,7 @@ import math
 
 import numpy as np
 
-from mjatt import jit
+from mjatt import euler, jit
 from mjatt.controllers.base import DeclaredParams, Param, ParamError
 from mjatt.euler import DEFAULT_MARGIN, check_yaw, euler_rates, quat_to_euler
 from mjatt.spacecraft import AttitudeState, ConstantAttitude
@@ -90,52 +90,14 @@ PAPER_INERTIA = (20.0, 17.0, 15.0)
 # Every law below evaluates these on each case of an (N, ...) batch (one call per control period for all
 # cases, :func:`_law_rows`); a single run is the batch of one.  Vectors are 3-tuples of floats: the same IEEE
 # operations compiled and in Python, whatever the CPU (no numpy SIMD kernels, no BLAS).
-jit.drop_stale(__file__)
+jit.drop_stale(euler.__file__)
+jit.drop_stale(__file__, euler.__file__)
 
 
-@jit.njit
-def _euler_of(w, x, y, z, margin):
-    """(φ, ψ, θ, code) of a w-first quaternion, as :func:`mjatt.euler.quat_to_euler` (normalised first):
-    code 1 for a zero or non-finite quaternion, 2 when |ψ| is within ``margin`` of 90° (ψ then returned)."""
-    n = math.sqrt(w * w + x * x + y * y + z * z)
-    if not (0.0 < n < math.inf):
-        return 0.0, 0.0, 0.0, 1
-    w, x, y, z = w / n, x / n, y / n, z / n
-    r22, r23 = 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)
-    psi = math.atan2(2.0 * (x * y + w * z), math.sqrt(r22 * r22 + r23 * r23))
-    if not abs(psi) < 0.5 * math.pi - margin:
-        return 0.0, psi, 0.0, 2
-    return math.atan2(-r23, r22), psi, math.atan2(-2.0 * (x * z - w * y), 1.0 - 2.0 * (y * y + z * z)), 0
-
-
-@jit.njit
-def _wrap(a):
-    """a wrapped into [−π, π) (Python's float modulo, as numpy's)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-@jit.njit
-def _rates(phi, psi, w):
-    """Θ̇ = R(Θ) ω (eq 4): φ̇ = ω1 − tan ψ (cos φ ω2 − sin φ ω3), ψ̇ = sin φ ω2 + cos φ ω3,
-    θ̇ = (cos φ ω2 − sin φ ω3) / cos ψ (ψ checked by :func:`_euler_of`)."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    a = cf * w[1] - sf * w[2]
-    return w[0] - math.tan(psi) * a, sf * w[1] + cf * w[2], a / math.cos(psi)
-
-
-@jit.njit
-def _body(phi, psi, v):
-    """R(Θ)⁻¹ v, R⁻¹ = [[1, 0, sin ψ], [0, sin φ, cos φ cos ψ], [0, cos φ, −sin φ cos ψ]] (ω = R⁻¹ Θ̇)."""
-    cf, sf, cp, sp = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
-    return v[0] + sp * v[2], sf * v[1] + cf * cp * v[2], cf * v[1] + -sf * cp * v[2]
-
-
-@jit.njit
-def _body_dot(phi, psi, dphi, dpsi, v):
-    """(d/dt R(Θ)⁻¹) v = (∂R⁻¹/∂φ φ̇ + ∂R⁻¹/∂ψ ψ̇) v."""
-    cf, sf, cp, sp = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
-    return (cp * dpsi * v[2], cf * dphi * v[1] + (-sf * cp * dphi - cf * sp * dpsi) * v[2],
-            -sf * dphi * v[1] + (-cf * cp * dphi + sf * sp * dpsi) * v[2])
+# mjatt.euler's scalar forms (the very functions of its one-sample paths), compiled
+_euler_of, _wrap, _rates = (jit.njit(f) for f in (euler.quat_to_euler_scalar, euler.wrap_scalar,
+                                                  euler.euler_rates_scalar))
+_body, _body_dot = jit.njit(euler.body_rates_scalar), jit.njit(euler.body_rates_dot_scalar)
 
 
 @jit.njit

@@ -44,13 +44,18 @@ __all__ = [
     "body_rates",
     "body_rates_matrix",
     "body_rates_matrix_dot",
+    "body_rates_dot_scalar",
+    "body_rates_scalar",
     "check_yaw",
     "euler_rates",
+    "euler_rates_scalar",
     "euler_rates_matrix",
     "euler_to_matrix",
     "euler_to_quat",
     "quat_to_euler",
+    "quat_to_euler_scalar",
     "wrap_angle",
+    "wrap_scalar",
 ]
 
 #: default distance from ψ = ±90° at which the Euler description is refused [rad] (1°; 1/cos ψ ≤ 57)
@@ -84,6 +89,48 @@ def _refuse(worst: float, margin: float):
 def wrap_angle(a):
     """Angles wrapped into [−π, π)."""
     return (np.asarray(a, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+# ---- one sample as Python floats: the scalar forms (plain arithmetic and libm only; controllers.dual_loop
+# compiles these very functions with numba for its laws' kernels, so both give the same bits) ----------------
+def wrap_scalar(a: float) -> float:
+    """:func:`wrap_angle` of one float (Python's float modulo, as numpy's)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def quat_to_euler_scalar(w, x, y, z, margin):
+    """(φ, ψ, θ, code) of one w-first quaternion, as :func:`quat_to_euler` (normalised first; cos ψ as
+    √(R22² + R23²)): code 0, 1 for a zero or non-finite quaternion, 2 when |ψ| is within ``margin`` of 90°
+    (ψ then returned, the others 0)."""
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not (0.0 < n < math.inf):
+        return 0.0, 0.0, 0.0, 1
+    w, x, y, z = w / n, x / n, y / n, z / n
+    r22, r23 = 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)
+    psi = math.atan2(2.0 * (x * y + w * z), math.sqrt(r22 * r22 + r23 * r23))
+    if not abs(psi) < 0.5 * math.pi - margin:
+        return 0.0, psi, 0.0, 2
+    return math.atan2(-r23, r22), psi, math.atan2(-2.0 * (x * z - w * y), 1.0 - 2.0 * (y * y + z * z)), 0
+
+
+def euler_rates_scalar(phi, psi, w):
+    """Θ̇ = R(Θ) ω of :func:`euler_rates` for one sample (ψ already checked), ``w`` a 3-sequence."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    a = cf * w[1] - sf * w[2]
+    return w[0] - math.tan(psi) * a, sf * w[1] + cf * w[2], a / math.cos(psi)
+
+
+def body_rates_scalar(phi, psi, v):
+    """R(Θ)⁻¹ v (:func:`body_rates_matrix` times v) for one sample."""
+    cf, sf, cp, sp = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
+    return v[0] + sp * v[2], sf * v[1] + cf * cp * v[2], cf * v[1] + -sf * cp * v[2]
+
+
+def body_rates_dot_scalar(phi, psi, dphi, dpsi, v):
+    """(d/dt R(Θ)⁻¹) v (:func:`body_rates_matrix_dot` times v) for one sample."""
+    cf, sf, cp, sp = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
+    return (cp * dpsi * v[2], cf * dphi * v[1] + (-sf * cp * dphi - cf * sp * dpsi) * v[2],
+            -sf * dphi * v[1] + (-cf * cp * dphi + sf * sp * dpsi) * v[2])
 
 
 def _half_axis(angle, axis: int) -> np.ndarray:
@@ -124,17 +171,12 @@ def quat_to_euler(q, margin: float | None = DEFAULT_MARGIN) -> np.ndarray:
     """
     q = np.asarray(q, dtype=float)
     if q.ndim == 1:  # one quaternion: scalar arithmetic, ~10x faster
-        w, x, y, z = (float(v) for v in q)
-        n = math.sqrt(w * w + x * x + y * y + z * z)
-        if not (0.0 < n < math.inf):
+        phi, psi, theta, code = quat_to_euler_scalar(*(float(v) for v in q), -math.inf if margin is None else margin)
+        if code == 1:
             raise ValueError("quat_to_euler: a zero or non-finite quaternion has no orientation")
-        w, x, y, z = w / n, x / n, y / n, z / n
-        r22, r23 = 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)
-        psi = math.atan2(2.0 * (x * y + w * z), math.hypot(r22, r23))
-        if margin is not None:
+        if code == 2:
             check_yaw(psi, margin)
-        return np.array((math.atan2(-r23, r22), psi,
-                         math.atan2(-2.0 * (x * z - w * y), 1.0 - 2.0 * (y * y + z * z))))
+        return np.array((phi, psi, theta))
     n = np.linalg.norm(q, axis=-1, keepdims=True)
     if np.any(n == 0.0) or not np.all(np.isfinite(q)):
         raise ValueError("quat_to_euler: a zero or non-finite quaternion has no orientation")
@@ -208,10 +250,7 @@ def euler_rates(euler, omega, margin: float = DEFAULT_MARGIN) -> np.ndarray:
     if np.ndim(euler) == 1 and np.ndim(omega) == 1:  # one sample: scalar arithmetic
         phi, psi = float(euler[0]), float(euler[1])
         check_yaw(psi, margin)
-        w1, w2, w3 = (float(v) for v in omega)
-        cf, sf = math.cos(phi), math.sin(phi)
-        a = cf * w2 - sf * w3
-        return np.array((w1 - math.tan(psi) * a, sf * w2 + cf * w3, a / math.cos(psi)))
+        return np.array(euler_rates_scalar(phi, psi, tuple(float(v) for v in omega)))
     return np.einsum("...ij,...j->...i", euler_rates_matrix(euler, margin), np.asarray(omega, dtype=float))
 
 
