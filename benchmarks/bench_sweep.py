@@ -17,7 +17,8 @@ A benchmark, not a test: it asserts nothing about time.  For each case below, in
     sweep did before the batched engine).
 
 Printed per case: each column's wall time, its share of the machine's limit
-``(cases × B) / (nthread × wall)``, the batch/pool ratio, and whether both gave the same results digest
+``(cases × B) / (nthread × wall)``, the seconds of that wall spent writing the summary after the last case
+(the table, the plots, the reports: the parent process alone) and the share without them, the batch/pool ratio, and whether both gave the same results digest
 (they must: the batch is bit-identical to single runs).  Cases (the sweep goals of issue 20):
 
   satellite-100hz   satellite-pd, 20 s, control 100 Hz, inertia ±20 %, attitude uniform
@@ -42,6 +43,8 @@ import mujoco
 
 from mjatt.runner import control_steps, prepare_plant
 from mjatt.sweep import run_sweep, sweep_from_dict
+from mjatt.sweeps import run as sweep_run
+from mjatt.sweeps.summary import write_summary
 
 
 @dataclass
@@ -94,11 +97,27 @@ def bare_seconds(spec, rounds: int = 5) -> float:
     return statistics.median(walls) * spec.cases
 
 
-def sweep_seconds(spec, engine: str, workers: int, root: Path) -> tuple[float, str]:
+def sweep_seconds(spec, engine: str, workers: int, root: Path) -> tuple[float, float, str]:
+    """(the whole ``run_sweep`` call's wall, the part of it spent writing the summary (its table, plots and
+    reports: the parent alone, after every case), the results digest)."""
     out = Path(tempfile.mkdtemp(prefix=f"{engine}-", dir=root))
-    t0 = time.perf_counter()
-    s = run_sweep(spec, out, backend="local", workers=workers, engine=engine, progress=False)
-    return time.perf_counter() - t0, s["results_digest"]
+    spent = []
+
+    def timed(*a, **k):
+        t = time.perf_counter()
+        try:
+            return write_summary(*a, **k)
+        finally:
+            spent.append(time.perf_counter() - t)
+
+    sweep_run.write_summary = timed
+    try:
+        t0 = time.perf_counter()
+        s = run_sweep(spec, out, backend="local", workers=workers, engine=engine, progress=False)
+        wall = time.perf_counter() - t0
+    finally:
+        sweep_run.write_summary = write_summary
+    return wall, sum(spent), s["results_digest"]
 
 
 def main(argv=None) -> int:
@@ -122,14 +141,16 @@ def main(argv=None) -> int:
         for c in cases:
             c.times.setdefault("B", []).append(bare_seconds(specs[c.id]))
             for engine in args.engines:
-                wall, digest = sweep_seconds(specs[c.id], engine, workers, root)
+                wall, summary, digest = sweep_seconds(specs[c.id], engine, workers, root)
                 c.times.setdefault(engine, []).append(wall)
+                c.times.setdefault(f"{engine} summary", []).append(summary)
                 c.digests.setdefault(engine, set()).add(digest)
                 # B again right after each sweep: this machine's speed moved by up to 2 x between calls, so a
                 # share uses the B measured on either side of its own sweep
                 c.times["B"].append(bare_seconds(specs[c.id]))
                 c.times.setdefault(f"B {engine}", []).append(statistics.mean(c.times["B"][-2:]))
-    print(f"{'case':<16} {'B [s]':>8} " + " ".join(f"{e + ' [s]':>11} {'share':>6}" for e in args.engines)
+    print(f"{'case':<16} {'B [s]':>8} " + " ".join(f"{e + ' [s]':>11} {'share':>6} {'summary':>8} {'w/o':>5}"
+                                                   for e in args.engines)
           + (f" {'batch/pool':>10} {'same results':>12}" if len(args.engines) == 2 else ""))
     for c in cases:
         B = statistics.median(c.times["B"])
@@ -137,7 +158,9 @@ def main(argv=None) -> int:
         for e in args.engines:
             w = statistics.median(c.times[e])
             share = statistics.median(b / (cpus * x) for b, x in zip(c.times[f"B {e}"], c.times[e]))
-            line += f"{w:11.2f} {share:6.2f} "
+            rest = statistics.median(b / (cpus * (x - y)) for b, x, y in
+                                     zip(c.times[f"B {e}"], c.times[e], c.times[f"{e} summary"]))
+            line += f"{w:11.2f} {share:6.2f} {statistics.median(c.times[f'{e} summary']):8.2f} {rest:5.2f} "
         if len(args.engines) == 2:
             ratio = statistics.median(c.times["single"]) / statistics.median(c.times["batch"])
             same = len(c.digests["batch"] | c.digests["single"]) == 1
@@ -145,7 +168,8 @@ def main(argv=None) -> int:
         print(line)
     print(f"share = (cases x B) / ({cpus} x wall), with the B measured just before and after that sweep (the B "
           f"column: the median of all): 1.0 is every CPU stepping physics all the time, start-up included.  "
-          f"Load average at end {os.getloadavg()[0]:.2f}.")
+          f"summary: the seconds of that wall spent writing the summary (table, plots, reports) after the last "
+          f"case; w/o: the share without them.  Load average at end {os.getloadavg()[0]:.2f}.")
     return 0
 
 

@@ -502,21 +502,35 @@ BAD_EXPANSION = 10
 (T_ERR, T_EPS, T_UPPER, T_LOWER, T_K, T_VIOL, T_EVENT, T_NDO_S, T_NDO_F, T_WD, T_S2, T_U, T_SAT) = range(13)
 
 
+# scratch of one _law_step, one allocation per call: (offset, size) of each quantity in it
+_W_GS, _W_GF, _W_FF, _W_TH, _W_OM, _W_THD, _W_THDD, _W_Z, _W_KN, _W_E, _W_S1, _W_TD, _W_TCTD, _W_EDOT, _W_X, \
+    _W_RHO, _W_RHOD, _W_RHS, _W_OM1, _W_ODD, _W_SIG, _W_S2, _W_V, _W_W, _W_TDS1, _W_IN, _W_U = \
+    0, 9, 18, 21, 24, 27, 30, 33, 39, 45, 48, 51, 54, 57, 60, 63, 66, 69, 72, 75, 78, 81, 84, 87, 90, 93, 96
+_NW = 99
+
+
 @jit.njit
 def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, mem, cmd, tel):
     """One sample of the cascade (nominal model → PPF → outer virtual law + filter → inner law → U), the
     memory ``mem`` (M_*) updated; the command into ``cmd`` (3,), the telemetry into ``tel`` (13, 3).
-    Returns 0, :data:`BAD_RHO0`, :data:`BAD_SINGULAR` or :data:`BAD_EXPANSION` + channel."""
+    Returns 0, :data:`BAD_RHO0`, :data:`BAD_SINGULAR` or :data:`BAD_EXPANSION` + channel.
+
+    The vectors are written channel by channel into one scratch array (one allocation per call instead of
+    one per vector expression): the same operations in the same order as the vector forms they replace."""
     K = par[P_K]
     first = mem[M_FIRST] != 0.0
-    g_s, f_f, g_f = np.empty((3, 3)), np.empty(3), np.empty((3, 3))
+    w_ = np.empty(_NW)
+    g_s, g_f = w_[_W_GS:_W_GS + 9].reshape((3, 3)), w_[_W_GF:_W_GF + 9].reshape((3, 3))
+    f_f = w_[_W_FF:_W_FF + 3]
     _nominal(attitude[0], attitude[1], V, H, rates[0], rates[1], rates[2], nom, g_s, f_f, g_f)
+    theta, omega, thd, thd_dot = w_[_W_TH:_W_TH + 3], w_[_W_OM:_W_OM + 3], w_[_W_THD:_W_THD + 3], \
+        w_[_W_THDD:_W_THDD + 3]
     for i in range(3):
         f_f[i] = K * f_f[i]
         for j in range(3):
             g_f[i, j] = K * g_f[i, j]
-    theta, omega, thd, thd_dot = K * attitude, K * rates, K * th_d, K * th_d_dot
-    z, known = np.empty(6), np.empty(6)               # (θ, ω) and the known parts (g_s ω, f_f + g_f δ)
+        theta[i], omega[i], thd[i], thd_dot[i] = K * attitude[i], K * rates[i], K * th_d[i], K * th_d_dot[i]
+    z, known = w_[_W_Z:_W_Z + 6], w_[_W_KN:_W_KN + 6]  # (θ, ω) and the known parts (g_s ω, f_f + g_f δ)
     _matvec(g_s, omega, known[:3])
     _matvec(g_f, deflection, known[3:])
     for i in range(3):
@@ -537,9 +551,13 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
     mem[M_ZP:M_ZP + 6] = z
     mem[M_KP:M_KP + 6] = known
 
-    e = theta - thd
-    tel[T_ERR] = e / K
-    S1, Td, TcTd = np.empty(3), np.ones(3), np.zeros(3)
+    e = w_[_W_E:_W_E + 3]
+    for i in range(3):
+        e[i] = theta[i] - thd[i]
+        tel[T_ERR, i] = e[i] / K
+    S1, Td, TcTd = w_[_W_S1:_W_S1 + 3], w_[_W_TD:_W_TD + 3], w_[_W_TCTD:_W_TCTD + 3]
+    Td[:] = 1.0
+    TcTd[:] = 0.0
     tel[T_EVENT] = 0.0
     tel[T_VIOL] = 0.0
     rho0, k, lock = mem[M_RHO0:M_RHO0 + 3], mem[M_K:M_K + 3], mem[M_LOCK:M_LOCK + 3]
@@ -547,15 +565,18 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
         pp = par[P_PP:P_PP + NPP]
         if first and not _ppf_start(e, pp, rho0, k, lock):
             return BAD_RHO0
-        e_dot = known[:3] + d_s - thd_dot
+        e_dot = w_[_W_EDOT:_W_EDOT + 3]
+        for i in range(3):
+            e_dot[i] = known[i] + d_s[i] - thd_dot[i]
         bad = _ppf_update(t, e, e_dot, pp, rho0, k, lock, tel[T_EVENT])
         if bad >= 0:
             return BAD_EXPANSION + bad
-        x, rho, rho_dot = np.empty(3), np.empty(3), np.empty(3)
+        x, rho, rho_dot = w_[_W_X:_W_X + 3], w_[_W_RHO:_W_RHO + 3], w_[_W_RHOD:_W_RHOD + 3]
         _ppf_transform(t, e, pp, rho0, k, S1, Td, TcTd, x, tel[T_VIOL], rho, rho_dot)
-        tel[T_UPPER] = pp[PP_U] * rho / K
-        tel[T_LOWER] = -pp[PP_L] * rho / K
-        tel[T_K] = k
+        for i in range(3):
+            tel[T_UPPER, i] = pp[PP_U] * rho[i] / K
+            tel[T_LOWER, i] = -pp[PP_L] * rho[i] / K
+            tel[T_K, i] = k[i]
     else:                            # DSC-NDO: S1 = e, T_d = I, T_c = 0
         S1[:] = e
         tel[T_UPPER] = np.nan
@@ -564,44 +585,57 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
     tel[T_EPS] = S1
 
     c1, c2 = par[P_C1:P_C1 + 3], par[P_C2:P_C2 + 3]
-    omega1 = np.empty(3)
-    if not _solve3(g_s, thd_dot - d_s - TcTd - c1 * S1, omega1):                 # eq 33
+    rhs, omega1 = w_[_W_RHS:_W_RHS + 3], w_[_W_OM1:_W_OM1 + 3]
+    for i in range(3):
+        rhs[i] = thd_dot[i] - d_s[i] - TcTd[i] - c1[i] * S1[i]
+    if not _solve3(g_s, rhs, omega1):                                            # eq 33
         return BAD_SINGULAR
     omega_d = mem[M_WD:M_WD + 3]
     if first:
         omega_d[:] = omega1                                                      # ω_d(0) = ω1(0)
     tau = par[P_TAU]
-    omega_d_dot = (omega1 - omega_d) / tau                                       # eq 34
-    sigma = omega_d - omega1                                                     # eq 35
-    S2 = omega - omega_d
-    v = -f_f + omega_d_dot - c2 * S2
-    w = np.empty(3)
+    omega_d_dot, sigma, S2, v = w_[_W_ODD:_W_ODD + 3], w_[_W_SIG:_W_SIG + 3], w_[_W_S2:_W_S2 + 3], w_[_W_V:_W_V + 3]
+    for i in range(3):
+        omega_d_dot[i] = (omega1[i] - omega_d[i]) / tau                          # eq 34
+        sigma[i] = omega_d[i] - omega1[i]                                        # eq 35
+        S2[i] = omega[i] - omega_d[i]
+        v[i] = -f_f[i] + omega_d_dot[i] - c2[i] * S2[i]
+    w = w_[_W_W:_W_W + 3]
     if par[P_CROSS] != 0.0:
-        _matvec(g_s, Td * S1, w, True)
-        v -= w                                                                   # −(T_d g_s)ᵀ S1
+        TdS1 = w_[_W_TDS1:_W_TDS1 + 3]
+        for i in range(3):
+            TdS1[i] = Td[i] * S1[i]
+        _matvec(g_s, TdS1, w, True)
+        for i in range(3):
+            v[i] -= w[i]                                                         # −(T_d g_s)ᵀ S1
     if par[P_SMC] != 0.0:            # PPSMC: −η sign(s), s = S2
         eta = par[P_ETA:P_ETA + 3]
         for i in range(3):
             v[i] -= eta[i] * (1.0 if S2[i] > 0.0 else (-1.0 if S2[i] < 0.0 else S2[i] * 0.0))
     else:                            # −Δ̂_f and the guarded σ-term S2 (S1ᵀ T_d g_s σ)/(‖S2‖² + guard)
-        inner = d_f.copy()
+        inner = w_[_W_IN:_W_IN + 3]
+        inner[:] = d_f
         if par[P_SIGMA] != 0.0:
             _matvec(g_s, sigma, w)
             s = S1[0] * (Td[0] * w[0]) + S1[1] * (Td[1] * w[1]) + S1[2] * (Td[2] * w[2])
             den = S2[0] * S2[0] + S2[1] * S2[1] + S2[2] * S2[2] + par[P_GUARD]
-            inner += S2 * s / den
-        v -= inner
-    u = np.empty(3)
+            for i in range(3):
+                inner[i] += S2[i] * s / den
+        for i in range(3):
+            v[i] -= inner[i]
+    u = w_[_W_U:_W_U + 3]
     if not _solve3(g_f, v, u):                                                   # eq 39
         return BAD_SINGULAR
-    tel[T_NDO_S] = d_s / K
-    tel[T_NDO_F] = d_f / K
-    tel[T_WD] = omega_d / K
-    tel[T_S2] = S2 / K
-    tel[T_U] = u
+    for i in range(3):
+        tel[T_NDO_S, i] = d_s[i] / K
+        tel[T_NDO_F, i] = d_f[i] / K
+        tel[T_WD, i] = omega_d[i] / K
+        tel[T_S2, i] = S2[i] / K
+        tel[T_U, i] = u[i]
     # the exact zero-order-hold step of the filter to the next sample
     a = math.exp(-par[P_TS] / tau)
-    omega_d[:] = omega1 + (omega_d - omega1) * a
+    for i in range(3):
+        omega_d[i] = omega1[i] + (omega_d[i] - omega1[i]) * a
     lim = par[P_DMAX]
     for i in range(3):
         tel[T_SAT, i] = 1.0 if u[i] > lim else (-1.0 if u[i] < -lim else 0.0)

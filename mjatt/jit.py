@@ -14,10 +14,14 @@ arithmetic, hundreds of times slower; nothing else changes.
   drops it, following each dependency's own declared dependencies (:func:`dependency_closure`: the
   winged cone's loop of periods calls its law, which calls aero's polynomials).  The one mechanism for
   every compiled module (the laws, the passive force, aero's functions, the vehicles' loops).
+* :func:`process_words`: int64 words at a named C symbol that cached compiled code reads (this process's
+  table addresses, which a cached function cannot hold as constants): the winged cone's C callback.
+* :func:`call_c2`: a C function called by an address given as an argument (``mj_step`` from a kernel).
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import math
 import types as _pytypes
@@ -29,7 +33,7 @@ except ImportError:  # pragma: no cover - exercised only in an environment witho
     numba = None
 
 __all__ = ["AVAILABLE", "njit", "compile_from_source", "aero_functions", "drop_stale", "dependency_closure",
-           "call_c2"]
+           "process_words", "call_c2"]
 
 AVAILABLE = numba is not None
 
@@ -138,3 +142,43 @@ if AVAILABLE:
             builder.call(ptr, [args[1], args[2]])
             return context.get_dummy_value()
         return _nt.void(_nt.int64, _nt.int64, _nt.int64), codegen
+
+    def _word_reader(symbol: str, n: int):
+        @_intrinsic
+        def read(typingctx, k):
+            """Word ``k`` of the process's words at ``symbol`` (an external global, resolved when the code is
+            linked into this process)."""
+            def codegen(context, builder, signature, args):
+                table = builder.module.globals.get(symbol)
+                if table is None:
+                    table = _ir.GlobalVariable(builder.module, _ir.ArrayType(_ir.IntType(64), n), symbol)
+                    table.linkage = "external"
+                return builder.load(builder.gep(table, [_ir.Constant(_ir.IntType(32), 0), args[0]]))
+            return _nt.int64(_nt.int64), codegen
+        return read
+
+
+_WORDS: dict = {}
+
+
+def process_words(name: str, n: int):
+    """``(words, read)``: ``n`` int64 words (a ctypes array, zeroed) at the C symbol ``mjatt_<name>``, and the
+    intrinsic ``read(k)`` through which compiled code loads word ``k`` of them (0 <= k < n, not checked).
+
+    Why: a numba function cached on disk must not hold this process's addresses as constants (the next
+    process's tables are elsewhere), and a C callback (``numba.cfunc``) receives only its C arguments.  The
+    compiled code refers to the symbol instead; the linker resolves it in each process, the cached code
+    included, to that process's words, which Python fills with its addresses.  Once per process and name
+    (the same ``(words, read)`` after that).  Without numba: the words and None."""
+    if name in _WORDS:
+        return _WORDS[name]
+    words = (ctypes.c_int64 * n)()
+    read = None
+    if AVAILABLE:
+        from llvmlite import binding as _binding
+
+        symbol = f"mjatt_{name}"
+        _binding.add_symbol(symbol, ctypes.addressof(words))
+        read = _word_reader(symbol, n)
+    _WORDS[name] = words, read
+    return words, read

@@ -241,3 +241,33 @@ def test_compiled_flight_state_equals_adapter_flight_state():
         want = (ref["alpha"], ref["beta"], ref["mu"], ref["V"], ref["gamma"], ref["chi"], *ref["pqr"])
         assert np.allclose(got, want, rtol=0, atol=1e-12 * max(1.0, ref["V"])), (got, want)
         assert np.allclose(got, want, rtol=1e-12, atol=1e-13) or abs(abs(ref["mu"]) - np.pi) < 1e-9
+
+
+_FRESH_PROCESS = """
+import json, sys
+import numpy as np
+from mjatt.runner import simulate
+from mjatt.scenario import load_scenario
+from mjatt.vehicles.winged_cone import compiled
+r = simulate(load_scenario("hypersonic-ippdsc-small-platform", overrides=["duration=0.2"]), progress=False)
+print(json.dumps({"hits": compiled._build()["passive"]._cache_hits, "status": r.status,
+                  "moment": r.signals["aero_moment"][-1].tolist(), "pos": r.signals["pos"][-1].tolist()}))
+"""
+
+
+def test_the_c_entry_point_loads_from_the_cache_in_a_new_process_and_acts():
+    """The C callback holds none of a process's addresses (it reads them from mjatt.jit.process_words), so
+    a new process loads it from numba's cache instead of compiling it: the second of two fresh processes
+    reports a cache hit, and both step the winged cone to what this process's run gives (the same bits)."""
+    import json
+    import subprocess
+    import sys
+
+    ref = simulate(load_scenario("hypersonic-ippdsc-small-platform", overrides=["duration=0.2"]), progress=False)
+    runs = [json.loads(subprocess.run([sys.executable, "-c", _FRESH_PROCESS], capture_output=True, text=True,
+                                      check=True).stdout.splitlines()[-1]) for _ in range(2)]
+    assert runs[1]["hits"] == 1
+    for r in runs:
+        assert r["status"] == "completed"
+        assert r["moment"] == ref.signals["aero_moment"][-1].tolist()
+        assert r["pos"] == ref.signals["pos"][-1].tolist()

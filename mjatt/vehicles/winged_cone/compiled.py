@@ -17,7 +17,7 @@ MuJoCo's structs through their C layout, every handler **binds** to the one MjDa
 bindings expose (``qvel``, ``xmat``, ``xipos``, ``site_xpos``, ``xanchor``, ``act``, ``qfrc_passive`` —
 views of the mjData's own buffer, fixed for its lifetime; RK4 evaluates every stage in that same mjData)
 and of ``d->time`` are written into one row of a process-wide table.  The compiled function reads the
-table through its address (baked in when it is compiled, once per process) and applies the rows whose
+table through its address (one of this process's words at a C symbol, :func:`mjatt.jit.process_words`) and applies the rows whose
 model and data pointers equal its arguments: any other model or data is left alone, so several runs
 and models coexist in one process.
 
@@ -29,8 +29,8 @@ A batch's MjData are internal and each serves many simulations, so there is no d
 table sorted by model address: its int64 row holds the element indices of its body, root, site, free joint
 and activations (the same in every data of that model), its float row the same parameters as a bound row
 (configuration, uncertainty window, the runner's disturbance moment ``P_EXT``, the calls count).  The
-table is allocated per session (thousands of rows) and published through a fixed slot whose address is
-compiled in (rows, and the int and float tables' addresses).  When the C callback's (model, data) pair
+table is allocated per session (thousands of rows) and published through a fixed slot that the C callback
+finds as it finds the bound rows' table (rows, and the int and float tables' addresses).  When the C callback's (model, data) pair
 matches no bound row, it finds the model's rows by binary search and reads the data's array pointers
 (and ``time``) **through mjData's C struct layout**: the byte offsets of those pointer fields are found
 once per process by scanning a real MjData's struct for the numpy arrays' addresses (as ``time`` is
@@ -51,8 +51,10 @@ wrench is **bit-identical** to :func:`aero.aero_wrench`; the generalised force d
 Jacobian takes the lever arms through the subtree CoM at H ≈ 33 km: ≤ 2e-12 of the force's magnitude);
 whole runs agree to ~1e-13 in every state signal.
 
-The compiled functions are cached on disk by numba (``cache=True``; stale ones dropped by :func:`mjatt.jit.drop_stale`);
-only the C entry point, which holds the table's address, is compiled in each process (under a second).
+The compiled functions, the C entry point included, are cached on disk by numba (``cache=True``; stale ones
+dropped by :func:`mjatt.jit.drop_stale`).  The entry point holds no address of this process: it reads the
+tables' addresses from process words (:func:`mjatt.jit.process_words`), so a new process loads it from the
+cache instead of compiling it (1.1 s of each worker's start-up before, measured with cProfile).
 """
 
 from __future__ import annotations
@@ -130,6 +132,9 @@ def bound_rows() -> int:
 
 # ---- compiled functions -----------------------------------------------------------------------------------
 _jit: dict = {}
+# the tables' addresses in this process, which the C entry point (cached on disk) reads at a C symbol
+W_INT, W_PAR, W_SLOT, W_FOFF = range(4)
+_ADDRESSES, _address = jit.process_words("winged_cone_tables", 4)
 
 
 if AVAILABLE:
@@ -407,20 +412,11 @@ if AVAILABLE:
             left[i] = not (abs(a) <= envelope and abs(b) <= envelope)
 
 
-def _build() -> dict:
-    """The compiled functions; the C entry point is compiled on first use (it holds the table's address)."""
-    if _jit:
-        return _jit
-    if not AVAILABLE:
-        raise CallbackError("plant.aero = 'compiled' needs numba (pip install numba); or set plant.aero = 'python'")
-    int_addr, par_addr = int(_INT.ctypes.data), int(_PAR.ctypes.data)
-    slot_addr, foff_addr = int(_SLOT.ctypes.data), int(_FOFF.ctypes.data)
-
-    @numba.cfunc(nt.void(nt.voidptr, nt.voidptr))
-    def passive(m, d):
+if AVAILABLE:
+    def _passive(m, d):
         """The C mjcb_passive: every bound row of this (model, data); else this model's batch cases."""
-        table = numba.carray(i64p(int_addr), (ROWS, NI))
-        par = numba.carray(f64p(par_addr), (ROWS, NP))
+        table = numba.carray(i64p(_address(W_INT)), (ROWS, NI))
+        par = numba.carray(f64p(_address(W_PAR)), (ROWS, NP))
         mi, di = ptr_int(m), ptr_int(d)
         bound = False
         for k in range(ROWS):
@@ -428,10 +424,21 @@ def _build() -> dict:
                 apply_row(table[k], par[k])
                 bound = True
         if not bound and di != 0:
-            slot = numba.carray(i64p(slot_addr), 3)
+            slot = numba.carray(i64p(_address(W_SLOT)), 3)
             if slot[S_N] > 0:
-                apply_batch(slot, numba.carray(i64p(foff_addr), NF), mi, di)
+                apply_batch(slot, numba.carray(i64p(_address(W_FOFF)), NF), mi, di)
 
+
+def _build() -> dict:
+    """The compiled functions; the C entry point is compiled (or loaded from numba's cache) on first use."""
+    if _jit:
+        return _jit
+    if not AVAILABLE:
+        raise CallbackError("plant.aero = 'compiled' needs numba (pip install numba); or set plant.aero = 'python'")
+    # this process's table addresses, where the (cached) C entry point reads them
+    _ADDRESSES[W_INT], _ADDRESSES[W_PAR] = int(_INT.ctypes.data), int(_PAR.ctypes.data)
+    _ADDRESSES[W_SLOT], _ADDRESSES[W_FOFF] = int(_SLOT.ctypes.data), int(_FOFF.ctypes.data)
+    passive = numba.cfunc(nt.void(nt.voidptr, nt.voidptr), cache=True)(_passive)
     # one ctypes object for the process: set_mjcb_passive keeps its pointer, we keep the object alive
     _jit.update(wrench=wrench, apply_row=apply_row, passive=passive, c_callback=passive.ctypes,
                 flight_state=flight_state_c)
@@ -581,7 +588,8 @@ class CompiledWingedConeAero(WingedConeAero):
     def __init__(self, model: mujoco.MjModel, config: aero.AeroConfig = aero.PHYSICAL, flight_mode: str = "free",
                  uncertainty: aero.Uncertainty = aero.NO_UNCERTAINTY, prefix: str = ""):
         super().__init__(model, config, flight_mode, uncertainty, prefix)
-        self._jit = _build()
+        if not AVAILABLE:
+            _build()  # refused in one line
         root = self.body
         while root > 0 and model.body_jntnum[root] == 0:
             root = int(model.body_parentid[root])
@@ -687,6 +695,12 @@ class CompiledWingedConeAero(WingedConeAero):
                 remove(model, self)
         finally:
             self.unbind()
+
+    @property
+    def _jit(self) -> dict:
+        """The compiled functions, built (loaded from numba's cache) when a handler first steps: a handler that
+        is only built (a sweep's parent sizing its batches, a scenario's validation) loads none of them."""
+        return _build()
 
     @property
     def c_callback(self):
