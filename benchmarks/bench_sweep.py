@@ -2,6 +2,8 @@
 runs, as ratios to bare ``mj_step`` measured in the same run.
 
     python benchmarks/bench_sweep.py [--cases 256] [--repeat 1] [--only satellite-100hz ...] [--quick]
+    PYTHONPATH=<a checkout from before the batched engine> python benchmarks/bench_sweep.py --engines single
+        (the sweep as it ran then, on the same cases: a process pool of single runs; no summary column)
 
 A benchmark, not a test: it asserts nothing about time.  For each case below, in one round-robin
 (``--repeat`` rounds, medians reported):
@@ -43,8 +45,12 @@ import mujoco
 
 from mjatt.runner import control_steps, prepare_plant
 from mjatt.sweep import run_sweep, sweep_from_dict
-from mjatt.sweeps import run as sweep_run
-from mjatt.sweeps.summary import write_summary
+
+try:
+    from mjatt.sweeps import run as sweep_run
+    from mjatt.sweeps.summary import write_summary
+except ImportError:  # a checkout from before the batched engine (PYTHONPATH=...): the pool, its wall only
+    sweep_run = write_summary = None
 
 
 @dataclass
@@ -101,6 +107,12 @@ def sweep_seconds(spec, engine: str, workers: int, root: Path) -> tuple[float, f
     """(the whole ``run_sweep`` call's wall, the part of it spent writing the summary (its table, plots and
     reports: the parent alone, after every case), the results digest)."""
     out = Path(tempfile.mkdtemp(prefix=f"{engine}-", dir=root))
+    if sweep_run is None:  # before the batched engine: a process pool of single runs, nothing else
+        if engine != "single":
+            raise SystemExit("bench_sweep: this mjatt has no batched engine; run it with --engines single")
+        t0 = time.perf_counter()
+        s = run_sweep(spec, out, backend="local", workers=workers, progress=False)
+        return time.perf_counter() - t0, float("nan"), s["results_digest"]
     spent = []
 
     def timed(*a, **k):
@@ -166,6 +178,9 @@ def main(argv=None) -> int:
             same = len(c.digests["batch"] | c.digests["single"]) == 1
             line += f"{ratio:10.2f} {'yes' if same else 'NO':>12}"
         print(line)
+    for c in cases:
+        print(f"results digest, {c.id}: " + ", ".join(f"{e} {' '.join(sorted(d[:16] for d in c.digests[e]))}"
+                                                       for e in args.engines))
     print(f"share = (cases x B) / ({cpus} x wall), with the B measured just before and after that sweep (the B "
           f"column: the median of all): 1.0 is every CPU stepping physics all the time, start-up included.  "
           f"summary: the seconds of that wall spent writing the summary (table, plots, reports) after the last "
