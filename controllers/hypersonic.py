@@ -502,11 +502,17 @@ BAD_EXPANSION = 10
 (T_ERR, T_EPS, T_UPPER, T_LOWER, T_K, T_VIOL, T_EVENT, T_NDO_S, T_NDO_F, T_WD, T_S2, T_U, T_SAT) = range(13)
 
 
-# scratch of one _law_step, one allocation per call: (offset, size) of each quantity in it
-_W_GS, _W_GF, _W_FF, _W_TH, _W_OM, _W_THD, _W_THDD, _W_Z, _W_KN, _W_E, _W_S1, _W_TD, _W_TCTD, _W_EDOT, _W_X, \
-    _W_RHO, _W_RHOD, _W_RHS, _W_OM1, _W_ODD, _W_SIG, _W_S2, _W_V, _W_W, _W_TDS1, _W_IN, _W_U = \
-    0, 9, 18, 21, 24, 27, 30, 33, 39, 45, 48, 51, 54, 57, 60, 63, 66, 69, 72, 75, 78, 81, 84, 87, 90, 93, 96
-_NW = 99
+# the scratch of one _law_step (one allocation per call): g_s and g_f (3 × 3 each), then slots of three
+# values, one per vector (z and known, six values each, take two slots)
+(_V_FF, _V_TH, _V_OM, _V_THD, _V_THDD, _V_Z, _V_Z_, _V_KN, _V_KN_, _V_E, _V_S1, _V_TD, _V_TCTD, _V_EDOT, _V_X,
+ _V_RHO, _V_RHOD, _V_RHS, _V_OM1, _V_ODD, _V_SIG, _V_S2, _V_V, _V_W, _V_TDS1, _V_IN, _V_U) = range(27)
+_NSCRATCH = 18 + 3 * 27
+
+
+@jit.njit
+def _slot(scratch, k, n=3):
+    """Slot ``k`` of a _law_step scratch (``n = 6``: it and the next)."""
+    return scratch[18 + 3 * k:18 + 3 * k + n]
 
 
 @jit.njit
@@ -519,18 +525,19 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
     one per vector expression): the same operations in the same order as the vector forms they replace."""
     K = par[P_K]
     first = mem[M_FIRST] != 0.0
-    w_ = np.empty(_NW)
-    g_s, g_f = w_[_W_GS:_W_GS + 9].reshape((3, 3)), w_[_W_GF:_W_GF + 9].reshape((3, 3))
-    f_f = w_[_W_FF:_W_FF + 3]
+    scratch = np.empty(_NSCRATCH)
+    g_s, g_f = scratch[:9].reshape((3, 3)), scratch[9:18].reshape((3, 3))
+    f_f = _slot(scratch, _V_FF)
     _nominal(attitude[0], attitude[1], V, H, rates[0], rates[1], rates[2], nom, g_s, f_f, g_f)
-    theta, omega, thd, thd_dot = w_[_W_TH:_W_TH + 3], w_[_W_OM:_W_OM + 3], w_[_W_THD:_W_THD + 3], \
-        w_[_W_THDD:_W_THDD + 3]
+    theta, omega, thd, thd_dot = _slot(scratch, _V_TH), _slot(scratch, _V_OM), _slot(scratch, _V_THD), \
+        _slot(scratch, _V_THDD)
     for i in range(3):
         f_f[i] = K * f_f[i]
         for j in range(3):
             g_f[i, j] = K * g_f[i, j]
         theta[i], omega[i], thd[i], thd_dot[i] = K * attitude[i], K * rates[i], K * th_d[i], K * th_d_dot[i]
-    z, known = w_[_W_Z:_W_Z + 6], w_[_W_KN:_W_KN + 6]  # (θ, ω) and the known parts (g_s ω, f_f + g_f δ)
+    # (θ, ω) and the known parts (g_s ω, f_f + g_f δ)
+    z, known = _slot(scratch, _V_Z, 6), _slot(scratch, _V_KN, 6)
     _matvec(g_s, omega, known[:3])
     _matvec(g_f, deflection, known[3:])
     for i in range(3):
@@ -551,11 +558,11 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
     mem[M_ZP:M_ZP + 6] = z
     mem[M_KP:M_KP + 6] = known
 
-    e = w_[_W_E:_W_E + 3]
+    e = _slot(scratch, _V_E)
     for i in range(3):
         e[i] = theta[i] - thd[i]
         tel[T_ERR, i] = e[i] / K
-    S1, Td, TcTd = w_[_W_S1:_W_S1 + 3], w_[_W_TD:_W_TD + 3], w_[_W_TCTD:_W_TCTD + 3]
+    S1, Td, TcTd = _slot(scratch, _V_S1), _slot(scratch, _V_TD), _slot(scratch, _V_TCTD)
     Td[:] = 1.0
     TcTd[:] = 0.0
     tel[T_EVENT] = 0.0
@@ -565,13 +572,13 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
         pp = par[P_PP:P_PP + NPP]
         if first and not _ppf_start(e, pp, rho0, k, lock):
             return BAD_RHO0
-        e_dot = w_[_W_EDOT:_W_EDOT + 3]
+        e_dot = _slot(scratch, _V_EDOT)
         for i in range(3):
             e_dot[i] = known[i] + d_s[i] - thd_dot[i]
         bad = _ppf_update(t, e, e_dot, pp, rho0, k, lock, tel[T_EVENT])
         if bad >= 0:
             return BAD_EXPANSION + bad
-        x, rho, rho_dot = w_[_W_X:_W_X + 3], w_[_W_RHO:_W_RHO + 3], w_[_W_RHOD:_W_RHOD + 3]
+        x, rho, rho_dot = _slot(scratch, _V_X), _slot(scratch, _V_RHO), _slot(scratch, _V_RHOD)
         _ppf_transform(t, e, pp, rho0, k, S1, Td, TcTd, x, tel[T_VIOL], rho, rho_dot)
         for i in range(3):
             tel[T_UPPER, i] = pp[PP_U] * rho[i] / K
@@ -585,7 +592,7 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
     tel[T_EPS] = S1
 
     c1, c2 = par[P_C1:P_C1 + 3], par[P_C2:P_C2 + 3]
-    rhs, omega1 = w_[_W_RHS:_W_RHS + 3], w_[_W_OM1:_W_OM1 + 3]
+    rhs, omega1 = _slot(scratch, _V_RHS), _slot(scratch, _V_OM1)
     for i in range(3):
         rhs[i] = thd_dot[i] - d_s[i] - TcTd[i] - c1[i] * S1[i]
     if not _solve3(g_s, rhs, omega1):                                            # eq 33
@@ -594,15 +601,16 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
     if first:
         omega_d[:] = omega1                                                      # ω_d(0) = ω1(0)
     tau = par[P_TAU]
-    omega_d_dot, sigma, S2, v = w_[_W_ODD:_W_ODD + 3], w_[_W_SIG:_W_SIG + 3], w_[_W_S2:_W_S2 + 3], w_[_W_V:_W_V + 3]
+    omega_d_dot, sigma = _slot(scratch, _V_ODD), _slot(scratch, _V_SIG)
+    S2, v = _slot(scratch, _V_S2), _slot(scratch, _V_V)
     for i in range(3):
         omega_d_dot[i] = (omega1[i] - omega_d[i]) / tau                          # eq 34
         sigma[i] = omega_d[i] - omega1[i]                                        # eq 35
         S2[i] = omega[i] - omega_d[i]
         v[i] = -f_f[i] + omega_d_dot[i] - c2[i] * S2[i]
-    w = w_[_W_W:_W_W + 3]
+    w = _slot(scratch, _V_W)
     if par[P_CROSS] != 0.0:
-        TdS1 = w_[_W_TDS1:_W_TDS1 + 3]
+        TdS1 = _slot(scratch, _V_TDS1)
         for i in range(3):
             TdS1[i] = Td[i] * S1[i]
         _matvec(g_s, TdS1, w, True)
@@ -613,7 +621,7 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
         for i in range(3):
             v[i] -= eta[i] * (1.0 if S2[i] > 0.0 else (-1.0 if S2[i] < 0.0 else S2[i] * 0.0))
     else:                            # −Δ̂_f and the guarded σ-term S2 (S1ᵀ T_d g_s σ)/(‖S2‖² + guard)
-        inner = w_[_W_IN:_W_IN + 3]
+        inner = _slot(scratch, _V_IN)
         inner[:] = d_f
         if par[P_SIGMA] != 0.0:
             _matvec(g_s, sigma, w)
@@ -623,7 +631,7 @@ def _law_step(t, attitude, rates, V, H, deflection, th_d, th_d_dot, par, nom, me
                 inner[i] += S2[i] * s / den
         for i in range(3):
             v[i] -= inner[i]
-    u = w_[_W_U:_W_U + 3]
+    u = _slot(scratch, _V_U)
     if not _solve3(g_f, v, u):                                                   # eq 39
         return BAD_SINGULAR
     for i in range(3):

@@ -17,9 +17,9 @@ MuJoCo's structs through their C layout, every handler **binds** to the one MjDa
 bindings expose (``qvel``, ``xmat``, ``xipos``, ``site_xpos``, ``xanchor``, ``act``, ``qfrc_passive`` —
 views of the mjData's own buffer, fixed for its lifetime; RK4 evaluates every stage in that same mjData)
 and of ``d->time`` are written into one row of a process-wide table.  The compiled function reads the
-table through its address (one of this process's words at a C symbol, :func:`mjatt.jit.process_words`) and applies the rows whose
-model and data pointers equal its arguments: any other model or data is left alone, so several runs
-and models coexist in one process.
+table through its address (one of this process's words at a C symbol, :func:`mjatt.jit.process_words`)
+and applies the rows whose model and data pointers equal its arguments: any other model or data is left
+alone, so several runs and models coexist in one process.
 
 Batch mode (``mujoco.batch.Batch``)
 -----------------------------------
@@ -29,9 +29,9 @@ A batch's MjData are internal and each serves many simulations, so there is no d
 table sorted by model address: its int64 row holds the element indices of its body, root, site, free joint
 and activations (the same in every data of that model), its float row the same parameters as a bound row
 (configuration, uncertainty window, the runner's disturbance moment ``P_EXT``, the calls count).  The
-table is allocated per session (thousands of rows) and published through a fixed slot that the C callback
-finds as it finds the bound rows' table (rows, and the int and float tables' addresses).  When the C callback's (model, data) pair
-matches no bound row, it finds the model's rows by binary search and reads the data's array pointers
+table is allocated per session (thousands of rows) and published through a fixed slot, found as the
+bound rows' table is (rows, and the int and float tables' addresses).  When the C callback's (model, data)
+pair matches no bound row, it finds the model's rows by binary search and reads the data's array pointers
 (and ``time``) **through mjData's C struct layout**: the byte offsets of those pointer fields are found
 once per process by scanning a real MjData's struct for the numpy arrays' addresses (as ``time`` is
 found), and checked on a second data and on a data of another model.  The per-row arithmetic is
@@ -54,7 +54,7 @@ whole runs agree to ~1e-13 in every state signal.
 The compiled functions, the C entry point included, are cached on disk by numba (``cache=True``; stale ones
 dropped by :func:`mjatt.jit.drop_stale`).  The entry point holds no address of this process: it reads the
 tables' addresses from process words (:func:`mjatt.jit.process_words`), so a new process loads it from the
-cache instead of compiling it (1.1 s of each worker's start-up before, measured with cProfile).
+cache instead of compiling it (a fresh process's first batch: 0.78-0.87 s before, 0.47 s after).
 """
 
 from __future__ import annotations
@@ -132,9 +132,13 @@ def bound_rows() -> int:
 
 # ---- compiled functions -----------------------------------------------------------------------------------
 _jit: dict = {}
-# the tables' addresses in this process, which the C entry point (cached on disk) reads at a C symbol
+# the tables' addresses in this process (fixed for its lifetime), where the C entry point, cached on disk,
+# reads them: process words at a C symbol
 W_INT, W_PAR, W_SLOT, W_FOFF = range(4)
 _ADDRESSES, _address = jit.process_words("winged_cone_tables", 4)
+_ADDRESSES[:] = [int(a.ctypes.data) for a in (_INT, _PAR, _SLOT, _FOFF)]
+#: why the compiled force cannot run (one line)
+NO_NUMBA = "plant.aero = 'compiled' needs numba (pip install numba); or set plant.aero = 'python'"
 
 
 if AVAILABLE:
@@ -411,8 +415,6 @@ if AVAILABLE:
             b_mq[j, i, 0], b_mq[j, i, 1] = out[13], out[12]
             left[i] = not (abs(a) <= envelope and abs(b) <= envelope)
 
-
-if AVAILABLE:
     def _passive(m, d):
         """The C mjcb_passive: every bound row of this (model, data); else this model's batch cases."""
         table = numba.carray(i64p(_address(W_INT)), (ROWS, NI))
@@ -434,10 +436,7 @@ def _build() -> dict:
     if _jit:
         return _jit
     if not AVAILABLE:
-        raise CallbackError("plant.aero = 'compiled' needs numba (pip install numba); or set plant.aero = 'python'")
-    # this process's table addresses, where the (cached) C entry point reads them
-    _ADDRESSES[W_INT], _ADDRESSES[W_PAR] = int(_INT.ctypes.data), int(_PAR.ctypes.data)
-    _ADDRESSES[W_SLOT], _ADDRESSES[W_FOFF] = int(_SLOT.ctypes.data), int(_FOFF.ctypes.data)
+        raise CallbackError(NO_NUMBA)
     passive = numba.cfunc(nt.void(nt.voidptr, nt.voidptr), cache=True)(_passive)
     # one ctypes object for the process: set_mjcb_passive keeps its pointer, we keep the object alive
     _jit.update(wrench=wrench, apply_row=apply_row, passive=passive, c_callback=passive.ctypes,
@@ -589,7 +588,7 @@ class CompiledWingedConeAero(WingedConeAero):
                  uncertainty: aero.Uncertainty = aero.NO_UNCERTAINTY, prefix: str = ""):
         super().__init__(model, config, flight_mode, uncertainty, prefix)
         if not AVAILABLE:
-            _build()  # refused in one line
+            raise CallbackError(NO_NUMBA)
         root = self.body
         while root > 0 and model.body_jntnum[root] == 0:
             root = int(model.body_parentid[root])
